@@ -1,0 +1,1 @@
+"""Prediction-guided next-best-view planning."""

@@ -1,0 +1,47 @@
+"""The ``prednbv`` command line. Each subcommand lives in ``prednbv.commands.<name>``.
+
+A subcommand module exposes ``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``.
+Errors a user can cause (:class:`~prednbv.errors.PredNBVError`) print as one line and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from prednbv.errors import PredNBVError
+
+COMMANDS = ("scan", "complete", "train", "evaluate", "run", "benchmark", "demo")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="prednbv", description="Prediction-guided next-best-view planning.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"prednbv.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"prednbv.commands.{name}":
+                raise
+            continue
+        command = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        module.add_arguments(command)
+        command.set_defaults(run=module.run)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except PredNBVError as exc:
+        print(f"prednbv {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"prednbv {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

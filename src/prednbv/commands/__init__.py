@@ -1,0 +1,1 @@
+"""Subcommands of the ``prednbv`` command line, one module each."""

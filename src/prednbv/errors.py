@@ -1,0 +1,45 @@
+"""The project's exceptions.
+
+Every error a user can cause raises a subclass of :class:`PredNBVError` whose message says what was wrong and
+what would be right. The command-line interface prints it on one line and exits with status 2.
+"""
+
+
+class PredNBVError(Exception):
+    """Base class of every error a user of prednbv can cause."""
+
+
+class InputFileError(PredNBVError):
+    """A file is missing, unreadable, corrupt, empty or in an unknown format."""
+
+
+class InvalidMesh(PredNBVError):
+    """A mesh is empty, degenerate, or has non-finite vertices."""
+
+
+class InvalidPointCloud(PredNBVError):
+    """A point cloud is empty, has NaN/inf, or is not (N, 3)."""
+
+
+class InvalidSensorConfig(PredNBVError):
+    """A sensor configuration is impossible (e.g. min_range >= max_range, zero resolution)."""
+
+
+class InvalidSceneConfig(PredNBVError):
+    """A scene or object request is impossible (unknown class, zero size, unknown up axis)."""
+
+
+class CheckpointError(PredNBVError):
+    """A checkpoint cannot be loaded: not a checkpoint, unsafe to load, or for another configuration."""
+
+
+class ConfigError(PredNBVError):
+    """A model, training or planner configuration names something unknown or holds an invalid value."""
+
+
+class DatasetError(PredNBVError):
+    """A dataset file or split list is missing, unreadable or inconsistent."""
+
+
+class PlanningError(PredNBVError):
+    """Planning cannot go on: the sensor never sees the target, a prediction is degenerate, ..."""

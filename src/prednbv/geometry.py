@@ -1,0 +1,78 @@
+"""Rigid transforms named by their frames.
+
+``T_world_camera`` maps points given in the camera frame to the world frame. Camera frames are optical frames
+(ROS REP-103 ``_optical``): x right, y down, z forward.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from prednbv.errors import PredNBVError
+
+WORLD_UP = np.array([0.0, 0.0, 1.0])
+
+
+def transform_points(points: np.ndarray, T_b_a: np.ndarray) -> np.ndarray:
+    """Map ``points`` from frame a to frame b.
+
+    points : (N, 3) float, frame a. T_b_a : (4, 4). Returns (N, 3) float64, frame b.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    return points @ T_b_a[:3, :3].T + T_b_a[:3, 3]
+
+
+def invert(T: np.ndarray) -> np.ndarray:
+    """Inverse of a rigid transform (4, 4): ``invert(T_world_camera)`` is ``T_camera_world``."""
+    R, t = T[:3, :3], T[:3, 3]
+    T_inv = np.eye(4)
+    T_inv[:3, :3] = R.T
+    T_inv[:3, 3] = -R.T @ t
+    return T_inv
+
+
+def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
+    """Pose of an optical-frame camera at ``eye`` whose z axis points at ``target``.
+
+    eye, target : (3,) world frame. Returns T_world_camera (4, 4); the camera's y axis points as far down
+    (against ``up``) as the view direction allows. Looking straight along ``up`` picks world x as image right.
+    """
+    eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
+    forward = target - eye
+    norm = np.linalg.norm(forward)
+    if not np.isfinite(norm) or norm < 1e-12:
+        raise PredNBVError(f"look_at needs eye != target, got eye={eye.tolist()} target={target.tolist()}")
+    z = forward / norm
+    x = np.cross(z, up)
+    if np.linalg.norm(x) < 1e-9:
+        x = np.cross(z, [0.0, 1.0, 0.0]) if abs(z[1]) < 0.9 else np.cross(z, [1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, y, z])
+    T[:3, 3] = eye
+    return T
+
+
+def look_at_many(eyes: np.ndarray, target) -> np.ndarray:
+    """Vectorised :func:`look_at` for (K, 3) eyes all aimed at one ``target``. Returns (K, 4, 4).
+
+    Eyes straight above or below the target fall back to world x as image right.
+    """
+    eyes = np.asarray(eyes, dtype=np.float64)
+    z = np.asarray(target, dtype=np.float64) - eyes
+    z /= np.linalg.norm(z, axis=1, keepdims=True)
+    x = np.cross(z, WORLD_UP)
+    degenerate = np.linalg.norm(x, axis=1) < 1e-9
+    x[degenerate] = np.cross(z[degenerate], [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    y = np.cross(z, x)
+    T = np.tile(np.eye(4), (len(eyes), 1, 1))
+    T[:, :3, 0], T[:, :3, 1], T[:, :3, 2], T[:, :3, 3] = x, y, z, eyes
+    return T
+
+
+def rotation_about_z(angle: float) -> np.ndarray:
+    """(3, 3) rotation by ``angle`` radians about the world z axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

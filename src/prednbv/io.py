@@ -1,0 +1,212 @@
+"""Point-cloud files: PCD (ascii, binary, binary_compressed), PLY, NPY and plain text.
+
+Every reader returns ``(N, 3) float64`` points and raises :class:`~prednbv.errors.InputFileError` for a file that
+is missing, unreadable or in an unknown format, and :class:`~prednbv.errors.InvalidPointCloud` for one that holds
+no points or non-finite values.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from prednbv.errors import InputFileError, InvalidPointCloud
+
+POINT_FORMATS = (".ply", ".pcd", ".npy", ".xyz", ".txt")
+
+
+def validate_points(points, what: str = "point cloud", allow_empty: bool = False) -> np.ndarray:
+    """Return ``points`` as (N, 3) float64, or raise InvalidPointCloud saying what is wrong."""
+    arr = np.asarray(points, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise InvalidPointCloud(f"{what} must have shape (N, 3), got {arr.shape}")
+    if len(arr) == 0 and not allow_empty:
+        raise InvalidPointCloud(f"{what} is empty: need at least one point")
+    bad = ~np.isfinite(arr).all(axis=1)
+    if bad.any():
+        raise InvalidPointCloud(f"{what} has {int(bad.sum())} points with NaN or inf coordinates: all must be finite")
+    return arr
+
+
+def read_points(path) -> np.ndarray:
+    """Read a point cloud file (.ply, .pcd, .npy, .xyz, .txt). Returns (N, 3) float64."""
+    path = _existing(path)
+    suffix = path.suffix.lower()
+    readers = {".pcd": read_pcd, ".ply": _read_ply, ".npy": _read_npy, ".xyz": _read_text, ".txt": _read_text}
+    if suffix not in readers:
+        raise InputFileError(f"{path}: unknown point-cloud extension {suffix!r}; use one of {', '.join(POINT_FORMATS)}")
+    return validate_points(readers[suffix](path), what=str(path))
+
+
+def write_points(path, points, binary: bool = True) -> Path:
+    """Write (N, 3) points to .ply, .pcd or .npy, creating parent folders. Returns the path.
+
+    The file appears whole or not at all: it is written beside its destination and renamed.
+    """
+    path = Path(path)
+    points = validate_points(points, what="points to write", allow_empty=True)
+    suffix = path.suffix.lower()
+    writers = {".pcd": lambda p, x: write_pcd(p, x, binary=binary), ".ply": _write_ply, ".npy": _write_npy}
+    if suffix not in writers:
+        raise InputFileError(f"{path}: cannot write {suffix!r}; use .ply, .pcd or .npy")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{suffix}")
+    writers[suffix](tmp, points)
+    os.replace(tmp, path)
+    return path
+
+
+# --- PCD -------------------------------------------------------------------------------------------------------
+
+_PCD_TYPES = {("F", 4): "<f4", ("F", 8): "<f8", ("I", 1): "<i1", ("I", 2): "<i2", ("I", 4): "<i4", ("I", 8): "<i8",
+              ("U", 1): "<u1", ("U", 2): "<u2", ("U", 4): "<u4", ("U", 8): "<u8"}
+
+
+def write_pcd(path, points, binary: bool = False) -> None:
+    """Write a PCD v0.7 file with float32 x y z fields, ``DATA ascii`` or ``DATA binary``."""
+    points = np.asarray(points, dtype=np.float32).reshape(-1, 3)
+    n = len(points)
+    header = ("# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+              f"COUNT 1 1 1\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\n"
+              f"DATA {'binary' if binary else 'ascii'}\n")
+    with open(path, "wb") as f:
+        f.write(header.encode("ascii"))
+        if binary:
+            f.write(points.astype("<f4").tobytes())
+        else:
+            np.savetxt(f, points, fmt="%.8g")
+
+
+def read_pcd(path) -> np.ndarray:
+    """Read the x y z fields of a PCD file (ascii, binary or binary_compressed). Returns (N, 3) float64."""
+    path = _existing(path)
+    raw = path.read_bytes()
+    header, offset = _pcd_header(raw, path)
+    fields, n = header["FIELDS"], int(header["POINTS"][0])
+    if not {"x", "y", "z"} <= set(fields):
+        raise InputFileError(f"{path}: PCD has fields {fields}, need x, y and z")
+    dtype = _pcd_dtype(header, path)
+    kind = header["DATA"][0].lower()
+    body = raw[offset:]
+    if kind == "ascii":
+        table = _ascii_rows(body, path)
+        cols = [_ascii_column(dtype, name) for name in ("x", "y", "z")]
+        xyz = table[:n, cols] if table.size else np.zeros((0, 3))
+    elif kind == "binary":
+        if len(body) < n * dtype.itemsize:
+            raise InputFileError(f"{path}: PCD binary data is truncated ({len(body)} bytes for {n} points)")
+        rec = np.frombuffer(body, dtype=dtype, count=n)
+        xyz = np.column_stack([rec[c] for c in ("x", "y", "z")])
+    elif kind == "binary_compressed":
+        xyz = _read_with_open3d(path)
+    else:
+        raise InputFileError(f"{path}: PCD DATA {kind!r} is unknown; expected ascii, binary or binary_compressed")
+    return np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+
+
+def _pcd_header(raw: bytes, path: Path):
+    header, offset = {}, 0
+    for line in raw.split(b"\n"):
+        offset += len(line) + 1
+        text = line.decode("ascii", errors="replace").strip()
+        if not text or text.startswith("#"):
+            continue
+        key, *values = text.split()
+        header[key.upper()] = values
+        if key.upper() == "DATA":
+            break
+    required = ("FIELDS", "SIZE", "TYPE", "POINTS", "DATA")
+    missing = [k for k in required if k not in header]
+    if missing:
+        raise InputFileError(f"{path}: not a PCD file (header lacks {', '.join(missing)})")
+    return header, offset
+
+
+def _pcd_dtype(header, path: Path) -> np.dtype:
+    counts = [int(c) for c in header.get("COUNT", ["1"] * len(header["FIELDS"]))]
+    parts = []
+    for name, size, typ, count in zip(header["FIELDS"], header["SIZE"], header["TYPE"], counts, strict=True):
+        key = (typ.upper(), int(size))
+        if key not in _PCD_TYPES:
+            raise InputFileError(f"{path}: PCD field {name} has unsupported TYPE {typ} SIZE {size}")
+        parts.append((name if name != "_" else f"_pad{len(parts)}", _PCD_TYPES[key], (count,) if count > 1 else ()))
+    return np.dtype(parts)
+
+
+def _ascii_column(dtype: np.dtype, name: str) -> int:
+    col = 0
+    for field in dtype.names:
+        if field == name:
+            return col
+        col += int(np.prod(dtype[field].shape or (1,)))
+    raise KeyError(name)
+
+
+def _ascii_rows(body: bytes, path: Path) -> np.ndarray:
+    try:
+        rows = np.loadtxt(body.decode("ascii").splitlines(), dtype=np.float64, ndmin=2)
+    except ValueError as exc:
+        raise InputFileError(f"{path}: PCD ascii data is corrupt ({exc})") from None
+    return rows
+
+
+# --- PLY, NPY, text ------------------------------------------------------------------------------------------
+
+def _read_ply(path: Path) -> np.ndarray:
+    head = path.read_bytes()[:3]
+    if head != b"ply":
+        raise InputFileError(f"{path}: not a PLY file (it does not start with 'ply')")
+    return _read_with_open3d(path)
+
+
+def _read_with_open3d(path: Path) -> np.ndarray:
+    import open3d as o3d
+
+    cloud = o3d.io.read_point_cloud(str(path))
+    points = np.asarray(cloud.points)
+    if len(points) == 0:
+        mesh = o3d.io.read_triangle_mesh(str(path))
+        points = np.asarray(mesh.vertices)
+    if len(points) == 0:
+        raise InvalidPointCloud(f"{path}: no points could be read (empty or corrupt file)")
+    return points
+
+
+def _write_ply(path: Path, points: np.ndarray) -> None:
+    import open3d as o3d
+
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    if not o3d.io.write_point_cloud(str(path), cloud, write_ascii=False):
+        raise InputFileError(f"{path}: Open3D could not write the PLY file")
+
+
+def _read_npy(path: Path) -> np.ndarray:
+    try:
+        arr = np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise InputFileError(f"{path}: not a readable .npy array ({exc})") from None
+    if arr.ndim == 2 and arr.shape[1] > 3:
+        arr = arr[:, :3]
+    return arr
+
+
+def _write_npy(path: Path, points: np.ndarray) -> None:
+    with open(path, "wb") as f:
+        np.save(f, points.astype(np.float32))
+
+
+def _read_text(path: Path) -> np.ndarray:
+    try:
+        arr = np.loadtxt(path, dtype=np.float64, ndmin=2)
+    except ValueError as exc:
+        raise InputFileError(f"{path}: not a table of numbers ({exc})") from None
+    return arr[:, :3] if arr.shape[1] >= 3 else arr
+
+
+def _existing(path) -> Path:
+    path = Path(path)
+    if not path.is_file():
+        raise InputFileError(f"{path}: no such file")
+    return path
