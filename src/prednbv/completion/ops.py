@@ -1,0 +1,230 @@
+"""Point-cloud operators of PoinTr in plain PyTorch (CPU and CUDA).
+
+The official PoinTr needs two CUDA extensions for its forward pass (``furthest_point_sample`` and
+``gather_operation`` from pointnet2_ops) and one for its loss (``chamfer``). This module replaces them with
+device-agnostic torch code that reproduces their results:
+
+- :func:`furthest_point_sample` follows the pointnet2 kernel exactly: the first pick is index 0, points with
+  ``x² + y² + z² <= 1e-3`` are never picked afterwards (this is how zero-padded inputs are handled), distances are
+  float32 direct differences ``(x - px)² + (y - py)² + (z - pz)²`` summed in that order, and the next pick is the
+  arg-max of the running minimum distance (lowest index on exact ties).
+- :func:`square_distance`, :func:`knn_point` and :func:`get_knn_index` are the kNN helpers of the model, in the
+  ``-2·a·bᵀ + |a|² + |b|²`` form the official code uses.
+- :func:`nearest_neighbour` gives the Chamfer op's squared nearest-neighbour distances in both directions, chunked so
+  that memory stays bounded, with gradients flowing through the nearest pairs only (the CUDA op's semantics).
+
+All functions take batched tensors; the only Python loop is over the ``m`` picks of FPS.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import torch
+
+#: Squared norm at or below which the pointnet2 FPS kernel never picks a point (after the first pick).
+FPS_SKIP_SQ_NORM = 1e-3
+
+#: Number of neighbours of the geometry-aware transformer blocks.
+GEOMETRY_K = 8
+
+
+def _sum3(sq: torch.Tensor) -> torch.Tensor:
+    """Sum of the last axis of size 3 as ``(a + b) + c``, the order of the CUDA kernels."""
+    return sq[..., 0] + sq[..., 1] + sq[..., 2]
+
+
+@torch.no_grad()
+def furthest_point_sample(xyz: torch.Tensor, m: int) -> torch.Tensor:
+    """Farthest point sampling with the semantics of the pointnet2 CUDA kernel.
+
+    Parameters
+    ----------
+    xyz : (B, N, 3) float tensor
+        Points; computed in float32 whatever the input dtype, as the kernel does.
+    m : int
+        Number of points to pick, ``1 <= m``. If ``m > N`` the extra picks repeat the last valid argmax.
+
+    Returns
+    -------
+    idx : (B, m) int64 tensor
+        ``idx[:, 0] == 0``. Points with squared norm ``<= 1e-3`` are never picked after the first; if every point is
+        skipped, all picks are 0.
+    """
+    if xyz.dim() != 3 or xyz.shape[-1] != 3:
+        raise ValueError(f"xyz must be (B, N, 3), got {tuple(xyz.shape)}")
+    if m < 1:
+        raise ValueError(f"m must be >= 1, got {m}")
+    pts = xyz.detach().to(torch.float32)
+    bsz, n, _ = pts.shape
+    batch = torch.arange(bsz, device=pts.device)
+    coords = pts.permute(0, 2, 1).contiguous()  # (B, 3, N): contiguous per coordinate
+    valid = _sum3(pts * pts) > FPS_SKIP_SQ_NORM
+    # Skipped points carry -1 forever: min(-1, d >= 0) stays -1, so argmax never picks them unless all are skipped
+    # (then argmax is 0, which matches the kernel's besti = 0).
+    temp = torch.where(valid, torch.full_like(valid, 1e10, dtype=torch.float32), -1.0)
+    idx = torch.zeros(bsz, m, dtype=torch.long, device=pts.device)
+    old = torch.zeros(bsz, dtype=torch.long, device=pts.device)
+    for j in range(1, m):
+        p = pts[batch, old].unsqueeze(-1)  # (B, 3, 1)
+        diff = coords - p
+        diff = diff * diff
+        torch.minimum(temp, diff[:, 0] + diff[:, 1] + diff[:, 2], out=temp)
+        old = temp.argmax(dim=1)
+        idx[:, j] = old
+    return idx
+
+
+def gather_points(points: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
+    """Gather rows of a channel-last batch: ``out[b, j] = points[b, idx[b, j]]``.
+
+    Parameters
+    ----------
+    points : (B, N, C) tensor
+    idx : (B, m) integer tensor
+
+    Returns
+    -------
+    (B, m, C) tensor, differentiable with respect to ``points``.
+    """
+    return torch.gather(points, 1, idx.long().unsqueeze(-1).expand(-1, -1, points.shape[-1]))
+
+
+def gather_operation(features: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
+    """Channel-first gather, pointnet2's ``gather_operation``: (B, C, N), (B, m) -> (B, C, m)."""
+    return torch.gather(features, 2, idx.long().unsqueeze(1).expand(-1, features.shape[1], -1))
+
+
+def fps(xyz: torch.Tensor, m: int) -> torch.Tensor:
+    """Farthest-point subsample of a point batch, the official ``misc.fps``: (B, N, 3) -> (B, m, 3)."""
+    return gather_points(xyz, furthest_point_sample(xyz, m))
+
+
+def square_distance(src: torch.Tensor, dst: torch.Tensor) -> torch.Tensor:
+    """Squared distances in the official matmul form ``-2·src·dstᵀ + |src|² + |dst|²``.
+
+    Parameters
+    ----------
+    src : (B, N, C) tensor
+    dst : (B, M, C) tensor
+
+    Returns
+    -------
+    (B, N, M) tensor; may be slightly negative for coincident points (float32 cancellation), as in the official code.
+    """
+    dist = -2 * torch.matmul(src, dst.transpose(1, 2))
+    dist = dist + torch.sum(src**2, -1).unsqueeze(-1)
+    return dist + torch.sum(dst**2, -1).unsqueeze(1)
+
+
+def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor) -> torch.Tensor:
+    """Indices of the ``k`` nearest points of ``xyz`` to each query (the query itself included if it is in ``xyz``).
+
+    Parameters
+    ----------
+    k : int
+    xyz : (B, Nk, 3) tensor
+        Reference points.
+    new_xyz : (B, Nq, 3) tensor
+        Query points.
+
+    Returns
+    -------
+    (B, Nq, k) int64 tensor, in no particular order within the k (every consumer max-pools over them).
+    """
+    sqrdists = square_distance(new_xyz, xyz)
+    return torch.topk(sqrdists, k, dim=-1, largest=False, sorted=False).indices
+
+
+def get_knn_index(coor_q: torch.Tensor, coor_k: torch.Tensor | None = None, k: int = GEOMETRY_K) -> torch.Tensor:
+    """Flat kNN index of the geometry-aware blocks, the official ``get_knn_index`` layout.
+
+    Parameters
+    ----------
+    coor_q : (B, 3, Nq) tensor
+        Query coordinates, channel first.
+    coor_k : (B, 3, Nk) tensor, optional
+        Reference coordinates; ``coor_q`` when omitted (self-kNN).
+    k : int
+
+    Returns
+    -------
+    (B * k * Nq,) int64 tensor
+        Row indices into a ``(B * Nk, C)`` feature matrix, laid out as ``(B, k, Nq)``.
+    """
+    coor_k = coor_q if coor_k is None else coor_k
+    with torch.no_grad():
+        bsz, _, num_k = coor_k.shape
+        idx = knn_point(k, coor_k.transpose(1, 2), coor_q.transpose(1, 2)).transpose(-1, -2)  # (B, k, Nq)
+        base = torch.arange(bsz, device=coor_q.device).view(-1, 1, 1) * num_k
+        return (idx + base).reshape(-1)
+
+
+class NearestNeighbours(NamedTuple):
+    """Squared nearest-neighbour distances between two batched point sets (the Chamfer op's output).
+
+    Attributes
+    ----------
+    dist1 : (B, N) float tensor
+        Squared distance of each point of ``a`` to its nearest point of ``b``.
+    dist2 : (B, M) float tensor
+        Squared distance of each point of ``b`` to its nearest point of ``a``.
+    idx1 : (B, N) int64 tensor
+        Index into ``b`` of that nearest point.
+    idx2 : (B, M) int64 tensor
+        Index into ``a`` of that nearest point.
+    """
+
+    dist1: torch.Tensor
+    dist2: torch.Tensor
+    idx1: torch.Tensor
+    idx2: torch.Tensor
+
+
+def _pair_sq_dist(a: torch.Tensor, b: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
+    """Direct-difference squared distance of ``a[b, i]`` to ``b[b, idx[b, i]]``: (B, N) with gradient."""
+    diff = a - gather_points(b, idx)
+    return _sum3(diff * diff)
+
+
+@torch.no_grad()
+def _nearest_index(a: torch.Tensor, b: torch.Tensor, max_elements: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Nearest-neighbour indices a->b and b->a, computed in row chunks of ``a`` of at most ``max_elements`` pairs."""
+    bsz, n, _ = a.shape
+    m = b.shape[1]
+    chunk = max(1, max_elements // max(1, bsz * m))
+    idx1 = torch.empty(bsz, n, dtype=torch.long, device=a.device)
+    best2 = torch.full((bsz, m), float("inf"), dtype=a.dtype, device=a.device)
+    idx2 = torch.zeros(bsz, m, dtype=torch.long, device=a.device)
+    for start in range(0, n, chunk):
+        d = square_distance(a[:, start : start + chunk], b)  # (B, c, M)
+        idx1[:, start : start + chunk] = d.argmin(dim=2)
+        val, arg = d.min(dim=1)
+        better = val < best2
+        best2 = torch.where(better, val, best2)
+        idx2 = torch.where(better, arg + start, idx2)
+    return idx1, idx2
+
+
+def nearest_neighbour(a: torch.Tensor, b: torch.Tensor, max_elements: int = 2**25) -> NearestNeighbours:
+    """Squared nearest-neighbour distances in both directions, the official ``chamfer`` op in torch.
+
+    Neighbours are searched with the matmul form in chunks of at most ``max_elements`` point pairs (bounded memory on
+    any size); the returned distances are then recomputed by float32 direct differences on the chosen pairs, as the
+    CUDA kernel computes them. Gradients flow only through the nearest pairs, as the CUDA op's backward does.
+
+    Parameters
+    ----------
+    a : (B, N, 3) float tensor
+    b : (B, M, 3) float tensor
+    max_elements : int
+        Largest number of pairwise distances held at once.
+
+    Returns
+    -------
+    NearestNeighbours
+    """
+    if a.dim() != 3 or b.dim() != 3 or a.shape[-1] != 3 or b.shape[-1] != 3 or a.shape[0] != b.shape[0]:
+        raise ValueError(f"need (B, N, 3) and (B, M, 3), got {tuple(a.shape)} and {tuple(b.shape)}")
+    idx1, idx2 = _nearest_index(a.detach(), b.detach(), max_elements)
+    return NearestNeighbours(_pair_sq_dist(a, b, idx1), _pair_sq_dist(b, a, idx2), idx1, idx2)

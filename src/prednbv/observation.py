@@ -1,0 +1,87 @@
+"""What has been observed so far, and the reconstruction metrics.
+
+- **points seen**: the number of occupied voxels of the voxel-filtered observed target cloud (the paper's Table II
+  figure). A voxel is the cube ``floor(p / voxel_size)``, on a grid anchored at the world origin.
+- **coverage**: the fraction of ground-truth surface samples that have an observed point within ``radius``
+  (as in PC-NBV and SCONE).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from prednbv.errors import InvalidSceneConfig
+from prednbv.io import validate_points
+
+
+def voxel_keys(points: np.ndarray, voxel_size: float) -> np.ndarray:
+    """(N, 3) int64 voxel indices ``floor(points / voxel_size)`` of (N, 3) points."""
+    return np.floor(np.asarray(points) / voxel_size).astype(np.int64)
+
+
+def voxel_filter(points: np.ndarray, voxel_size: float) -> np.ndarray:
+    """One point per occupied voxel: the first point that fell in it, in input order. Returns (V, 3)."""
+    _, first = np.unique(voxel_keys(points, voxel_size), axis=0, return_index=True)
+    return np.asarray(points)[np.sort(first)]
+
+
+def points_seen(points: np.ndarray, voxel_size: float) -> int:
+    """Number of distinct voxels of size ``voxel_size`` that hold at least one of the (N, 3) points."""
+    if len(points) == 0:
+        return 0
+    return len(np.unique(voxel_keys(points, voxel_size), axis=0))
+
+
+def coverage(observed: np.ndarray, surface_samples: np.ndarray, radius: float) -> float:
+    """Fraction of (S, 3) ground-truth samples within ``radius`` of some (N, 3) observed point."""
+    if len(observed) == 0:
+        return 0.0
+    distance, _ = cKDTree(observed).query(surface_samples, k=1, distance_upper_bound=radius)
+    return float(np.mean(distance <= radius))
+
+
+class ObservedCloud:
+    """The target cloud accumulated over captures, one point per voxel.
+
+    voxel_size : voxel edge in metres; ``len(self)`` is the points-seen metric.
+    """
+
+    def __init__(self, voxel_size: float):
+        if not (np.isfinite(voxel_size) and voxel_size > 0):
+            raise InvalidSceneConfig(f"voxel_size must be a positive number of metres, got {voxel_size}")
+        self.voxel_size = float(voxel_size)
+        self._keys = np.zeros(0, dtype=np.int64)
+        self._points = np.zeros((0, 3))
+
+    def __len__(self) -> int:
+        return len(self._keys)
+
+    @property
+    def points(self) -> np.ndarray:
+        """(V, 3) float64 world frame, one point per occupied voxel, in the order voxels were first seen."""
+        return self._points
+
+    def add(self, points: np.ndarray) -> int:
+        """Add (N, 3) world-frame points; return how many new voxels they filled."""
+        points = validate_points(points, "observed points", allow_empty=True)
+        if len(points) == 0:
+            return 0
+        keys = _pack(voxel_keys(points, self.voxel_size))
+        keys, first = np.unique(keys, return_index=True)
+        new = ~np.isin(keys, self._keys, assume_unique=True)
+        order = np.argsort(first[new], kind="stable")
+        self._keys = np.concatenate([self._keys, keys[new][order]])
+        self._points = np.concatenate([self._points, points[first[new][order]]])
+        return int(new.sum())
+
+    def copy(self) -> ObservedCloud:
+        other = ObservedCloud(self.voxel_size)
+        other._keys, other._points = self._keys.copy(), self._points.copy()
+        return other
+
+
+def _pack(keys: np.ndarray) -> np.ndarray:
+    """Pack (N, 3) int64 voxel indices (each within ±2^20) into one int64 per voxel."""
+    offset = keys + (1 << 20)
+    return (offset[:, 0] << 42) | (offset[:, 1] << 21) | offset[:, 2]

@@ -1,0 +1,120 @@
+"""The sensor extension point: ``Sensor.capture(scene, T_world_sensor) -> Frame``."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from prednbv.errors import InvalidSensorConfig
+from prednbv.scene.scene import NO_HIT, TARGET, Scene
+
+
+class Frame(NamedTuple):
+    """One capture.
+
+    points : (N, 3) float64, world frame — every ray that hit a surface within range.
+    labels : (N,) int32 — which mesh each point lies on (0 target, k obstacle k).
+    origin : (3,) float64 — the sensor position, world frame.
+    misses : (M, 3) float64, world frame — for rays that hit nothing in range, the point at max range (free space
+        up to there; what an occupancy map needs).
+    image : (H, W) float32 range or z-depth image, NaN where nothing was hit (None for sensors without one).
+    label_image : (H, W) int32 segmentation image, -1 where nothing was hit (None likewise).
+    """
+
+    points: np.ndarray
+    labels: np.ndarray
+    origin: np.ndarray
+    misses: np.ndarray
+    image: np.ndarray | None = None
+    label_image: np.ndarray | None = None
+
+    @property
+    def target_points(self) -> np.ndarray:
+        """(T, 3) the points that lie on the target."""
+        return self.points[self.labels == TARGET]
+
+
+@dataclass(frozen=True)
+class Noise:
+    """Range noise and dropout applied to each ray.
+
+    range_std : standard deviation of Gaussian noise on each measured range, metres.
+    dropout : probability that a ray returns nothing.
+    """
+
+    range_std: float = 0.0
+    dropout: float = 0.0
+
+    def __post_init__(self):
+        if not (np.isfinite(self.range_std) and self.range_std >= 0):
+            raise InvalidSensorConfig(f"need range_std >= 0 metres, got {self.range_std}")
+        if not 0.0 <= self.dropout < 1.0:
+            raise InvalidSensorConfig(f"need 0 <= dropout < 1, got {self.dropout}")
+
+    @property
+    def active(self) -> bool:
+        return self.range_std > 0 or self.dropout > 0
+
+
+class Sensor(ABC):
+    """A range sensor with a fixed ray pattern in its own frame.
+
+    Subclasses set ``self._directions`` ((R, 3) float32 sensor-frame ray directions) and say what ``t`` means.
+    Ranges are checked against ``min_range``/``max_range`` along each ray's direction vector, so a camera whose
+    directions have unit z measures z-depth and a LiDAR with unit directions measures range.
+    """
+
+    min_range: float
+    max_range: float
+    noise: Noise
+
+    def __init__(self, min_range: float, max_range: float, noise: Noise | None = None):
+        if not (np.isfinite(min_range) and np.isfinite(max_range) and 0 < min_range < max_range):
+            raise InvalidSensorConfig(f"need 0 < min_range < max_range, got {min_range}, {max_range}")
+        self.min_range, self.max_range = float(min_range), float(max_range)
+        self.noise = noise or Noise()
+
+    @property
+    @abstractmethod
+    def image_shape(self) -> tuple[int, int]:
+        """(H, W) of the ray pattern."""
+
+    @property
+    @abstractmethod
+    def directions(self) -> np.ndarray:
+        """(H*W, 3) float32 ray directions, sensor frame, row-major over the image."""
+
+    def rays(self, T_world_sensor: np.ndarray) -> np.ndarray:
+        """(R, 6) float32 world-frame rays [origin, direction] for a sensor at ``T_world_sensor``."""
+        R = T_world_sensor[:3, :3].astype(np.float32)
+        rays = np.empty((len(self.directions), 6), dtype=np.float32)
+        rays[:, :3] = T_world_sensor[:3, 3]
+        np.matmul(self.directions, R.T, out=rays[:, 3:])
+        return rays
+
+    def capture(self, scene: Scene, T_world_sensor: np.ndarray, rng: np.random.Generator | None = None) -> Frame:
+        """Cast the sensor's rays from ``T_world_sensor`` (4, 4) into ``scene``.
+
+        rng : needed only when the sensor has noise; without one, noise is drawn from a fixed seed.
+        """
+        rays = self.rays(T_world_sensor)
+        t_hit, labels = scene.cast(rays)
+        if self.noise.active:
+            t_hit = self._add_noise(t_hit, rng or np.random.default_rng(0))
+        valid = (t_hit >= self.min_range) & (t_hit <= self.max_range)
+        hit_rays, t = rays[valid], t_hit[valid, None]
+        points = hit_rays[:, :3].astype(np.float64) + t * hit_rays[:, 3:]
+        miss = ~valid & ~(t_hit < self.min_range)
+        misses = rays[miss, :3].astype(np.float64) + self.max_range * rays[miss, 3:]
+        image = np.where(valid, t_hit, np.nan).reshape(self.image_shape)
+        label_image = np.where(valid, labels, NO_HIT).reshape(self.image_shape)
+        return Frame(points, labels[valid], T_world_sensor[:3, 3].astype(np.float64), misses, image, label_image)
+
+    def _add_noise(self, t_hit: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        lengths = np.linalg.norm(self.directions, axis=1)
+        t = t_hit + rng.normal(0.0, self.noise.range_std, size=t_hit.shape).astype(np.float32) / lengths
+        dropped = rng.random(t_hit.shape) < self.noise.dropout
+        return np.where(dropped, np.inf, t).astype(np.float32)

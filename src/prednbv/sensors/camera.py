@@ -1,0 +1,62 @@
+"""A pinhole depth camera in the optical frame (x right, y down, z forward)."""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from prednbv.errors import InvalidSensorConfig
+from prednbv.sensors.base import Noise, Sensor
+
+
+class DepthCamera(Sensor):
+    """A pinhole depth camera.
+
+    width, height : image size in pixels.
+    fov_deg : horizontal field of view in degrees (the vertical one follows from square pixels).
+    min_range, max_range : z-depth limits in metres; nearer or farther surfaces are not measured.
+    noise : optional range noise and dropout.
+
+    Rays have unit z, as Open3D's pinhole rays do, so ``t_hit`` and the depth image are z-depth, not range.
+    """
+
+    def __init__(self, width: int = 640, height: int = 480, fov_deg: float = 90.0, min_range: float = 0.1,
+                 max_range: float = 100.0, noise: Noise | None = None):
+        super().__init__(min_range, max_range, noise)
+        if int(width) != width or int(height) != height or width < 1 or height < 1:
+            raise InvalidSensorConfig(f"need a resolution of at least 1x1 pixels, got {width}x{height}")
+        if not 0 < fov_deg < 180:
+            raise InvalidSensorConfig(f"need 0 < fov_deg < 180, got {fov_deg}")
+        self.width, self.height, self.fov_deg = int(width), int(height), float(fov_deg)
+
+    @property
+    def image_shape(self) -> tuple[int, int]:
+        return (self.height, self.width)
+
+    @cached_property
+    def intrinsics(self) -> np.ndarray:
+        """(3, 3) pinhole matrix K with the principal point at the image centre."""
+        f = (self.width / 2) / np.tan(np.radians(self.fov_deg) / 2)
+        return np.array([[f, 0, self.width / 2], [0, f, self.height / 2], [0, 0, 1.0]])
+
+    @cached_property
+    def directions(self) -> np.ndarray:
+        K = self.intrinsics
+        u, v = np.meshgrid(np.arange(self.width) + 0.5, np.arange(self.height) + 0.5)
+        x = (u - K[0, 2]) / K[0, 0]
+        y = (v - K[1, 2]) / K[1, 1]
+        return np.stack([x, y, np.ones_like(x)], axis=-1).reshape(-1, 3).astype(np.float32)
+
+    def project(self, points_camera: np.ndarray) -> np.ndarray:
+        """Pixel coordinates (N, 2) [u, v] of (N, 3) camera-frame points (z must be > 0)."""
+        uvw = points_camera @ self.intrinsics.T
+        return uvw[:, :2] / uvw[:, 2:3]
+
+    def in_image(self, points_camera: np.ndarray) -> np.ndarray:
+        """(N,) bool: in front of the camera, within the depth range and inside the image."""
+        z = points_camera[:, 2]
+        front = (z >= self.min_range) & (z <= self.max_range)
+        uv = self.project(np.where(front[:, None], points_camera, [0.0, 0.0, 1.0]))
+        inside = (uv[:, 0] >= 0) & (uv[:, 0] < self.width) & (uv[:, 1] >= 0) & (uv[:, 1] < self.height)
+        return front & inside
