@@ -1,0 +1,46 @@
+import numpy as np
+import pytest
+
+from prednbv.errors import InvalidSceneConfig
+from prednbv.observation import ObservedCloud, coverage, points_seen, voxel_filter
+
+
+def test_points_seen_counts_voxels():
+    points = np.array([[0.05, 0.05, 0.05], [0.06, 0.01, 0.09], [0.15, 0.0, 0.0], [-0.01, 0.0, 0.0]])
+    # voxels (0,0,0), (0,0,0), (1,0,0), (-1,0,0) at 0.1 m
+    assert points_seen(points, 0.1) == 3
+    assert points_seen(np.zeros((0, 3)), 0.1) == 0
+
+
+def test_voxel_filter_keeps_first_point_per_voxel():
+    points = np.array([[0.05, 0, 0], [0.01, 0, 0], [0.25, 0, 0]])
+    np.testing.assert_array_equal(voxel_filter(points, 0.1), points[[0, 2]])
+
+
+def test_observed_cloud_accumulates_without_duplicates():
+    cloud = ObservedCloud(1.0)
+    assert cloud.add(np.array([[0.5, 0.5, 0.5], [1.5, 0.5, 0.5]])) == 2
+    assert cloud.add(np.array([[0.7, 0.2, 0.9], [2.5, 0.5, 0.5], [2.6, 0.5, 0.5]])) == 1
+    assert len(cloud) == 3
+    np.testing.assert_array_equal(cloud.points, [[0.5, 0.5, 0.5], [1.5, 0.5, 0.5], [2.5, 0.5, 0.5]])
+    assert points_seen(cloud.points, 1.0) == len(cloud)
+
+
+def test_observed_cloud_handles_negative_coordinates():
+    cloud = ObservedCloud(0.5)
+    cloud.add(np.array([[-0.1, -0.1, -0.1], [0.1, 0.1, 0.1]]))
+    assert len(cloud) == 2
+
+
+def test_coverage_on_a_line_of_samples():
+    samples = np.column_stack([np.arange(10.0), np.zeros(10), np.zeros(10)])
+    observed = np.array([[0.0, 0.05, 0.0], [4.0, 0.0, 0.0], [9.0, 0.0, 0.3]])
+    # radius 0.1 covers samples 0 and 4; sample 9 is 0.3 away
+    assert coverage(observed, samples, 0.1) == pytest.approx(0.2)
+    assert coverage(observed, samples, 1.5) == pytest.approx(0.7)  # 0, 1, 3, 4, 5, 8, 9
+    assert coverage(np.zeros((0, 3)), samples, 1.0) == 0.0
+
+
+def test_invalid_voxel_size():
+    with pytest.raises(InvalidSceneConfig, match="voxel_size"):
+        ObservedCloud(0.0)
