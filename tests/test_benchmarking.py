@@ -8,27 +8,28 @@ import pytest
 
 from prednbv import benchmarking as bm
 
-# The paper's Table II (points seen by Pred-NBV, by the baseline); its headline is +25.46 % on average.
-PAPER = {
-    "airplane": [(11922, 9657), (8603, 5238), (12916, 7277), (9900, 7929), (10192, 9100)],
-    "rocket": [(1822, 1722), (2873, 2643), (1111, 807), (1785, 1639), (1264, 1086)],
-    "tower": [(4119, 3340), (2965, 2588), (2660, 1947), (3181, 2479), (5674, 3459)],
-    "train": [(3421, 3161), (4545, 4222)],
-    "watercraft": [(4733, 3522), (3957, 2306), (9499, 6016)],
+# Points seen (Pred-NBV, baseline) per model; improvements 25, 50 | 0 | -10, 10, 30 %: class means 37.5, 0, 10.
+HAND = {
+    "airplane": [(125, 100), (300, 200)],
+    "rocket": [(80, 80)],
+    "tower": [(90, 100), (110, 100), (130, 100)],
 }
 
 
 def record(planner, model, coverage, distance, seen=None, cls="airplane", seed=0, collisions=0):
     seen = seen or [100 * (i + 1) for i in range(len(coverage))]
-    steps = [dict(coverage=c, distance=d, points_seen=p) for c, d, p in zip(coverage, distance, seen, strict=True)]
+    steps = [dict(coverage=c, distance=d, points_seen=p)
+             for c, d, p in zip(coverage, distance, seen, strict=True)]
     return dict(planner=planner, model=model, object_class=cls, seed=seed, points_seen=seen[-1],
-                coverage=coverage[-1], distance=distance[-1], views=len(steps), collisions=collisions, steps=steps)
+                coverage=coverage[-1], distance=distance[-1], views=len(steps), collisions=collisions,
+                steps=steps)
 
 
 def test_step_auc_of_a_known_curve():
     assert bm.step_auc([0, 10], [0.5, 1.0]) == pytest.approx(0.5)
     assert bm.step_auc([0, 10], [0.5, 1.0], x_max=20) == pytest.approx(0.75)
-    assert bm.step_auc([0, 5, 15], [0.2, 0.6, 1.0], x_max=20) == pytest.approx((0.2 * 5 + 0.6 * 10 + 1.0 * 5) / 20)
+    expected = (0.2 * 5 + 0.6 * 10 + 1.0 * 5) / 20
+    assert bm.step_auc([0, 5, 15], [0.2, 0.6, 1.0], x_max=20) == pytest.approx(expected)
     assert bm.step_auc([0], [0.4]) == pytest.approx(0.4)
 
 
@@ -51,23 +52,21 @@ def test_improvement_percent():
     assert math.isnan(bm.improvement_pct(5, 0))
 
 
-def test_table2_reproduces_the_papers_mean_improvement():
+def test_table2_per_model_improvement_and_means():
     records = []
-    for cls, models in PAPER.items():
+    for cls, models in HAND.items():
         for k, (ours, base) in enumerate(models):
-            model = f"{cls}-{k}"
-            records.append(record("prednbv", model, [0.9], [0.0], seen=[ours], cls=cls))
-            records.append(record("frontier", model, [0.8], [0.0], seen=[base], cls=cls))
+            records.append(record("prednbv", f"{cls}-{k}", [0.9], [0.0], seen=[ours], cls=cls))
+            records.append(record("frontier", f"{cls}-{k}", [0.8], [0.0], seen=[base], cls=cls))
     rows = bm.table2(bm.summarize(records))
-    assert len(rows) == 20
-    assert rows[0].improvement == pytest.approx(100 * (11922 - 9657) / 9657)
+    assert [r.improvement for r in rows] == pytest.approx([25, 50, 0, -10, 10, 30])
     means = bm.class_means(rows)
-    assert [m.object_class for m in means] == [*PAPER, "all"]
-    assert means[-1].improvement == pytest.approx(25.46, abs=0.01)
-    assert means[3].ours == pytest.approx((3421 + 4545) / 2)
+    assert [m.object_class for m in means] == [*HAND, "all"]
+    assert [m.improvement for m in means] == pytest.approx([37.5, 0, 10, 105 / 6])
+    assert means[0].ours == pytest.approx(212.5) and means[2].baseline == pytest.approx(100)
     text = bm.table2_markdown(rows, means)
-    assert "| airplane | airplane-0 | 11922 | 9657 | 23.45 % |" in text
-    assert "**25.46 %**" in text
+    assert "| airplane | airplane-0 | 125 | 100 | 25.00 % |" in text
+    assert "| **all** | mean of 6 | 139 | 113 | **17.50 %** |" in text
 
 
 def test_table2_averages_seeds_and_skips_models_without_both_planners():
@@ -76,7 +75,8 @@ def test_table2_averages_seeds_and_skips_models_without_both_planners():
                record("frontier", "a", [1.0], [0.0], seen=[100]),
                record("prednbv", "b", [1.0], [0.0], seen=[50])]
     rows = bm.table2(bm.summarize(records))
-    assert [(r.model, r.ours, r.baseline, r.improvement) for r in rows] == [("a", 120.0, 100.0, pytest.approx(20.0))]
+    got = [(r.model, r.ours, r.baseline, r.improvement) for r in rows]
+    assert got == [("a", 120.0, 100.0, pytest.approx(20.0))]
 
 
 def test_summaries_share_a_common_range_per_model():
@@ -91,7 +91,8 @@ def test_summaries_share_a_common_range_per_model():
 
 def test_planner_table_and_oracle_ratio(tmp_path):
     records = [record("oracle", "a", [0.5, 1.0], [0.0, 10.0]), record("oracle", "b", [0.8], [0.0]),
-               record("prednbv", "a", [0.5, 0.9], [0.0, 5.0], collisions=1), record("prednbv", "b", [0.4], [0.0])]
+               record("prednbv", "a", [0.5, 0.9], [0.0, 5.0], collisions=1),
+               record("prednbv", "b", [0.4], [0.0])]
     rows = {r.planner: r for r in bm.planner_table(bm.summarize(records))}
     pred = rows["prednbv"]
     assert pred.oracle_coverage == pytest.approx((0.9 / 1.0 + 0.4 / 0.8) / 2)

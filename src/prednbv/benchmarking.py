@@ -1,13 +1,13 @@
 """Aggregating NBV episodes into the paper's Table II and the usual NBV-comparison figures.
 
-Every function here is pure: it takes episode results as plain dictionaries (``EpisodeRecord.to_json()`` or the
-JSON files ``prednbv run`` / ``prednbv benchmark`` write) and returns numbers or rows.
+Every function here is pure: it takes episode results as plain dictionaries (``EpisodeRecord.to_json()`` or
+the JSON files ``prednbv run`` / ``prednbv benchmark`` write) and returns numbers or rows.
 
 - **Table II** (paper §V): points seen by Pred-NBV and by a baseline per model, the improvement
   ``100 · (ours − baseline) / baseline`` per model, per-class means and the mean over models (the paper's
   "+25.46 %" is the mean of the per-model improvements).
-- **Coverage curves**: coverage after each capture, against the number of views and against the distance flown;
-  coverage only changes when a view is captured, so the curve is a step function and its area is exact.
+- **Coverage curves**: coverage after each capture, against the number of views and against the distance
+  flown; coverage only changes when a view is captured, so the curve is a step function and its area is exact.
   The area under the curve is normalised by the range of the axis, so it is the mean coverage over that range
   (1 is "everything seen from the very start"). Curves of one model are compared over a common range: the
   longest episode of any planner on that model, each shorter curve holding its final value.
@@ -32,7 +32,8 @@ LEVELS = (0.80, 0.90, 0.95)
 class Curves(NamedTuple):
     """Per-capture curves of one episode, K = number of captures (the start view included).
 
-    views : (K,) float64, 1..K. distance : (K,) float64, metres flown before each capture (0 at the start view).
+    views : (K,) float64, 1..K.
+    distance : (K,) float64, metres flown before each capture (0 at the start view).
     coverage : (K,) float64 in [0, 1]. points_seen : (K,) float64, observed target voxels after each capture.
     """
 
@@ -45,7 +46,7 @@ class Curves(NamedTuple):
 class EpisodeSummary(NamedTuple):
     """The figures of one episode a comparison needs.
 
-    auc_views / auc_distance : normalised area under coverage vs views / vs distance (see the module docstring).
+    auc_views / auc_distance : normalised area under coverage vs views / vs distance (module docstring).
     views_to / distance_to : {level: views or metres to first reach that coverage, NaN if never}.
     """
 
@@ -75,7 +76,7 @@ class Table2Row(NamedTuple):
 
 
 def as_dict(record) -> dict:
-    """A record as a plain dict: accepts a dict, a JSON string, a path to a JSON file, or an object with to_json()."""
+    """A record as a plain dict, from a dict, a JSON string, a JSON file's path, or an object with to_json()."""
     if isinstance(record, dict):
         return record
     if hasattr(record, "to_json"):
@@ -136,7 +137,7 @@ def improvement_pct(ours: float, baseline: float) -> float:
 
 
 def summarize(records, levels=LEVELS) -> list[EpisodeSummary]:
-    """One :class:`EpisodeSummary` per record; AUCs use the longest episode on the same model as the common range."""
+    """One :class:`EpisodeSummary` per record; AUCs span the longest episode on the same model."""
     records = [as_dict(r) for r in records]
     curves = [episode_curves(r) for r in records]
     span = defaultdict(lambda: (0.0, 0))
@@ -163,7 +164,7 @@ def model_name(record: dict) -> str:
 
 
 def table2(summaries, ours: str = "prednbv", baseline: str = "frontier") -> list[Table2Row]:
-    """Table II rows, one per model that both planners ran on, in first-seen order; values are means over seeds."""
+    """Table II rows, one per model both planners ran on, in first-seen order; means over seeds."""
     seen = defaultdict(lambda: defaultdict(list))
     classes = {}
     for s in summaries:
@@ -178,7 +179,7 @@ def table2(summaries, ours: str = "prednbv", baseline: str = "frontier") -> list
 
 
 def class_means(rows) -> list[Table2Row]:
-    """Per-class mean of each Table II column (improvement: mean of the per-model improvements), then 'all'."""
+    """Per-class means of each Table II column (of the per-model improvements, too), then 'all'."""
     groups = defaultdict(list)
     for row in rows:
         groups[row.object_class].append(row)
@@ -192,7 +193,11 @@ def _mean_row(name: str, rows) -> Table2Row:
 
 
 class PlannerRow(NamedTuple):
-    """Means over all episodes of one planner; ``oracle_coverage`` = mean per-model coverage / oracle's (NaN if none)."""
+    """Means over all episodes of one planner.
+
+    oracle_coverage : mean over models of this planner's coverage / the oracle's (NaN without an oracle).
+    views_to / distance_to : means over the episodes that reached each level; ``reached`` counts them.
+    """
 
     planner: str
     episodes: int
@@ -210,7 +215,7 @@ class PlannerRow(NamedTuple):
 
 
 def planner_table(summaries, oracle: str = "oracle") -> list[PlannerRow]:
-    """One row per planner. Thresholds are means over the episodes that reached the level; ``reached`` counts them."""
+    """One :class:`PlannerRow` per planner, in first-seen order."""
     by_planner = defaultdict(list)
     for s in summaries:
         by_planner[s.planner].append(s)
@@ -226,15 +231,16 @@ def _per_model(group, field: str) -> dict:
 
 
 def _planner_row(name: str, group, oracle_cov: dict) -> PlannerRow:
-    mean = {f: float(np.mean([getattr(s, f) for s in group]))
-            for f in ("points_seen", "coverage", "distance", "views", "collisions", "auc_views", "auc_distance")}
+    fields = ("points_seen", "coverage", "distance", "views", "collisions", "auc_views", "auc_distance")
+    mean = {f: float(np.mean([getattr(s, f) for s in group])) for f in fields}
     own = _per_model(group, "coverage")
     ratios = [own[m] / oracle_cov[m] for m in own if oracle_cov.get(m)]
     levels = group[0].views_to.keys()
     return PlannerRow(name, len(group), oracle_coverage=float(np.mean(ratios)) if ratios else math.nan,
                       views_to={lv: _nanmean([s.views_to[lv] for s in group]) for lv in levels},
                       distance_to={lv: _nanmean([s.distance_to[lv] for s in group]) for lv in levels},
-                      reached={lv: int(sum(not math.isnan(s.views_to[lv]) for s in group)) for lv in levels}, **mean)
+                      reached={lv: sum(not math.isnan(s.views_to[lv]) for s in group) for lv in levels},
+                      **mean)
 
 
 def _nanmean(values) -> float:
@@ -257,8 +263,8 @@ def table2_markdown(rows, means=None, ours: str = "Pred-NBV", baseline: str = "B
     """Table II as a Markdown table: class, model, points seen by each planner, improvement %."""
     lines = [f"| Class | Model | Points seen {ours} | Points seen {baseline} | Improvement |",
              "|---|---|---:|---:|---:|"]
-    lines += [f"| {r.object_class} | {r.model} | {_fmt(r.ours)} | {_fmt(r.baseline)} | {_fmt(r.improvement, 2)} % |"
-              for r in rows]
+    lines += [f"| {r.object_class} | {r.model} | {_fmt(r.ours)} | {_fmt(r.baseline)} | "
+              f"{_fmt(r.improvement, 2)} % |" for r in rows]
     for r in means or ():
         lines.append(f"| **{r.object_class}** | {r.model} | {_fmt(r.ours)} | {_fmt(r.baseline)} | "
                      f"**{_fmt(r.improvement, 2)} %** |")
@@ -266,16 +272,16 @@ def table2_markdown(rows, means=None, ours: str = "Pred-NBV", baseline: str = "B
 
 
 def planner_markdown(rows) -> str:
-    """All planners side by side: means of points seen, coverage, distance, views, collisions, AUCs, thresholds."""
+    """All planners side by side: points seen, coverage, distance, views, collisions, AUCs, thresholds."""
     levels = list(rows[0].views_to) if rows else list(LEVELS)
-    head = ["planner", "episodes", "points seen", "coverage", "cov / oracle", "distance [m]", "views", "collisions",
-            "AUC views", "AUC distance"]
+    head = ["planner", "episodes", "points seen", "coverage", "cov / oracle", "distance [m]", "views",
+            "collisions", "AUC views", "AUC distance"]
     head += [f"views to {lv:.0%}" for lv in levels] + [f"metres to {lv:.0%}" for lv in levels]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" + "---:|" * (len(head) - 1)]
     for r in rows:
-        cells = [r.planner, str(r.episodes), _fmt(r.points_seen), _fmt(r.coverage, 3), _fmt(r.oracle_coverage, 3),
-                 _fmt(r.distance, 1), _fmt(r.views, 1), _fmt(r.collisions, 1), _fmt(r.auc_views, 3),
-                 _fmt(r.auc_distance, 3)]
+        cells = [r.planner, str(r.episodes), _fmt(r.points_seen), _fmt(r.coverage, 3),
+                 _fmt(r.oracle_coverage, 3), _fmt(r.distance, 1), _fmt(r.views, 1), _fmt(r.collisions, 1),
+                 _fmt(r.auc_views, 3), _fmt(r.auc_distance, 3)]
         cells += [f"{_fmt(r.views_to[lv], 1)} ({r.reached[lv]}/{r.episodes})" for lv in levels]
         cells += [_fmt(r.distance_to[lv], 1) for lv in levels]
         lines.append("| " + " | ".join(cells) + " |")
