@@ -78,8 +78,7 @@ class Scene:
 
         result = self.raycaster.cast_rays(o3d.core.Tensor.from_numpy(rays))
         t_hit = result["t_hit"].numpy()
-        ids = result["geometry_ids"].numpy()
-        labels = np.where(np.isfinite(t_hit), ids.astype(np.int32), NO_HIT)
+        labels = result["geometry_ids"].numpy().view(np.int32)  # Open3D's INVALID_ID, 2**32 - 1, reads as -1
         return t_hit, labels
 
     def surface_samples(self, count: int, seed: int = 0) -> np.ndarray:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import NamedTuple
+from functools import cached_property
 
 import numpy as np
 
@@ -12,24 +12,28 @@ from prednbv.errors import InvalidSensorConfig
 from prednbv.scene.scene import NO_HIT, TARGET, Scene
 
 
-class Frame(NamedTuple):
+class Frame:
     """One capture.
 
     points : (N, 3) float64, world frame — every ray that hit a surface within range.
     labels : (N,) int32 — which mesh each point lies on (0 target, k obstacle k).
     origin : (3,) float64 — the sensor position, world frame.
+    image : (H, W) float32 range or z-depth image, NaN where nothing was hit.
+    label_image : (H, W) int32 segmentation image, -1 where nothing was hit.
     misses : (M, 3) float64, world frame — for rays that hit nothing in range, the point at max range (free space
-        up to there; what an occupancy map needs).
-    image : (H, W) float32 range or z-depth image, NaN where nothing was hit (None for sensors without one).
-    label_image : (H, W) int32 segmentation image, -1 where nothing was hit (None likewise).
+        up to there; what an occupancy map needs). Computed on first use.
     """
 
-    points: np.ndarray
-    labels: np.ndarray
-    origin: np.ndarray
-    misses: np.ndarray
-    image: np.ndarray | None = None
-    label_image: np.ndarray | None = None
+    def __init__(self, points, labels, origin, image, label_image, miss_directions=None):
+        self.points, self.labels, self.origin = points, labels, origin
+        self.image, self.label_image = image, label_image
+        self._miss_directions = miss_directions
+
+    @cached_property
+    def misses(self) -> np.ndarray:
+        if self._miss_directions is None:
+            return np.zeros((0, 3))
+        return self.origin + self._miss_directions()
 
     @property
     def target_points(self) -> np.ndarray:
@@ -88,12 +92,20 @@ class Sensor(ABC):
         """(H*W, 3) float32 ray directions, sensor frame, row-major over the image."""
 
     def rays(self, T_world_sensor: np.ndarray) -> np.ndarray:
-        """(R, 6) float32 world-frame rays [origin, direction] for a sensor at ``T_world_sensor``."""
-        R = T_world_sensor[:3, :3].astype(np.float32)
-        rays = np.empty((len(self.directions), 6), dtype=np.float32)
-        rays[:, :3] = T_world_sensor[:3, 3]
-        np.matmul(self.directions, R.T, out=rays[:, 3:])
-        return rays
+        """(R, 6) float32 world-frame rays [origin, direction] for a sensor at ``T_world_sensor``.
+
+        One matrix product ``[1, d] @ M`` with M (4, 6) = [[origin, 0], [0, R^T]], so the rays come out contiguous.
+        """
+        M = np.zeros((4, 6), dtype=np.float32)
+        M[0, :3] = T_world_sensor[:3, 3]
+        M[1:, 3:] = T_world_sensor[:3, :3].T
+        return self._homogeneous_directions @ M
+
+    @cached_property
+    def _homogeneous_directions(self) -> np.ndarray:
+        """(R, 4) float32 rows [1, dx, dy, dz]."""
+        d = self.directions
+        return np.column_stack([np.ones(len(d), dtype=np.float32), d])
 
     def capture(self, scene: Scene, T_world_sensor: np.ndarray, rng: np.random.Generator | None = None) -> Frame:
         """Cast the sensor's rays from ``T_world_sensor`` (4, 4) into ``scene``.
@@ -105,13 +117,18 @@ class Sensor(ABC):
         if self.noise.active:
             t_hit = self._add_noise(t_hit, rng or np.random.default_rng(0))
         valid = (t_hit >= self.min_range) & (t_hit <= self.max_range)
-        hit_rays, t = rays[valid], t_hit[valid, None]
-        points = hit_rays[:, :3].astype(np.float64) + t * hit_rays[:, 3:]
-        miss = ~valid & ~(t_hit < self.min_range)
-        misses = rays[miss, :3].astype(np.float64) + self.max_range * rays[miss, 3:]
-        image = np.where(valid, t_hit, np.nan).reshape(self.image_shape)
+        hit = np.flatnonzero(valid)
+        hit_rays = rays[hit]
+        points = (hit_rays[:, :3] + t_hit[hit, None] * hit_rays[:, 3:]).astype(np.float64)
+        image = np.where(valid, t_hit, np.float32(np.nan)).reshape(self.image_shape)
         label_image = np.where(valid, labels, NO_HIT).reshape(self.image_shape)
-        return Frame(points, labels[valid], T_world_sensor[:3, 3].astype(np.float64), misses, image, label_image)
+        missed = ~valid & ~(t_hit < self.min_range)
+
+        def miss_directions():  # world-frame offsets to max range, computed only if asked for
+            return self.max_range * (self.directions[missed].astype(np.float64) @ T_world_sensor[:3, :3].T)
+
+        return Frame(points, labels[hit], T_world_sensor[:3, 3].astype(np.float64), image, label_image,
+                     miss_directions)
 
     def _add_noise(self, t_hit: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         lengths = np.linalg.norm(self.directions, axis=1)
