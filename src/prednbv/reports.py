@@ -1,0 +1,234 @@
+"""Reports people look at after an episode: PNG plots (matplotlib, Agg) and one self-contained interactive HTML page.
+
+Everything is drawn from an episode record — an ``EpisodeRecord`` (with its arrays: observed points, last
+prediction, last candidates, trajectory) or its JSON dictionary (``result.json``; the 3-D view then shows what the
+steps hold: the poses and flown paths).
+
+>>> files = write_report("runs/plane", record, scene)      # result.json, report.html, *.png
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from prednbv import viz
+from prednbv.benchmarking import as_dict, episode_curves
+
+STAGES = ("capture", "map_update", "prediction", "scoring", "path_planning")
+"""Stages of one NBV step whose wall time the episode loop records."""
+
+PLANNER_COLORS = {"prednbv": "#d62728", "frontier": "#1f77b4", "oracle": "#2ca02c", "observed": "#ff7f0e",
+                  "random": "#7f7f7f"}
+
+
+class ReportFiles(NamedTuple):
+    """What :func:`write_report` wrote."""
+
+    result: Path
+    html: Path
+    plots: tuple[Path, ...]
+
+
+def write_report(out_dir, record, scene=None, title: str | None = None) -> ReportFiles:
+    """Write ``result.json``, ``report.html`` and the PNG plots of one episode into ``out_dir``.
+
+    record : an ``EpisodeRecord`` or its JSON dict. scene : the ``Scene`` it ran in (for the meshes), optional.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    data = as_dict(record)
+    result = out / "result.json"
+    result.write_text(json.dumps(data, indent=1, default=_jsonable))
+    plots = write_plots(out, data)
+    page = write_html_report(out / "report.html", record, scene, title)
+    return ReportFiles(result, page, plots)
+
+
+def _jsonable(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot write {type(value).__name__} to JSON")
+
+
+# ------------------------------------------------------------------------------------------------------ PNG plots
+
+
+def write_plots(out_dir, record) -> tuple[Path, ...]:
+    """Points seen vs step, distance vs step and coverage vs distance as PNGs in ``out_dir``."""
+    c = episode_curves(record)
+    label = as_dict(record).get("planner", "")
+    out = Path(out_dir)
+    return (_line_png(out / "points_seen.png", c.views, c.points_seen, "view", "points seen (voxels)", label),
+            _line_png(out / "distance.png", c.views, c.distance, "view", "distance flown [m]", label),
+            _line_png(out / "coverage_vs_distance.png", c.distance, c.coverage, "distance flown [m]", "coverage",
+                      label, step=True))
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _line_png(path: Path, x, y, xlabel: str, ylabel: str, label: str, step: bool = False) -> Path:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5, 3.5), dpi=110)
+    _draw(ax, x, y, label, PLANNER_COLORS.get(label, "#333333"), step)
+    ax.set(xlabel=xlabel, ylabel=ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def _draw(ax, x, y, label, color, step):
+    if step:
+        ax.step(x, y, where="post", color=color, label=label, marker="o", markersize=3)
+    else:
+        ax.plot(x, y, color=color, label=label, marker="o", markersize=3)
+
+
+def plot_comparison(path, records, x: str = "distance", y: str = "coverage", title: str = "") -> Path:
+    """One PNG with the ``y`` vs ``x`` curve of each record (fields of :class:`~prednbv.benchmarking.Curves`)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
+    for rec in records:
+        c = episode_curves(rec)._asdict()
+        name = as_dict(rec).get("planner", "")
+        _draw(ax, c[x], c[y], name, PLANNER_COLORS.get(name), step=x == "distance")
+    ax.set(xlabel=_AXIS[x], ylabel=_AXIS[y], title=title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return Path(path)
+
+
+_AXIS = {"views": "views", "distance": "distance flown [m]", "coverage": "coverage",
+         "points_seen": "points seen (voxels)"}
+
+
+# ----------------------------------------------------------------------------------------------------- HTML report
+
+
+def episode_layers(record, scene=None) -> list:
+    """The 3-D layers of an episode: meshes, observed points, last prediction, candidates, flight path, views."""
+    layers = []
+    if scene is not None:
+        layers.append(viz.mesh_layer("target mesh", scene.target, "#bbbbbb", 0.3))
+        layers += [viz.mesh_layer(f"obstacle {k}", m, "#8d6e63", 0.25) for k, m in enumerate(scene.obstacles, 1)]
+    arrays = (("observed points", "observed_points", "#1f77b4", 2.0),
+              ("last prediction", "last_prediction", "#ff7f0e", 1.5))
+    for name, key, color, size in arrays:
+        points = _array(record, key)
+        if points is not None and len(points):
+            layers.append(viz.points_layer(name, points.reshape(-1, 3), color, size))
+    candidates = _positions(_array(record, "last_candidates"))
+    if candidates is not None and len(candidates):
+        layers.append(viz.points_layer("last candidates", candidates, "#9467bd", 4.0))
+    path = flight_path(record)
+    if len(path) > 1:
+        layers.append(viz.line_layer("flight path", path, "#d62728", 4.0))
+    views = view_positions(record)
+    if len(views):
+        layers.append(viz.points_layer("views", views, "#000000", 5.0))
+    return layers
+
+
+def _array(record, key):
+    value = getattr(record, key, None) if not isinstance(record, dict) else record.get(key)
+    return None if value is None else np.asarray(value, dtype=np.float64)
+
+
+def _positions(poses):
+    """(K, 3) positions from (K, 4, 4) poses or (K, 3) points."""
+    if poses is None or poses.size == 0:
+        return None
+    return poses[:, :3, 3] if poses.ndim == 3 else poses.reshape(-1, 3)
+
+
+def flight_path(record) -> np.ndarray:
+    """(P, 3) world-frame polyline of the flight: the record's trajectory, else its steps' paths in order."""
+    trajectory = _array(record, "trajectory")
+    if trajectory is not None and len(trajectory):
+        return _positions(trajectory)
+    parts = [np.asarray(s["path"], np.float64).reshape(-1, 3) for s in as_dict(record)["steps"] if s.get("path")]
+    return np.concatenate(parts) if parts else view_positions(record)
+
+
+def view_positions(record) -> np.ndarray:
+    """(K, 3) camera positions of the captures, from each step's pose."""
+    poses = [np.asarray(s["pose"], np.float64) for s in as_dict(record)["steps"] if s.get("pose") is not None]
+    if not poses:
+        return np.zeros((0, 3))
+    return np.stack([p.reshape(4, 4)[:3, 3] if p.size == 16 else p.reshape(-1)[:3] for p in poses])
+
+
+def step_figure(record):
+    """A plotly figure of the per-step figures: points seen, coverage vs distance, gain, wall time by stage."""
+    from plotly.subplots import make_subplots
+
+    c, steps = episode_curves(record), as_dict(record)["steps"]
+    fig = make_subplots(rows=2, cols=2, subplot_titles=("points seen per view", "coverage vs distance flown",
+                                                        "chosen gain / best gain", "wall time per view by stage"))
+    fig.add_scatter(x=c.views, y=c.points_seen, mode="lines+markers", name="points seen", row=1, col=1)
+    fig.add_scatter(x=c.distance, y=c.coverage, mode="lines+markers", line_shape="hv", name="coverage",
+                    row=1, col=2)
+    for key in ("gain", "max_gain"):
+        fig.add_scatter(x=c.views, y=[s.get(key) for s in steps], mode="lines+markers", name=key, row=2, col=1)
+    for stage in STAGES:
+        fig.add_bar(x=c.views, y=[(s.get("wall") or {}).get(stage, 0.0) for s in steps], name=f"{stage} [s]",
+                    row=2, col=2)
+    fig.update_layout(barmode="stack", height=700, margin=dict(l=40, r=20, t=60, b=40))
+    fig.update_xaxes(title_text="view", row=1, col=1)
+    fig.update_xaxes(title_text="distance [m]", row=1, col=2)
+    fig.update_xaxes(title_text="view", row=2, col=1)
+    fig.update_xaxes(title_text="view", row=2, col=2)
+    return fig
+
+
+SUMMARY_FIELDS = ("planner", "scene", "seed", "points_seen", "coverage", "distance", "views", "collisions",
+                  "wall_s", "stop_reason")
+
+
+def summary_html(record) -> str:
+    """An HTML table of the episode's headline figures."""
+    data = as_dict(record)
+    cells = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(_cell(data.get(k)))}</td></tr>"
+                    for k in SUMMARY_FIELDS if k in data)
+    return f"<table class='summary'>{cells}</table>"
+
+
+def _cell(value) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def write_html_report(path, record, scene=None, title: str | None = None) -> Path:
+    """One self-contained HTML page (plotly.js inlined): a summary table, the 3-D view, the per-step figures."""
+    data = as_dict(record)
+    title = title or f"{data.get('planner', '')} on {data.get('scene', '')}"
+    view = viz.figure(episode_layers(record, scene), title="3-D view").to_html(full_html=False,
+                                                                              include_plotlyjs=True)
+    steps = step_figure(record).to_html(full_html=False, include_plotlyjs=False)
+    page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+            f"<style>body{{font-family:sans-serif;margin:1em}} table.summary td,table.summary th"
+            f"{{padding:2px 10px;text-align:left}}</style></head><body><h1>{html.escape(title)}</h1>"
+            f"{summary_html(record)}{view}{steps}</body></html>")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(page)
+    return path

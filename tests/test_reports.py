@@ -1,0 +1,58 @@
+"""Reports from a hand-made episode record: files written, polylines and positions as the steps say."""
+
+import json
+
+import numpy as np
+import trimesh
+
+from prednbv import reports
+from prednbv.geometry import look_at
+from prednbv.scene.scene import Scene
+
+
+def hand_record():
+    eyes = [(10.0, 0, 2), (0, 10.0, 2), (-10.0, 0, 2)]
+    poses = [look_at(np.array(e), np.zeros(3)).tolist() for e in eyes]
+    paths = [[], [eyes[0], (10, 10, 2), eyes[1]], [eyes[1], eyes[2]]]
+    wall = dict(capture=0.01, map_update=0.02, prediction=0.0, scoring=0.03, path_planning=0.04)
+    steps = [dict(pose=p, path=[list(w) for w in path], points_seen=n, coverage=c, distance=d, gain=g, max_gain=g,
+                  wall=wall) for p, path, n, c, d, g in zip(poses, paths, (100, 180, 200), (0.4, 0.7, 0.75),
+                                                            (0.0, 20.0, 20.0 + np.hypot(10, 10)), (None, 80, 30),
+                                                            strict=True)]
+    return dict(planner="prednbv", scene="box", seed=0, points_seen=200, coverage=0.75, distance=steps[-1]["distance"],
+                views=3, collisions=0, wall_s=0.3, stop_reason="ratio", steps=steps)
+
+
+def test_flight_path_and_views_from_steps():
+    rec = hand_record()
+    np.testing.assert_allclose(reports.view_positions(rec), [(10, 0, 2), (0, 10, 2), (-10, 0, 2)], atol=1e-12)
+    path = reports.flight_path(rec)
+    assert path.shape == (5, 3)
+    np.testing.assert_allclose(path[1], (10, 10, 2))
+
+
+def test_arrays_of_a_record_take_precedence():
+    rec = hand_record() | dict(trajectory=[[0, 0, 0], [1, 1, 1]], last_candidates=np.tile(np.eye(4), (3, 1, 1)))
+    np.testing.assert_array_equal(reports.flight_path(rec), [[0, 0, 0], [1, 1, 1]])
+    names = [layer.name for layer in reports.episode_layers(rec)]
+    assert names == ["last candidates", "flight path", "views"]
+
+
+def test_write_report(tmp_path):
+    scene = Scene(trimesh.creation.box(extents=(2, 2, 2)), name="box")
+    rec = hand_record() | dict(observed_points=np.zeros((4, 3)))
+    files = reports.write_report(tmp_path / "out", rec, scene)
+    assert json.loads(files.result.read_text())["observed_points"] == [[0.0, 0.0, 0.0]] * 4
+    assert [p.name for p in files.plots] == ["points_seen.png", "distance.png", "coverage_vs_distance.png"]
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in files.plots)
+    page = files.html.read_text()
+    assert page.count("<script") >= 2 and "<script src=" not in page  # plotly.js inlined: opens offline
+    for name in ("target mesh", "observed points", "flight path", "coverage vs distance flown", "path_planning"):
+        assert name in page
+    assert "<th>stop_reason</th><td>ratio</td>" in page
+
+
+def test_comparison_plot(tmp_path):
+    other = hand_record() | dict(planner="frontier")
+    path = reports.plot_comparison(tmp_path / "cmp.png", [hand_record(), other])
+    assert path.read_bytes()[:4] == b"\x89PNG"
