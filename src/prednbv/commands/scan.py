@@ -32,9 +32,10 @@ def run(args) -> int:
     from prednbv.scene.build import make_scene
     from prednbv.sensors import make_sensor
 
-    scene_rng, scan_rng, noise_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(args.seed).spawn(3))
+    # make_scene draws from children 0 and 1 of SeedSequence(seed); the views and the noise use children 2 and 3
+    scan_rng, noise_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(args.seed).spawn(4)[2:])
     scene = make_scene(object_class=args.object, mesh=args.mesh, size=args.size, up=args.up,
-                       obstacles=args.obstacles, seed=scene_rng)
+                       obstacles=args.obstacles, seed=args.seed)
     sensor = make_sensor(args.sensor)
     voxel = args.voxel or float(scene.target.extents.max()) / 200
     result = scan(scene, sensor, orbit_poses(scene, args.views, scan_rng), voxel, noise_rng)
