@@ -1,0 +1,123 @@
+"""The planner extension point: ``Planner.select(state) -> ViewDecision``.
+
+Every planner (Pred-NBV, the frontier baseline, the oracle, random views, Pred-NBV on the observed cloud) sees
+the same :class:`PlannerState` and answers with a :class:`ViewDecision`, so the episode loop and the comparison
+are like for like.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from prednbv.observation import ObservedCloud
+from prednbv.planning.occupancy import OccupancyMap
+from prednbv.planning.paths import Path, PathPlanner
+
+STAGES = ("capture", "map_update", "prediction", "scoring", "path_planning")
+
+
+@dataclass
+class PlannerState:
+    """Everything a planner may know when it picks the next view.
+
+    observed : the target cloud seen so far (voxel-filtered), world frame.
+    occupancy : every capture so far, obstacles included.
+    pose : (4, 4) T_world_sensor of the robot now (an optical frame).
+    visited : (V, 3) positions of every capture so far, world frame, the current one last.
+    step : number of views taken after the first (0 before the first decision).
+    bounds : (2, 3) flight box [min, max], world frame; its lower z is the lowest altitude allowed.
+    sensor : the robot's sensor (its camera model scores views).
+    rng : this episode's planner generator (random choices, OMPL seeds).
+    safety_radius : metres paths keep from occupied voxels and from target points.
+    unknown_traversable : whether paths may cross voxels never observed.
+    plan_time : seconds of path planning allowed for all candidates of one decision.
+    """
+
+    observed: ObservedCloud
+    occupancy: OccupancyMap
+    pose: np.ndarray
+    visited: np.ndarray
+    step: int
+    bounds: np.ndarray
+    sensor: object
+    rng: np.random.Generator
+    safety_radius: float
+    unknown_traversable: bool = True
+    plan_time: float = 0.6
+
+    @property
+    def position(self) -> np.ndarray:
+        """(3,) the robot's position, world frame."""
+        return self.pose[:3, 3]
+
+    def path_planner(self, points: np.ndarray) -> PathPlanner:
+        """A :class:`PathPlanner` for this decision: occupied voxels plus (P, 3) target ``points`` as obstacles."""
+        return PathPlanner(self.occupancy, points, self.bounds, self.safety_radius, self.unknown_traversable,
+                           seed=int(self.rng.integers(2**31)), keep_free=self.position)
+
+
+class ViewDecision(NamedTuple):
+    """A planner's answer for one step.
+
+    index : chosen candidate, or None when no candidate can be flown to (``reason`` says why).
+    pose : (4, 4) T_world_sensor of the chosen view, or None.
+    gain : the chosen view's information gain (planner-specific units), or None.
+    path : the :class:`~prednbv.planning.paths.Path` to fly there, or None.
+    candidates : (K, 4, 4) every candidate pose considered.
+    gains : (K,) float information gain of each candidate.
+    reachable : (K,) bool whether a collision-free path to each candidate was found.
+    costs : (K,) float path length (or straight distance) per candidate, inf where unreachable.
+    paths : K paths (None where unreachable).
+    prediction : (P, 3) the cloud the views were scored against (None for planners without one).
+    reason : why ``index`` is None ('' otherwise).
+    timings : seconds per stage spent in ``select`` ({'prediction', 'scoring', 'path_planning'}).
+    """
+
+    index: int | None
+    pose: np.ndarray | None
+    gain: float | None
+    path: Path | None
+    candidates: np.ndarray
+    gains: np.ndarray
+    reachable: np.ndarray
+    costs: np.ndarray | None = None
+    paths: tuple = ()
+    prediction: np.ndarray | None = None
+    reason: str = ""
+    timings: dict = {}
+
+
+class Planner(ABC):
+    """A next-best-view planner.
+
+    ``reset(rng)`` starts an episode; ``select(state)`` returns the next view or None when the planner has
+    nothing left to propose (the episode then stops with that reason). ``name`` labels results.
+    """
+
+    name = "planner"
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Forget the last episode; ``rng`` is this episode's generator for the planner's own choices."""
+        self.rng = rng
+
+    @abstractmethod
+    def select(self, state: PlannerState) -> ViewDecision | None:
+        """The next view for ``state``."""
+
+    def candidates(self, state: PlannerState) -> np.ndarray:
+        """(K, 4, 4) candidate poses for ``state`` (the Gymnasium action space): paper rings about the
+        observed cloud unless a planner knows better."""
+        from prednbv.planning.candidates import ring_candidates
+
+        return ring_candidates(state.observed.points, bounds=state.bounds).poses
+
+
+def no_decision(reason: str, candidates: np.ndarray, gains=None, prediction=None, timings=None) -> ViewDecision:
+    """A :class:`ViewDecision` with no reachable view, recording ``reason``."""
+    k = len(candidates)
+    return ViewDecision(None, None, None, None, candidates, np.zeros(k) if gains is None else gains,
+                        np.zeros(k, dtype=bool), np.full(k, np.inf), (None,) * k, prediction, reason, timings or {})

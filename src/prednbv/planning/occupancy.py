@@ -1,0 +1,131 @@
+"""An OctoMap occupancy map of everything the sensor has seen (target and obstacles).
+
+Each capture is inserted with its sensor origin: voxels along every ray become free, voxels at hits occupied.
+Rays that hit nothing free space up to ``max_free_range`` (the whole sensor range is far more than planning
+needs and costs ~1 µs per voxel stepped). Queries are vectorised over (N, 3) world-frame points.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import octomap
+
+from prednbv.errors import ConfigError
+from prednbv.io import validate_points
+from prednbv.observation import _pack, voxel_keys
+
+UNKNOWN, FREE, OCCUPIED = -1, 0, 1
+_NEIGHBOURS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
+
+
+class OccupancyMap:
+    """Probabilistic occupancy over an ``octomap.OcTree``.
+
+    resolution : voxel edge in metres.
+    max_free_range : rays that hit nothing clear free space up to this range (metres); None clears up to the
+        sensor's max-range endpoints as given in ``frame.misses``.
+    """
+
+    def __init__(self, resolution: float, max_free_range: float | None = None):
+        if not (np.isfinite(resolution) and resolution > 0):
+            raise ConfigError(f"map resolution must be a positive number of metres, got {resolution}")
+        if max_free_range is not None and not (np.isfinite(max_free_range) and max_free_range > 0):
+            raise ConfigError(f"max_free_range must be positive metres or None, got {max_free_range}")
+        self.resolution = float(resolution)
+        self.max_free_range = max_free_range
+        self.tree = octomap.OcTree(self.resolution)
+        self._hit_keys = np.zeros(0, dtype=np.int64)
+        self._hit_centers = np.zeros((0, 3))
+        self._occupied = None
+
+    def insert(self, frame) -> None:
+        """Insert one :class:`prednbv.sensors.Frame`: its hits (all labels) and its missed rays."""
+        origin = np.asarray(frame.origin, dtype=np.float64)
+        if len(frame.points):
+            self.insert_hits(frame.points, origin)
+        if len(frame.misses):
+            self.insert_misses(frame.misses, origin)
+
+    def insert_hits(self, points: np.ndarray, origin: np.ndarray) -> None:
+        """Rays from ``origin`` (3,) to (N, 3) hit points: free along the ray, occupied at the end."""
+        points = validate_points(points, "hit points")
+        self.tree.insertPointCloud(points, np.asarray(origin, np.float64), discretize=True)
+        keys = _pack(voxel_keys(points, self.resolution))
+        keys, first = np.unique(keys, return_index=True)
+        new = ~np.isin(keys, self._hit_keys, assume_unique=True)
+        self._hit_keys = np.concatenate([self._hit_keys, keys[new]])
+        centers = (voxel_keys(points[first[new]], self.resolution) + 0.5) * self.resolution
+        self._hit_centers = np.concatenate([self._hit_centers, centers])
+        self._occupied = None
+
+    def insert_misses(self, endpoints: np.ndarray, origin: np.ndarray) -> None:
+        """Rays from ``origin`` towards (M, 3) max-range endpoints that hit nothing: free space only.
+
+        Rays are truncated at one common range, the nearer of ``max_free_range`` and the shortest miss (so no
+        ray is cleared past what it measured), thinned to one per voxel at that range, and inserted from twice as
+        far with OctoMap's ``maxrange`` so that no endpoint is marked occupied.
+        """
+        origin = np.asarray(origin, np.float64)
+        delta = np.asarray(endpoints, np.float64) - origin
+        length = np.linalg.norm(delta, axis=1)
+        keep = length > self.resolution
+        if not keep.any():
+            return
+        delta, length = delta[keep], length[keep]
+        reach = float(min(length.min(), self.max_free_range or np.inf))
+        unit = delta / length[:, None]
+        _, first = np.unique(_pack(voxel_keys(origin + reach * unit, self.resolution)), return_index=True)
+        self.tree.insertPointCloud(origin + 2 * reach * unit[first], origin, maxrange=reach)
+        self._occupied = None
+
+    def labels(self, points: np.ndarray) -> np.ndarray:
+        """(N,) int: -1 unknown, 0 free, 1 occupied for (N, 3) world-frame points."""
+        points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+        if len(points) == 0:
+            return np.zeros(0, dtype=np.int32)
+        return np.asarray(self.tree.getLabels(points))
+
+    def is_occupied(self, points: np.ndarray) -> np.ndarray:
+        """(N,) bool mask of points in occupied voxels."""
+        return self.labels(points) == OCCUPIED
+
+    def is_free(self, points: np.ndarray) -> np.ndarray:
+        """(N,) bool mask of points in observed-free voxels."""
+        return self.labels(points) == FREE
+
+    def is_unknown(self, points: np.ndarray) -> np.ndarray:
+        """(N,) bool mask of points in voxels never observed."""
+        return self.labels(points) == UNKNOWN
+
+    def occupied_centers(self) -> np.ndarray:
+        """(K, 3) float64 centres of occupied voxels, world frame.
+
+        Only voxels that ever held a hit can be occupied, so those are the ones queried.
+        """
+        if self._occupied is None:
+            self._occupied = self._hit_centers[self.is_occupied(self._hit_centers)]
+        return self._occupied
+
+    def frontier_voxels(self, bounds: np.ndarray) -> np.ndarray:
+        """(F, 3) centres of free voxels with at least one unknown 6-neighbour, inside ``bounds`` (2, 3).
+
+        The box is labelled on a dense grid at the map resolution, so keep it to the region of interest.
+        """
+        grid = self.grid_labels(bounds)
+        labels, centers = grid
+        unknown = np.pad(labels == UNKNOWN, 1, constant_values=False)
+        touches = np.zeros(labels.shape, dtype=bool)
+        inner = tuple(slice(1, -1) for _ in range(3))
+        for offset in _NEIGHBOURS:
+            touches |= np.roll(unknown, -offset, axis=(0, 1, 2))[inner]
+        frontier = (labels == FREE) & touches
+        return centers[frontier]
+
+    def grid_labels(self, bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Labels (X, Y, Z) int and centres (X, Y, Z, 3) of the voxel grid covering ``bounds`` (2, 3)."""
+        bounds = np.asarray(bounds, dtype=np.float64)
+        lo = np.floor(bounds[0] / self.resolution).astype(int)
+        hi = np.ceil(bounds[1] / self.resolution).astype(int)
+        axes = [(np.arange(a, b) + 0.5) * self.resolution for a, b in zip(lo, hi, strict=True)]
+        centers = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+        return self.labels(centers.reshape(-1, 3)).reshape(centers.shape[:3]), centers
