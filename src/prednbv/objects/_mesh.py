@@ -236,6 +236,11 @@ class MeshBuilder:
         return grounded(*self.arrays())
 
 
+def concat(parts: list[Part]) -> Part:
+    """Concatenate parts into one part (vertex indices offset, nothing merged)."""
+    return MeshBuilder().add(*parts).arrays()
+
+
 def grounded(vertices: np.ndarray, faces: np.ndarray) -> trimesh.Trimesh:
     """A mesh translated so its bounding box is centred at x = y = 0 with its minimum z at 0."""
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)

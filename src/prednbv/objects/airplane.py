@@ -16,7 +16,7 @@ import numpy as np
 import trimesh
 
 from prednbv.objects import _params
-from prednbv.objects._mesh import MeshBuilder, boxes, sections, struts
+from prednbv.objects._mesh import MeshBuilder, boxes, concat, sections, struts
 from prednbv.objects._params import param
 from prednbv.objects._wing import mirrored, panels
 
@@ -151,7 +151,7 @@ def _nacelle_tubes(front: np.ndarray, d: float, length_ratio: float):
     radius = 0.5 * d * np.array([0.85, 0.97, 1.0, 0.85, 0.55])
     parts = [sections("x", front[i, 0] - t * length, radius, radius, front[i, 1], front[i, 2], m=14)
              for i in range(len(front))]
-    return _concat(parts)
+    return concat(parts)
 
 
 def _propeller(f: _Frame, d: float):
@@ -211,10 +211,6 @@ def _engine_drop(p: AirplaneParams, f: _Frame) -> float:
     lowest = f.wing_le(np.array([p.engine_station * f.half]))[0, 2] - 1.25 * d
     return max(0.0, -0.9 * f.h - lowest)
 
-
-def _concat(parts):
-    """Concatenate parts into one part."""
-    return MeshBuilder().add(*parts).arrays()
 
 
 def build(params: AirplaneParams) -> trimesh.Trimesh:

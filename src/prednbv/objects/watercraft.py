@@ -17,7 +17,7 @@ import numpy as np
 import trimesh
 
 from prednbv.objects import _params
-from prednbv.objects._mesh import MeshBuilder, Part, boxes, loft, sections, struts
+from prednbv.objects._mesh import MeshBuilder, Part, boxes, concat, loft, sections, struts
 from prednbv.objects._params import param
 
 
@@ -104,7 +104,7 @@ def _funnels(p: WatercraftParams, xs: np.ndarray, z0: float, height: float, radi
     z = np.array([z0, z0 + height])
     parts = [sections("z", z, [1.3 * radius, 1.2 * radius], [0.8 * radius, 0.75 * radius], [x, x - 0.2 * height],
                       0.0, m=16) for x in xs]
-    return _concat(parts)
+    return concat(parts)
 
 
 def _containers(p: WatercraftParams, deck: float, x0: float, x1: float) -> Part:
@@ -182,10 +182,6 @@ def _sailboat(p: WatercraftParams, deck: float) -> list[Part]:
                                  [main_x + 0.2, 0, deck + 0.85 * main_h], [main_x + 0.4, 0, deck + 1.8]])))
     return parts
 
-
-def _concat(parts: list[Part]) -> Part:
-    """Concatenate parts into one part."""
-    return MeshBuilder().add(*parts).arrays()
 
 
 def build(params: WatercraftParams) -> trimesh.Trimesh:
