@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import os
 import pickle
+import re
 import tempfile
+import zipfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -56,6 +58,9 @@ def read_checkpoint(path: str | os.PathLike, map_location: Any = "cpu", trust_pi
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r} does not exist or is not a file")
+    if not _looks_like_torch_file(path):
+        raise CheckpointError(f"{str(path)!r} is not a PyTorch checkpoint (neither a torch zip archive nor a "
+                              "legacy torch pickle); give the .pth file written by training")
     try:
         if trust_pickle:
             obj = torch.load(path, map_location=map_location, weights_only=False)
@@ -63,23 +68,36 @@ def read_checkpoint(path: str | os.PathLike, map_location: Any = "cpu", trust_pi
             with torch.serialization.safe_globals(_numpy_safe_globals()):
                 obj = torch.load(path, map_location=map_location, weights_only=True)
     except pickle.UnpicklingError as exc:
-        if "weights_only" in str(exc) or "Weights only" in str(exc):
+        unsafe = re.search(r"Unsupported global: GLOBAL (\S+)", str(exc))
+        if unsafe:
             raise CheckpointError(
-                f"checkpoint {str(path)!r} refused: it holds pickled objects that need arbitrary code to load "
-                f"(torch.load(weights_only=True) says: {_first_line(exc)}). A PoinTr checkpoint needs only tensors, "
-                "numbers and dicts; re-save it with plain state dicts, or pass trust_pickle=True if you trust its "
-                "source") from exc
-        raise CheckpointError(f"{str(path)!r} is not a PyTorch checkpoint ({_first_line(exc)})") from exc
-    except (RuntimeError, OSError, EOFError, ValueError, AttributeError, ImportError) as exc:
-        raise CheckpointError(f"{str(path)!r} is not a readable PyTorch checkpoint ({_first_line(exc)})") from exc
+                f"checkpoint {str(path)!r} refused: it holds a pickled {unsafe.group(1)} object, which needs "
+                "arbitrary code to load (torch.load(weights_only=True) refuses it). A PoinTr checkpoint needs only "
+                "tensors, numbers and dicts: re-save it with plain state dicts, or pass trust_pickle=True if you "
+                "trust its source") from exc
+        raise CheckpointError(f"{str(path)!r} is not a readable PyTorch checkpoint ({_reason(exc)})") from exc
+    except (RuntimeError, OSError, EOFError, ValueError, AttributeError, ImportError, KeyError) as exc:
+        raise CheckpointError(f"{str(path)!r} is not a readable PyTorch checkpoint ({_reason(exc)})") from exc
     if not isinstance(obj, Mapping):
         raise CheckpointError(f"{str(path)!r} holds a {type(obj).__name__}, not a checkpoint dict")
     return dict(obj)
 
 
-def _first_line(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return text[0] if text else type(exc).__name__
+def _looks_like_torch_file(path: Path) -> bool:
+    """A torch zip archive (torch >= 1.6) or a legacy torch pickle (starts with a pickle protocol opcode)."""
+    if zipfile.is_zipfile(path):
+        return True
+    with open(path, "rb") as fh:
+        return fh.read(1) == b"\x80"
+
+
+def _reason(exc: BaseException) -> str:
+    """The informative line of a torch.load error."""
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    for ln in lines:
+        if "WeightsUnpickler error" in ln or "Unsupported" in ln:
+            return ln
+    return lines[0] if lines else type(exc).__name__
 
 
 def _state_dict_of(ckpt: Mapping[str, Any], path: str) -> dict[str, torch.Tensor]:

@@ -1,0 +1,45 @@
+"""``prednbv complete``: complete a partial point cloud with a PoinTr checkpoint."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+HELP = "complete a partial point cloud (.ply/.pcd/.npy/.xyz) with a PoinTr checkpoint; write the prediction"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--checkpoint", required=True, type=Path,
+                        help="PoinTr checkpoint: official format (base_model/model) or one prednbv wrote")
+    parser.add_argument("--config", metavar="FILE|NAME",
+                        help="model config: an official YAML file or a variant (pointr_pcn, pointr_shapenet55, "
+                             "pointr_small); default: the config stored in the checkpoint")
+    parser.add_argument("input", type=Path, help="observed points, world frame (.ply, .pcd, .npy, .xyz, .txt)")
+    parser.add_argument("-o", "--output", required=True, type=Path, help="predicted points (.ply, .pcd or .npy)")
+    parser.add_argument("--html", type=Path, help="also write a self-contained HTML view of input and prediction")
+    parser.add_argument("--num-input", type=int, default=2048, help="points fed to the model (default 2048)")
+    parser.add_argument("--device", default="cpu", help="torch device, e.g. cpu or cuda (default cpu)")
+
+
+def run(args) -> int:
+    from prednbv.completion.checkpoint import load_pointr
+    from prednbv.completion.completer import PoinTrCompleter
+    from prednbv.io import read_points, write_points
+
+    points = read_points(args.input)
+    model = load_pointr(args.checkpoint, args.config, map_location=args.device)
+    prediction = PoinTrCompleter(model, num_input=args.num_input, device=args.device).complete(points)
+    write_points(args.output, prediction)
+    if args.html:
+        _write_view(args.html, points, prediction, title=f"{args.input.name} completed by {args.checkpoint.name}")
+    print(f"completed {len(points)} points -> {len(prediction)} points: {args.output}"
+          + (f", {args.html}" if args.html else ""))
+    return 0
+
+
+def _write_view(path: Path, observed, predicted, title: str) -> Path:
+    """Input in grey-blue, prediction in orange, one self-contained plotly HTML file."""
+    from prednbv.viz import points_layer, write_html
+
+    layers = [points_layer("prediction", predicted, color="#ff7f0e", size=1.5),
+              points_layer("input", observed, color="#1f77b4", size=2.5)]
+    return write_html(path, layers, title=title)
