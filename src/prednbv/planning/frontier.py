@@ -1,0 +1,90 @@
+"""The frontier baseline: Aleotti et al. 2014 as the Pred-NBV paper modified it (§IV-C).
+
+Frontier voxels (free voxels next to unknown ones) of the occupancy map near the target are the information;
+frontiers next to observed target voxels (the segmentation) weigh ``target_weight`` times more. Candidates are the
+same three rings, about the observed cloud, each camera aimed at the observed centre; a view's gain is the weighted
+number of frontier voxels it sees (inside the image, not hidden behind observed points), and the reachable view
+with the highest gain is taken (ties: the shorter path). The episode's stop rule is the same as Pred-NBV's.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from prednbv.errors import ConfigError
+from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision
+from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates
+from prednbv.planning.scorer import ViewScorer, in_image, to_camera
+from prednbv.sensors.camera import DepthCamera
+
+
+class FrontierPlanner(Planner):
+    """Frontier-based NBV weighted toward the target.
+
+    target_weight : weight of a frontier voxel within ``near_target`` map voxels of an observed target point
+        (others weigh 1).
+    margin : the frontier search box is the observed cloud's box grown by ``margin`` × its largest extent.
+    near_target : in map voxels.
+    """
+
+    name = "frontier"
+
+    def __init__(self, target_weight: float = 10.0, margin: float = 0.25, near_target: float = 2.0,
+                 ring_heights: str = "paper", hpr_points: int | None = 3000):
+        if not (target_weight >= 1 and margin >= 0 and near_target > 0):
+            raise ConfigError(f"need target_weight >= 1, margin >= 0, near_target > 0; got {target_weight}, "
+                              f"{margin}, {near_target}")
+        if ring_heights not in RING_HEIGHTS:
+            raise ConfigError(f"ring_heights must be one of {RING_HEIGHTS}, got {ring_heights!r}")
+        self.target_weight, self.margin, self.near_target = target_weight, margin, near_target
+        self.ring_heights, self.hpr_points = ring_heights, hpr_points
+
+    def candidates(self, state: PlannerState) -> np.ndarray:
+        return ring_candidates(state.observed.points, self.ring_heights, bounds=state.bounds).poses
+
+    def frontiers(self, state: PlannerState) -> tuple[np.ndarray, np.ndarray]:
+        """(F, 3) frontier voxel centres near the target and their (F,) weights."""
+        points = state.observed.points
+        grow = self.margin * np.ptp(points, axis=0).max() + 2 * state.occupancy.resolution
+        box = np.stack([points.min(axis=0) - grow, points.max(axis=0) + grow])
+        box[0, 2] = max(box[0, 2], state.bounds[0, 2])
+        frontier = state.occupancy.frontier_voxels(box)
+        if len(frontier) == 0:
+            return frontier, np.zeros(0)
+        distance, _ = cKDTree(points).query(frontier, k=1)
+        near = distance <= self.near_target * state.occupancy.resolution
+        return frontier, np.where(near, self.target_weight, 1.0)
+
+    def gains(self, state: PlannerState, poses: np.ndarray, frontier: np.ndarray, weights: np.ndarray):
+        """(K,) weighted frontier voxels seen by each candidate (hidden-point removal over observed + frontier)."""
+        camera = state.sensor if isinstance(state.sensor, DepthCamera) else DepthCamera(480, 480, 90.0)
+        scorer = ViewScorer(camera, hpr_points=self.hpr_points)
+        cloud = np.concatenate([state.observed.points, frontier])
+        cam = to_camera(cloud, poses)
+        inside = in_image(camera, cam)
+        is_frontier = np.arange(len(cloud)) >= len(state.observed.points)
+        seen = scorer.visible(cloud, cam, inside & is_frontier) & inside & is_frontier
+        return seen[:, is_frontier].astype(np.float64) @ weights
+
+    def select(self, state: PlannerState) -> ViewDecision | None:
+        t0 = time.perf_counter()
+        poses = self.candidates(state)
+        frontier, weights = self.frontiers(state)
+        if len(frontier) == 0:
+            return None
+        gains = self.gains(state, poses, frontier, weights)
+        t1 = time.perf_counter()
+        paths = state.path_planner(state.observed.points).plan_many(state.position, poses[:, :3, 3],
+                                                                     state.plan_time)
+        timings = {"scoring": t1 - t0, "path_planning": time.perf_counter() - t1}
+        reachable = np.array([p is not None for p in paths])
+        costs = np.array([np.inf if p is None else p.length for p in paths])
+        if not reachable.any():
+            return no_decision(f"all {len(poses)} candidates unreachable", poses, gains, timings=timings)
+        order = np.lexsort((costs, -np.where(reachable, gains, -np.inf)))
+        k = int(order[0])
+        return ViewDecision(k, poses[k], float(gains[k]), paths[k], poses, gains, reachable, costs, tuple(paths),
+                            None, "", timings)

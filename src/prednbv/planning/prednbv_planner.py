@@ -1,0 +1,157 @@
+"""Pred-NBV (paper §III-B): score ring views against a predicted cloud and fly the shortest path among the views
+that keep at least τ of the best gain.
+
+Every difference of the authors' release is an option of :class:`PredNBVOptions` (``PredNBVOptions.release()``
+sets them all): pixel-count gain, the rule I > 0.90 (max I + 1), straight-line cost, their ring heights, the
+5 m revisit filter, a 1 cm "unobserved" radius and the 100 × diameter hidden-point-removal radius.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from prednbv.completion.base import Completer, IdentityCompleter
+from prednbv.errors import ConfigError
+from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision
+from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
+from prednbv.planning.scorer import GAINS, HPR_RADII, ViewScorer
+from prednbv.sensors.camera import DepthCamera
+
+THRESHOLDS = ("paper", "release")
+COSTS = ("path", "straight")
+
+# The "observed" baseline: Pred-NBV whose prediction is the observed cloud itself.
+ObservedCompleter = IdentityCompleter
+
+
+@dataclass(frozen=True)
+class PredNBVOptions:
+    """Pred-NBV settings; the defaults are the paper's."""
+
+    gain: str = "points"
+    """'points': unobserved visible predicted points (paper); 'pixels': distinct pixels they hit (release)."""
+    threshold: str = "paper"
+    """'paper': keep views with I >= tau · max I; 'release': keep views with I > 0.90 · (max I + 1)."""
+    tau: float | None = None
+    """The threshold fraction; None: 0.95 for 'paper', 0.90 for 'release'."""
+    cost: str = "path"
+    """'path': RRT-Connect path length (paper); 'straight': straight-line distance, RRT only rejects (release)."""
+    ring_heights: str = "paper"
+    """'paper': outer rings at centre ± 0.25 z-range; 'release': centre ± half the top height above it."""
+    revisit_radius: float | None = None
+    """Drop candidates within this many metres of a visited position (release: 5.0); None keeps all."""
+    unobserved_radius: float | None = None
+    """A predicted point is unobserved if no observed point is this near; None: the observed cloud's voxel."""
+    hpr_radius: str = "katz"
+    """'katz': R = farthest point × 10**hpr_exponent; 'release': R = 100 × the cloud's diameter."""
+    hpr_exponent: float = 2.0
+    hpr_points: int | None = 3000
+    """Points per candidate hull (None: the whole prediction, exact but slower)."""
+    prediction_obstacles: bool = True
+    """Treat the predicted points as obstacles for paths (besides observed points and occupied voxels)."""
+
+    def __post_init__(self):
+        for name, allowed in (("gain", GAINS), ("threshold", THRESHOLDS), ("cost", COSTS),
+                              ("ring_heights", RING_HEIGHTS), ("hpr_radius", HPR_RADII)):
+            if getattr(self, name) not in allowed:
+                raise ConfigError(f"PredNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
+        if self.tau is not None and not 0 < self.tau <= 1:
+            raise ConfigError(f"PredNBVOptions.tau must be in (0, 1] or None, got {self.tau}")
+        for name in ("revisit_radius", "unobserved_radius"):
+            value = getattr(self, name)
+            if value is not None and not (np.isfinite(value) and value > 0):
+                raise ConfigError(f"PredNBVOptions.{name} must be positive metres or None, got {value}")
+        ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
+
+    @classmethod
+    def release(cls) -> PredNBVOptions:
+        """Every setting as in the authors' released code."""
+        return cls(gain="pixels", threshold="release", cost="straight", ring_heights="release",
+                   revisit_radius=5.0, unobserved_radius=0.01, hpr_radius="release")
+
+    @property
+    def fraction(self) -> float:
+        return self.tau if self.tau is not None else (0.95 if self.threshold == "paper" else 0.90)
+
+
+def eligible(gains: np.ndarray, considered: np.ndarray, rule: str, fraction: float) -> np.ndarray:
+    """(K,) bool views that keep enough of the best gain among the ``considered`` ones."""
+    if not considered.any():
+        return considered
+    best = gains[considered].max()
+    keep = gains >= fraction * best if rule == "paper" else gains > fraction * (best + 1)
+    return keep & considered
+
+
+class PredNBVPlanner(Planner):
+    """Pred-NBV with any :class:`~prednbv.completion.base.Completer`.
+
+    completer : maps the observed cloud (world frame) to a predicted cloud (world frame).
+    options : :class:`PredNBVOptions` (None: the paper's settings).
+    name : label in results ('prednbv'; the baselines built on it use 'observed' and 'oracle').
+    """
+
+    def __init__(self, completer: Completer, options: PredNBVOptions | None = None, name: str = "prednbv"):
+        if not isinstance(completer, Completer):
+            raise ConfigError(f"completer must be a prednbv.completion.base.Completer, got {type(completer).__name__}")
+        if options is not None and not isinstance(options, PredNBVOptions):
+            raise ConfigError(f"options must be PredNBVOptions, got {type(options).__name__}")
+        self.completer, self.options, self.name = completer, options or PredNBVOptions(), name
+        self._cache = (None, None)
+
+    def predict(self, state: PlannerState) -> np.ndarray:
+        """(P, 3) the completer's prediction for ``state`` (cached per step); PlanningError if degenerate."""
+        key = (state.step, len(state.observed))
+        if self._cache[0] != key:
+            self._cache = (key, validate_prediction(self.completer.complete(state.observed.points)))
+        return self._cache[1]
+
+    def candidates(self, state: PlannerState) -> np.ndarray:
+        return ring_candidates(self.predict(state), self.options.ring_heights, bounds=state.bounds).poses
+
+    def scorer(self, state: PlannerState) -> ViewScorer:
+        o = self.options
+        camera = state.sensor if isinstance(state.sensor, DepthCamera) else None
+        return ViewScorer(camera, o.gain, o.unobserved_radius or state.observed.voxel_size, o.hpr_radius,
+                          o.hpr_exponent, o.hpr_points)
+
+    def select(self, state: PlannerState) -> ViewDecision:
+        o, timings = self.options, {}
+        t0 = time.perf_counter()
+        prediction = self.predict(state)
+        t1 = time.perf_counter()
+        poses = ring_candidates(prediction, o.ring_heights, bounds=state.bounds).poses
+        gains = self.scorer(state).score(prediction, state.observed.points, poses).gains
+        t2 = time.perf_counter()
+        obstacles = np.concatenate([state.observed.points, prediction]) if o.prediction_obstacles \
+            else state.observed.points
+        paths = state.path_planner(obstacles).plan_many(state.position, poses[:, :3, 3], state.plan_time)
+        timings.update(prediction=t1 - t0, scoring=t2 - t1, path_planning=time.perf_counter() - t2)
+        return self.decide(state, poses, gains, paths, prediction, timings)
+
+    def decide(self, state, poses, gains, paths, prediction, timings) -> ViewDecision:
+        """The shortest reachable view among those keeping enough of the best gain."""
+        reachable = np.array([p is not None for p in paths])
+        straight = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1)
+        length = np.array([np.inf if p is None else p.length for p in paths])
+        costs = np.where(reachable, straight if self.options.cost == "straight" else length, np.inf)
+        considered = reachable & self._not_revisited(poses, state)
+        if not considered.any():
+            why = "unreachable" if not reachable.any() else "unreachable or within revisit_radius of a visited pose"
+            return no_decision(f"all {len(poses)} candidates {why}", poses, gains, prediction, timings)
+        keep = eligible(gains, considered, self.options.threshold, self.options.fraction)
+        if not keep.any():
+            return no_decision(f"no candidate passes the release threshold (max gain {gains[considered].max():g})",
+                               poses, gains, prediction, timings)
+        k = int(np.flatnonzero(keep)[np.argmin(costs[keep])])
+        return ViewDecision(k, poses[k], float(gains[k]), paths[k], poses, gains, reachable, costs, tuple(paths),
+                            prediction, "", timings)
+
+    def _not_revisited(self, poses: np.ndarray, state: PlannerState) -> np.ndarray:
+        if self.options.revisit_radius is None or len(state.visited) == 0:
+            return np.ones(len(poses), dtype=bool)
+        d = np.linalg.norm(poses[:, None, :3, 3] - state.visited[None], axis=2).min(axis=1)
+        return d > self.options.revisit_radius

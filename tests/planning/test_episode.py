@@ -1,0 +1,93 @@
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+from prednbv.errors import ConfigError, PlanningError
+from prednbv.geometry import look_at
+from prednbv.planning import make_planner
+from prednbv.planning.episode import EpisodeConfig, EpisodeRunner, run_episode
+from prednbv.planning.prednbv_planner import PredNBVOptions, PredNBVPlanner
+from prednbv.scene.scene import Scene
+from prednbv.sensors import DepthCamera
+
+
+@pytest.fixture(scope="module")
+def scene():
+    box = trimesh.creation.box((2.0, 1.0, 1.0))
+    box.apply_translation([0, 0, 0.5])
+    return Scene(box, name="box")
+
+
+CAMERA = DepthCamera(96, 72)
+CONFIG = EpisodeConfig(max_steps=3, seed=1, surface_samples=4000, map_resolution=0.08)
+
+
+def test_oracle_episode_sees_more_and_never_collides(scene):
+    record = run_episode(scene, make_planner("oracle", scene=scene), CAMERA, CONFIG)
+    seen = [s.points_seen for s in record.steps]
+    assert record.collisions == 0 and record.views == len(seen) >= 2
+    assert all(b > a for a, b in zip(seen, seen[1:], strict=False)) and record.distance > 0
+    assert record.stop_reason
+    out = json.loads(json.dumps(record.to_json()))
+    assert out["steps"][1]["candidates"] == 36 and set(out["steps"][1]["timings"]) >= {"capture", "scoring"}
+    assert len(record.trajectory) >= record.views and record.last_prediction.shape[1] == 3
+
+
+def test_same_seed_same_episode(scene):
+    a, b = (run_episode(scene, make_planner("random"), CAMERA, CONFIG) for _ in range(2))
+    assert [s.index for s in a.steps] == [s.index for s in b.steps]
+    assert np.array_equal(a.trajectory, b.trajectory) and a.points_seen == b.points_seen
+
+
+def test_start_pose_that_misses_the_target(scene):
+    away = look_at([6.0, 0, 0.5], [12.0, 0, 0.5])
+    with pytest.raises(PlanningError, match="does not see the target"):
+        run_episode(scene, make_planner("random"), CAMERA, EpisodeConfig(start_pose=away))
+
+
+def test_all_candidates_unreachable_ends_the_episode(scene):
+    # a flight box too small to hold any candidate: the decision records why, the episode stops cleanly
+    runner = EpisodeRunner(scene, make_planner("oracle", scene=scene), CAMERA, CONFIG)
+    state = runner.reset()
+    state.bounds = np.stack([state.position - 0.01, state.position + 0.01])
+    assert runner.step(runner.planner.select(state)) is None
+    assert runner.done and "unreachable" in runner.stop_reason
+
+
+def test_runner_step_to_candidate(scene):
+    runner = EpisodeRunner(scene, make_planner("random"), CAMERA, CONFIG)
+    runner.reset()
+    assert runner.candidates().shape == (36, 4, 4)
+    step = runner.step_to(0)
+    assert step is None or step.step == 1
+
+
+def test_invalid_options():
+    with pytest.raises(ConfigError):
+        PredNBVOptions(gain="voxels")
+    with pytest.raises(ConfigError):
+        PredNBVOptions(revisit_radius=-1.0)
+    with pytest.raises(ConfigError):
+        PredNBVPlanner(completer=object())
+    with pytest.raises(ConfigError):
+        EpisodeConfig(stop_ratio=1.5)
+    with pytest.raises(ConfigError):
+        make_planner("greedy")
+    assert PredNBVOptions.release().threshold == "release"
+
+
+
+
+def test_degenerate_prediction_is_a_planning_error(scene):
+    from prednbv.completion.base import Completer
+
+    class OneSpot(Completer):
+        def complete(self, points):
+            return np.zeros((100, 3))
+
+    runner = EpisodeRunner(scene, PredNBVPlanner(OneSpot()), CAMERA, CONFIG)
+    state = runner.reset()
+    with pytest.raises(PlanningError, match="one spot"):
+        runner.planner.select(state)

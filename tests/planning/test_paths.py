@@ -1,0 +1,48 @@
+import numpy as np
+import pytest
+
+from prednbv.errors import ConfigError
+from prednbv.planning.paths import PathPlanner
+
+BOUNDS = np.array([[-5.0, -5, 0], [5, 5, 5]])
+
+
+def _wall():
+    # a wall x = 0, |y| <= 3, z in [0, 5]: the way round is via |y| > 3 (from (-2, 0, 1) to (2, 0, 1))
+    y, z = np.meshgrid(np.linspace(-3, 3, 61), np.linspace(0, 5, 51))
+    return np.stack([np.zeros(y.size), y.ravel(), z.ravel()], axis=1)
+
+
+def test_path_around_wall_is_longer_and_clear():
+    planner = PathPlanner(None, _wall(), BOUNDS, safety_radius=0.3, seed=3)
+    start, goal = np.array([-2.0, 0, 1]), np.array([2.0, 0, 1])
+    path = planner.plan(start, goal, time_limit=1.0)
+    assert path is not None and path.length > 4.0 + 1.0
+    assert np.allclose(path.waypoints[0], start) and np.allclose(path.waypoints[-1], goal)
+    assert planner.segments_valid(path.waypoints[:-1], path.waypoints[1:]).all()
+    assert np.abs(path.waypoints[:, 1]).max() > 3.0
+
+
+def test_straight_path_when_clear():
+    planner = PathPlanner(None, _wall(), BOUNDS, safety_radius=0.3)
+    path = planner.plan(np.array([-2.0, 0, 1]), np.array([-2.0, 2, 3]))
+    assert len(path.waypoints) == 2 and path.length == pytest.approx(np.sqrt(8))
+
+
+def test_goal_inside_obstacle_is_unreachable():
+    planner = PathPlanner(None, _wall(), BOUNDS, safety_radius=0.3)
+    paths = planner.plan_many(np.array([-2.0, 0, 1]), np.array([[0.1, 0, 1], [-2, 1, 1], [9, 0, 1]]), 0.5)
+    assert paths[0] is None and paths[1] is not None and paths[2] is None
+
+
+def test_same_seed_same_path():
+    a, b = (PathPlanner(None, _wall(), BOUNDS, 0.3, seed=7).plan(np.array([-2.0, 0, 1]), np.array([2.0, 0, 1]), 1.0)
+            for _ in range(2))
+    assert np.array_equal(a.waypoints, b.waypoints)
+
+
+def test_bad_planner_settings():
+    with pytest.raises(ConfigError):
+        PathPlanner(None, _wall(), BOUNDS, safety_radius=0)
+    with pytest.raises(ConfigError):
+        PathPlanner(None, _wall(), BOUNDS[::-1], safety_radius=0.3)
