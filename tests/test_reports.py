@@ -15,8 +15,8 @@ def hand_record():
     poses = [look_at(np.array(e), np.zeros(3)).tolist() for e in eyes]
     paths = [[], [eyes[0], (10, 10, 2), eyes[1]], [eyes[1], eyes[2]]]
     wall = dict(capture=0.01, map_update=0.02, prediction=0.0, scoring=0.03, path_planning=0.04)
-    steps = [dict(pose=p, path=[list(w) for w in path], points_seen=n, coverage=c, distance=d, gain=g, max_gain=g,
-                  wall=wall) for p, path, n, c, d, g in zip(poses, paths, (100, 180, 200), (0.4, 0.7, 0.75),
+    steps = [dict(pose=p, waypoints=[list(w) for w in path], points_seen=n, coverage=c, distance=d, gain=g, max_gain=g,
+                  timings=wall) for p, path, n, c, d, g in zip(poses, paths, (100, 180, 200), (0.4, 0.7, 0.75),
                                                             (0.0, 20.0, 20.0 + np.hypot(10, 10)), (None, 80, 30),
                                                             strict=True)]
     return dict(planner="prednbv", scene="box", seed=0, points_seen=200, coverage=0.75, distance=steps[-1]["distance"],
@@ -41,7 +41,7 @@ def test_arrays_of_a_record_take_precedence():
 def test_write_report(tmp_path):
     scene = Scene(trimesh.creation.box(extents=(2, 2, 2)), name="box")
     rec = hand_record() | dict(observed_points=np.zeros((4, 3)))
-    files = reports.write_report(tmp_path / "out", rec, scene)
+    files = reports.write_report(tmp_path / "out", rec, scene, extra=dict(mesh="box.obj"))
     assert json.loads(files.result.read_text())["observed_points"] == [[0.0, 0.0, 0.0]] * 4
     assert [p.name for p in files.plots] == ["points_seen.png", "distance.png", "coverage_vs_distance.png"]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in files.plots)
@@ -49,7 +49,8 @@ def test_write_report(tmp_path):
     assert page.count("<script") >= 2 and "<script src=" not in page  # plotly.js inlined: opens offline
     for name in ("target mesh", "observed points", "flight path", "coverage vs distance flown", "path_planning"):
         assert name in page
-    assert "<th>stop_reason</th><td>ratio</td>" in page
+    assert "<th>stop_reason</th><td>ratio</td>" in page and "<th>mesh</th><td>box.obj</td>" in page
+    assert json.loads(files.result.read_text())["mesh"] == "box.obj"
 
 
 def test_comparison_plot(tmp_path):

@@ -34,18 +34,19 @@ class ReportFiles(NamedTuple):
     plots: tuple[Path, ...]
 
 
-def write_report(out_dir, record, scene=None, title: str | None = None) -> ReportFiles:
+def write_report(out_dir, record, scene=None, title: str | None = None, extra: dict | None = None) -> ReportFiles:
     """Write ``result.json``, ``report.html`` and the PNG plots of one episode into ``out_dir``.
 
     record : an ``EpisodeRecord`` or its JSON dict. scene : the ``Scene`` it ran in (for the meshes), optional.
+    extra : more fields for ``result.json`` and the summary table (e.g. the mesh file, the completer).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    data = as_dict(record)
+    data = {**as_dict(record), **(extra or {})}
     result = out / "result.json"
     result.write_text(json.dumps(data, indent=1, default=_jsonable))
     plots = write_plots(out, data)
-    page = write_html_report(out / "report.html", record, scene, title)
+    page = write_html_report(out / "report.html", record, scene, title, extra)
     return ReportFiles(result, page, plots)
 
 
@@ -166,7 +167,8 @@ def flight_path(record) -> np.ndarray:
     trajectory = _array(record, "trajectory")
     if trajectory is not None and len(trajectory):
         return _positions(trajectory)
-    parts = [np.asarray(s["path"], np.float64).reshape(-1, 3) for s in as_dict(record)["steps"] if s.get("path")]
+    parts = [np.asarray(s["waypoints"], np.float64).reshape(-1, 3) for s in as_dict(record)["steps"]
+             if s.get("waypoints")]
     return np.concatenate(parts) if parts else view_positions(record)
 
 
@@ -191,7 +193,7 @@ def step_figure(record):
     for key in ("gain", "max_gain"):
         fig.add_scatter(x=c.views, y=[s.get(key) for s in steps], mode="lines+markers", name=key, row=2, col=1)
     for stage in STAGES:
-        fig.add_bar(x=c.views, y=[(s.get("wall") or {}).get(stage, 0.0) for s in steps], name=f"{stage} [s]",
+        fig.add_bar(x=c.views, y=[(s.get("timings") or {}).get(stage, 0.0) for s in steps], name=f"{stage} [s]",
                     row=2, col=2)
     fig.update_layout(barmode="stack", height=700, margin=dict(l=40, r=20, t=60, b=40))
     fig.update_xaxes(title_text="view", row=1, col=1)
@@ -201,8 +203,8 @@ def step_figure(record):
     return fig
 
 
-SUMMARY_FIELDS = ("planner", "scene", "seed", "points_seen", "coverage", "distance", "views", "collisions",
-                  "wall_s", "stop_reason")
+SUMMARY_FIELDS = ("planner", "scene", "mesh", "completer", "seed", "points_seen", "coverage", "distance", "views",
+                  "collisions", "wall_s", "stop_reason")
 
 
 def summary_html(record) -> str:
@@ -217,9 +219,9 @@ def _cell(value) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def write_html_report(path, record, scene=None, title: str | None = None) -> Path:
+def write_html_report(path, record, scene=None, title: str | None = None, extra: dict | None = None) -> Path:
     """One self-contained HTML page (plotly.js inlined): a summary table, the 3-D view, the per-step figures."""
-    data = as_dict(record)
+    data = {**as_dict(record), **(extra or {})}
     title = title or f"{data.get('planner', '')} on {data.get('scene', '')}"
     view = viz.figure(episode_layers(record, scene), title="3-D view").to_html(full_html=False,
                                                                               include_plotlyjs=True)
@@ -227,7 +229,7 @@ def write_html_report(path, record, scene=None, title: str | None = None) -> Pat
     page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>body{{font-family:sans-serif;margin:1em}} table.summary td,table.summary th"
             f"{{padding:2px 10px;text-align:left}}</style></head><body><h1>{html.escape(title)}</h1>"
-            f"{summary_html(record)}{view}{steps}</body></html>")
+            f"{summary_html(data)}{view}{steps}</body></html>")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(page)

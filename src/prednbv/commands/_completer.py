@@ -1,0 +1,65 @@
+"""The completer the ``prednbv`` planner uses from the command line: the shipped PoinTr-C checkpoint if present.
+
+``--checkpoint FILE`` overrides it; without either, the planner falls back to the observed cloud (no prediction)
+and says so in one line on stderr.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import NamedTuple
+
+CHECKPOINT_DIR = Path(__file__).resolve().parents[1] / "checkpoints"
+DEFAULT_CHECKPOINT = CHECKPOINT_DIR / "pointr_c_small.pth"
+"""The PoinTr-C checkpoint shipped with the package (trained on the procedural objects)."""
+
+
+class CompleterChoice(NamedTuple):
+    """A completer and what it is, for results and reports ("PoinTr-C (pointr_c_small.pth)", "observed cloud")."""
+
+    completer: object
+    description: str
+
+
+def default_completer(checkpoint=None, device: str = "cpu", warn=None) -> CompleterChoice:
+    """The completer for the ``prednbv`` planner.
+
+    checkpoint : a PoinTr checkpoint file; None uses :data:`DEFAULT_CHECKPOINT` when it exists.
+    warn : called with a one-line message when falling back (default: print it on stderr).
+    Raises InputFileError for a given checkpoint that does not exist, CheckpointError if it cannot be loaded.
+    """
+    from prednbv.errors import InputFileError
+
+    if checkpoint is not None:
+        path = Path(checkpoint)
+        if not path.is_file():
+            raise InputFileError(f"{path}: no such checkpoint file; pass a PoinTr .pth file or leave out --checkpoint")
+        return CompleterChoice(load_completer(path, device), f"PoinTr ({path.name})")
+    if DEFAULT_CHECKPOINT.is_file():
+        return CompleterChoice(load_completer(DEFAULT_CHECKPOINT, device), f"PoinTr-C ({DEFAULT_CHECKPOINT.name})")
+    from prednbv.completion.base import IdentityCompleter
+
+    message = (f"warning: no shipped PoinTr-C checkpoint at {DEFAULT_CHECKPOINT}; the prednbv planner predicts "
+               "with the observed cloud itself (pass --checkpoint FILE for a trained model)")
+    (warn or _stderr)(message)
+    return CompleterChoice(IdentityCompleter(), "observed cloud (no checkpoint)")
+
+
+def load_completer(path: Path, device: str = "cpu"):
+    """A PoinTrCompleter from ``path``: its stored config, else the YAML of the same stem beside it."""
+    from prednbv.completion import PoinTrCompleter, load_pointr
+    from prednbv.errors import ConfigError
+
+    try:
+        model = load_pointr(path, map_location=device)
+    except ConfigError:
+        yaml = path.with_suffix(".yaml")
+        if not yaml.is_file():
+            raise
+        model = load_pointr(path, config=str(yaml), map_location=device)
+    return PoinTrCompleter(model, device=device)
+
+
+def _stderr(message: str) -> None:
+    print(message, file=sys.stderr)
