@@ -28,7 +28,7 @@ def test_oracle_episode_sees_more_and_never_collides(scene):
     record = run_episode(scene, make_planner("oracle", scene=scene), CAMERA, CONFIG)
     seen = [s.points_seen for s in record.steps]
     assert record.collisions == 0 and record.views == len(seen) >= 2
-    assert all(b > a for a, b in zip(seen, seen[1:], strict=False)) and record.distance > 0
+    assert all(b >= a for a, b in zip(seen, seen[1:], strict=False)) and seen[-1] > seen[0] and record.distance > 0
     assert record.stop_reason
     out = json.loads(json.dumps(record.to_json()))
     assert out["steps"][1]["candidates"] == 36 and set(out["steps"][1]["timings"]) >= {"capture", "scoring"}

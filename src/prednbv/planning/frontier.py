@@ -33,7 +33,7 @@ class FrontierPlanner(Planner):
     name = "frontier"
 
     def __init__(self, target_weight: float = 10.0, margin: float = 0.25, near_target: float = 2.0,
-                 ring_heights: str = "paper", hpr_points: int | None = 3000):
+                 ring_heights: str = "paper", hpr_points: int | None = None):
         if not (target_weight >= 1 and margin >= 0 and near_target > 0):
             raise ConfigError(f"need target_weight >= 1, margin >= 0, near_target > 0; got {target_weight}, "
                               f"{margin}, {near_target}")

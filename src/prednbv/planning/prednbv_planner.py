@@ -48,8 +48,9 @@ class PredNBVOptions:
     hpr_radius: str = "katz"
     """'katz': R = farthest point × 10**hpr_exponent; 'release': R = 100 × the cloud's diameter."""
     hpr_exponent: float = 2.0
-    hpr_points: int | None = 3000
-    """Points per candidate hull (None: the whole prediction, exact but slower)."""
+    hpr_points: int | None = None
+    """Points drawn per candidate hull (None, the default: the whole prediction, exact). Drawing fewer is faster
+    but HPR is density-sensitive: 3000 of 16k points overstate gains by ~40 % (benchmarks/RESULTS.md)."""
     prediction_obstacles: bool = True
     """Treat the predicted points as obstacles for paths (besides observed points and occupied voxels)."""
 

@@ -7,8 +7,9 @@ camera image. The authors' release counts instead the distinct pixels those poin
 
 Hidden-point removal flips the cloud about a sphere of radius R centred on the camera (p -> p + 2 (R - |p|) p/|p|)
 and keeps the points on the convex hull of the flipped cloud and the camera centre. The hull per candidate is the
-one step that cannot be vectorised; it is computed on ``hpr_points`` points drawn from the prediction (the rest
-take the visibility of their nearest drawn point), everything else is numpy over (K, N).
+one step that cannot be vectorised (scipy's Qhull, about as fast as Open3D's); everything else is numpy over
+(K, N). ``hpr_points`` draws fewer points per hull (the rest take the visibility of their nearest drawn point):
+faster, but HPR is density-sensitive and gains then come out too high (see benchmarks/RESULTS.md).
 """
 
 from __future__ import annotations
@@ -101,12 +102,12 @@ class ViewScorer:
     gain : 'points' (paper: count) or 'pixels' (release: distinct pixels hit on a 480×480, 90° image).
     unobserved_radius : metres; a predicted point is unobserved if no observed point is this near (release: 1 cm).
     hpr_radius : 'katz' (R = farthest point × 10**hpr_exponent) or 'release' (R = 100 × the cloud's diameter).
-    hpr_points : points drawn for the convex hull per candidate (None: all, exact but slower).
+    hpr_points : points drawn for the convex hull per candidate (None, the default: all, exact).
     seed : for drawing those points (fixed, so scores are deterministic).
     """
 
     def __init__(self, camera: DepthCamera | None = None, gain: str = "points", unobserved_radius: float = 0.01,
-                 hpr_radius: str = "katz", hpr_exponent: float = 2.0, hpr_points: int | None = 3000,
+                 hpr_radius: str = "katz", hpr_exponent: float = 2.0, hpr_points: int | None = None,
                  seed: int = 0):
         if gain not in GAINS:
             raise ConfigError(f"gain must be one of {GAINS}, got {gain!r}")
