@@ -1,0 +1,159 @@
+"""``prednbv/NBV-v0``: the NBV episode loop as a Gymnasium environment.
+
+An action picks one of the current candidate views (the paper's 36 ring views about the observed cloud, or about a
+planner's prediction); the robot plans a collision-free path there, flies it and captures. The reward is the
+coverage the view added. ``terminated`` is the paper's stop rule (points seen before / after a step >= 0.95) or an
+unreachable pick; the view budget is a wrapper (``gymnasium.wrappers.TimeLimit``, set by ``max_episode_steps``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from prednbv.errors import ConfigError
+
+DEFAULT_VIEW_BUDGET = 20
+"""Views after the first before the TimeLimit wrapper truncates (``gym.make(..., max_episode_steps=N)``)."""
+
+NUM_CANDIDATES = 36
+"""Candidate views per step: three rings every 30° (paper §III-B)."""
+
+_NO_RUNNER_BUDGET = 10**6
+
+
+class NBVEnv(gymnasium.Env):
+    """Next-best-view planning around one object.
+
+    Parameters
+    ----------
+    object_class : str, optional
+        A procedural class (:data:`prednbv.objects.CLASSES`); default 'airplane' when no ``mesh`` is given.
+    mesh : path, optional
+        A mesh file or ShapeNetCore folder instead of a class (``size``, ``up`` as in ``prednbv run``).
+    obstacles : int or 'airport'
+        Obstacles around the target.
+    scene_seed : int, optional
+        A fixed scene. None (default): every ``reset`` draws a new scene (object instance and obstacle layout)
+        from ``self.np_random``.
+    planner : str or Planner
+        Whose candidate set is the action space ('random': rings about the observed cloud; 'prednbv'/'observed'/
+        'oracle': rings about their prediction). A name is built with :func:`prednbv.planning.make_planner`.
+    completer : Completer, optional
+        For ``planner='prednbv'``.
+    camera : (width, height)
+        Depth-camera resolution (90° FOV by default, ``fov``).
+    max_points : int
+        Rows of the padded observed cloud in the observation; larger clouds are subsampled evenly.
+    config : EpisodeConfig, optional
+        Episode settings (its ``max_steps`` and ``seed`` are replaced: the budget is the wrapper's, the seed
+        comes from ``reset``).
+
+    Observation: ``points`` (max_points, 3) float32 world frame, zero rows after ``count``; ``count`` () int64;
+    ``pose`` (7,) float32 position and quaternion (x, y, z, w) of T_world_camera (optical frame).
+    Info: points_seen, coverage, distance, views, collisions, candidates (36, 4, 4) for the next action,
+    stop_reason, and after a step the step's record without wall times (``env.unwrapped.runner.record()``
+    has the whole episode with timings).
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, object_class: str | None = None, mesh=None, size: float | None = None, up: str = "z",
+                 obstacles: int | str = 0, scene_seed: int | None = None, planner="random", completer=None,
+                 camera: tuple[int, int] = (160, 120), fov: float = 90.0, max_points: int = 8192, config=None):
+        from prednbv.planning.episode import EpisodeConfig
+        from prednbv.sensors import DepthCamera
+
+        if int(max_points) != max_points or max_points < 1:
+            raise ConfigError(f"max_points must be a whole number >= 1, got {max_points}")
+        self.scene_args = dict(object_class=object_class if object_class or mesh else "airplane", mesh=mesh,
+                               size=size, up=up, obstacles=obstacles)
+        self.scene_seed, self.max_points = scene_seed, int(max_points)
+        self.sensor = DepthCamera(*camera, fov_deg=fov)
+        self.config = replace(config or EpisodeConfig(), max_steps=_NO_RUNNER_BUDGET)
+        self._planner_spec, self._completer = planner, completer
+        self.scene = self._scene(scene_seed) if scene_seed is not None else None
+        self.action_space = spaces.Discrete(NUM_CANDIDATES)
+        self.observation_space = spaces.Dict({
+            "points": spaces.Box(-np.inf, np.inf, (self.max_points, 3), np.float32),
+            "count": spaces.Box(0, self.max_points, (), np.int64),
+            "pose": spaces.Box(-np.inf, np.inf, (7,), np.float32)})
+        self.runner = None
+
+    # ------------------------------------------------------------------------------------------- Gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        from prednbv.planning.episode import EpisodeRunner
+
+        scene = self.scene if self.scene_seed is not None else self._scene(int(self.np_random.integers(2**31)))
+        config = replace(self.config, seed=int(self.np_random.integers(2**31)))
+        self.runner = EpisodeRunner(scene, self._planner(scene), self.sensor, config)
+        self.runner.reset()
+        self._candidates = self._current_candidates()
+        return self._observation(), self._info()
+
+    def step(self, action):
+        if self.runner is None:
+            raise ConfigError("call reset() before step()")
+        if not self.action_space.contains(action):
+            raise ConfigError(f"action must be a candidate index in [0, {NUM_CANDIDATES}), got {action!r}")
+        before = self.runner.record_.coverage
+        record = self.runner.step_to(int(action))
+        reward = float(self.runner.record_.coverage - before)
+        if not self.runner.done:
+            self._candidates = self._current_candidates()
+        info = self._info()
+        info["step"] = None if record is None else _untimed(record.to_json())
+        return self._observation(), reward, bool(self.runner.done), False, info
+
+    # ---------------------------------------------------------------------------------------------- internals
+    def _scene(self, seed: int):
+        from prednbv.scene.build import make_scene
+
+        return make_scene(**self.scene_args, seed=seed)
+
+    def _planner(self, scene):
+        from prednbv.planning import make_planner
+        from prednbv.planning.base import Planner
+
+        if isinstance(self._planner_spec, Planner):
+            return self._planner_spec
+        return make_planner(self._planner_spec, completer=self._completer, scene=scene)
+
+    def _current_candidates(self) -> np.ndarray:
+        poses = self.runner.candidates()
+        if len(poses) != NUM_CANDIDATES:
+            raise ConfigError(f"the planner proposes {len(poses)} candidates; NBV-v0 needs {NUM_CANDIDATES}")
+        return poses
+
+    def _observation(self) -> dict:
+        return observation(self.runner.state.observed.points, self.runner.state.pose, self.max_points)
+
+    def _info(self) -> dict:
+        r = self.runner.record_
+        return dict(points_seen=r.points_seen, coverage=r.coverage, distance=r.distance, views=r.views,
+                    collisions=r.collisions, stop_reason=self.runner.stop_reason, candidates=self._candidates)
+
+
+def _untimed(step: dict) -> dict:
+    """A step record without its wall times, so that one seed gives one info (timings: ``env.runner.record()``)."""
+    return {k: v for k, v in step.items() if k not in ("timings", "wall_s")}
+
+
+def observation(points: np.ndarray, pose: np.ndarray, max_points: int) -> dict:
+    """The observation of an observed cloud (V, 3) and a T_world_camera (4, 4).
+
+    Returns points (max_points, 3) float32 (the first ``count`` rows hold the cloud, evenly subsampled if
+    V > max_points; the rest are 0), count () int64 and pose (7,) float32 [x, y, z, qx, qy, qz, qw].
+    """
+    from scipy.spatial.transform import Rotation
+
+    keep = points if len(points) <= max_points else points[np.linspace(0, len(points) - 1, max_points).astype(int)]
+    padded = np.zeros((max_points, 3), dtype=np.float32)
+    padded[:len(keep)] = keep
+    quat = Rotation.from_matrix(np.asarray(pose)[:3, :3]).as_quat()
+    return {"points": padded, "count": np.array(len(keep), dtype=np.int64),
+            "pose": np.concatenate([np.asarray(pose)[:3, 3], quat]).astype(np.float32)}

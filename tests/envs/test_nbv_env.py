@@ -1,0 +1,82 @@
+"""prednbv/NBV-v0: the Gymnasium API contract, determinism, the view budget and the observation layout."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import prednbv.envs
+from prednbv.envs.nbv import NUM_CANDIDATES, NBVEnv, observation
+from prednbv.errors import ConfigError
+from prednbv.geometry import look_at
+from prednbv.planning.episode import EpisodeConfig
+
+# A small rocket, a 32x24 camera and a coarse map keep a step at ~10 ms.
+TINY = dict(object_class="rocket", size=10.0, camera=(32, 24), max_points=1024,
+            config=EpisodeConfig(surface_samples=1000, map_resolution=0.5, max_free_range=6.0, plan_time=0.2))
+
+
+@pytest.mark.filterwarnings("ignore::UserWarning")
+def test_check_env_passes():
+    check_env(NBVEnv(**TINY))
+
+
+def rollout(seed: int, steps: int = 4, **kwargs):
+    env = gym.make(prednbv.envs.ENV_ID, max_episode_steps=steps, **{**TINY, **kwargs})
+    obs, info = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    out = [(obs, 0.0, False, False, info["coverage"])]
+    while not (out[-1][2] or out[-1][3]):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        out.append((obs, reward, terminated, truncated, info["coverage"]))
+    return out, info
+
+
+def test_one_seed_one_rollout():
+    (a, info_a), (b, info_b) = rollout(7), rollout(7)
+    assert len(a) == len(b) > 1
+    for (obs_a, *rest_a), (obs_b, *rest_b) in zip(a, b, strict=True):
+        assert rest_a == rest_b
+        for key in obs_a:
+            np.testing.assert_array_equal(obs_a[key], obs_b[key])
+    assert info_a["step"] == info_b["step"]
+
+
+def test_rewards_add_up_to_the_coverage_gained_and_the_budget_truncates():
+    steps, info = rollout(1, steps=2, scene_seed=3)
+    rewards = [s[1] for s in steps]
+    assert sum(rewards) == pytest.approx(steps[-1][4] - steps[0][4])
+    assert len(steps) - 1 <= 2
+    assert steps[-1][2] or steps[-1][3]
+    if not steps[-1][2]:
+        assert len(steps) - 1 == 2 and info["views"] == 3
+
+
+def test_registered_with_a_view_budget():
+    spec = gym.spec(prednbv.envs.ENV_ID)
+    assert spec.entry_point == "prednbv.envs.nbv:NBVEnv" and spec.max_episode_steps == prednbv.envs.DEFAULT_VIEW_BUDGET
+
+
+def test_observation_layout():
+    points = np.arange(30, dtype=np.float64).reshape(10, 3)
+    pose = look_at(np.array([5.0, 0, 0]), np.zeros(3))
+    obs = observation(points, pose, max_points=16)
+    assert obs["points"].shape == (16, 3) and obs["points"].dtype == np.float32 and obs["count"] == 10
+    np.testing.assert_array_equal(obs["points"][:10], points)
+    assert not obs["points"][10:].any()
+    np.testing.assert_allclose(obs["pose"][:3], [5, 0, 0])
+    assert np.linalg.norm(obs["pose"][3:]) == pytest.approx(1.0)
+    small = observation(points, np.eye(4), max_points=4)
+    np.testing.assert_array_equal(small["points"], points[[0, 3, 6, 9]])
+    np.testing.assert_allclose(small["pose"][3:], [0, 0, 0, 1])
+
+
+def test_bad_use_raises():
+    env = NBVEnv(**TINY, scene_seed=0)
+    with pytest.raises(ConfigError, match="reset"):
+        env.step(0)
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match="candidate index"):
+        env.step(NUM_CANDIDATES)
+    with pytest.raises(ConfigError, match="max_points"):
+        NBVEnv(max_points=0)
