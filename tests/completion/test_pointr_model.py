@@ -236,4 +236,4 @@ def test_seeded_build_is_reproducible_and_leaves_global_rng_alone():
     assert all(torch.equal(x, y) for x, y in zip(a.state_dict().values(), b.state_dict().values(), strict=True))
     w = a.base_model.encoder[0].attn.qkv.weight.detach()
     assert abs(float(w.std()) - 0.02) < 0.002  # trunc_normal(std=.02) init of Linear layers
-    assert float(a.base_model.encoder[0].merge_map.bias.abs().max()) == 0.0
+    assert float(a.base_model.encoder[0].merge_map.bias.detach().abs().max()) == 0.0

@@ -99,12 +99,13 @@ def test_get_knn_index_layout():
     assert torch.equal(per.sort(1).values, want.sort(1).values)
 
 
-def test_nearest_neighbour_values_chunking_and_gradients():
+@pytest.mark.parametrize("backend", ["kdtree", "torch"])
+def test_nearest_neighbour_values_chunking_and_gradients(backend):
     rng = np.random.default_rng(4)
     a = torch.from_numpy(rng.normal(size=(2, 37, 3)).astype(np.float32)).requires_grad_()
     b = torch.from_numpy(rng.normal(size=(2, 23, 3)).astype(np.float32)).requires_grad_()
     full = ((a[:, :, None] - b[:, None]) ** 2).sum(-1)
-    nn_ = nearest_neighbour(a, b, max_elements=50)  # many chunks
+    nn_ = nearest_neighbour(a, b, max_elements=50, backend=backend)  # many chunks for "torch"
     torch.testing.assert_close(nn_.dist1, full.min(2).values)
     torch.testing.assert_close(nn_.dist2, full.min(1).values)
     assert torch.equal(nn_.idx1, full.argmin(2)) and torch.equal(nn_.idx2, full.argmin(1))
@@ -124,3 +125,7 @@ def test_fps_and_knn_on_cuda_match_cpu(clouds):
     ref = pts[:3]
     got = knn_point(8, ref.cuda(), ref.cuda()).cpu().sort(-1).values
     assert torch.equal(got, knn_point(8, ref, ref).sort(-1).values)
+    a, b = ref[:, :150].contiguous(), ref[:, 150:].contiguous()
+    on_gpu, on_cpu = nearest_neighbour(a.cuda(), b.cuda()), nearest_neighbour(a, b)
+    torch.testing.assert_close(on_gpu.dist1.cpu(), on_cpu.dist1)
+    torch.testing.assert_close(on_gpu.dist2.cpu(), on_cpu.dist2)

@@ -10,8 +10,9 @@ device-agnostic torch code that reproduces their results:
   arg-max of the running minimum distance (lowest index on exact ties).
 - :func:`square_distance`, :func:`knn_point` and :func:`get_knn_index` are the kNN helpers of the model, in the
   ``-2·a·bᵀ + |a|² + |b|²`` form the official code uses.
-- :func:`nearest_neighbour` gives the Chamfer op's squared nearest-neighbour distances in both directions, chunked so
-  that memory stays bounded, with gradients flowing through the nearest pairs only (the CUDA op's semantics).
+- :func:`nearest_neighbour` gives the Chamfer op's squared nearest-neighbour distances in both directions (k-d trees
+  on CPU, chunked matmul form elsewhere, so memory stays bounded), with gradients flowing through the nearest pairs
+  only (the CUDA op's semantics).
 
 All functions take batched tensors; the only Python loop is over the ``m`` picks of FPS.
 """
@@ -251,19 +252,38 @@ def _nearest_index(a: torch.Tensor, b: torch.Tensor, max_elements: int) -> tuple
     return idx1, idx2
 
 
-def nearest_neighbour(a: torch.Tensor, b: torch.Tensor, max_elements: int = 2**25) -> NearestNeighbours:
+@torch.no_grad()
+def _nearest_index_kdtree(a: torch.Tensor, b: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Exact nearest-neighbour indices a->b and b->a with scipy k-d trees (float64), per sample."""
+    from scipy.spatial import cKDTree
+
+    an, bn = a.double().numpy(), b.double().numpy()
+    idx1 = np.stack([cKDTree(y).query(x, k=1, workers=-1)[1] for x, y in zip(an, bn, strict=True)])
+    idx2 = np.stack([cKDTree(x).query(y, k=1, workers=-1)[1] for x, y in zip(an, bn, strict=True)])
+    return torch.from_numpy(idx1.astype(np.int64)), torch.from_numpy(idx2.astype(np.int64))
+
+
+def nearest_neighbour(a: torch.Tensor, b: torch.Tensor, max_elements: int = 2**25,
+                      backend: str | None = None) -> NearestNeighbours:
     """Squared nearest-neighbour distances in both directions, the official ``chamfer`` op in torch.
 
-    Neighbours are searched with the matmul form in chunks of at most ``max_elements`` point pairs (bounded memory on
-    any size); the returned distances are then recomputed by float32 direct differences on the chosen pairs, as the
-    CUDA kernel computes them. Gradients flow only through the nearest pairs, as the CUDA op's backward does.
+    The returned distances are float32 direct differences on the nearest pairs, as the CUDA kernel computes them;
+    gradients flow only through those pairs, as the CUDA op's backward does. Finding the pairs:
+
+    - ``"kdtree"`` (the default for CPU tensors): scipy k-d trees in float64, exact and fast on CPU.
+    - ``"torch"`` (the default elsewhere): the matmul form in chunks of at most ``max_elements`` point pairs,
+      so memory stays bounded at any size.
+
+    The two agree except between neighbours whose distances are equal to float32 rounding, where any choice gives
+    the same distance to within that rounding.
 
     Parameters
     ----------
     a : (B, N, 3) float tensor
     b : (B, M, 3) float tensor
     max_elements : int
-        Largest number of pairwise distances held at once.
+        Largest number of pairwise distances held at once (``"torch"`` backend).
+    backend : {"kdtree", "torch"}, optional
 
     Returns
     -------
@@ -271,5 +291,11 @@ def nearest_neighbour(a: torch.Tensor, b: torch.Tensor, max_elements: int = 2**2
     """
     if a.dim() != 3 or b.dim() != 3 or a.shape[-1] != 3 or b.shape[-1] != 3 or a.shape[0] != b.shape[0]:
         raise ValueError(f"need (B, N, 3) and (B, M, 3), got {tuple(a.shape)} and {tuple(b.shape)}")
-    idx1, idx2 = _nearest_index(a.detach(), b.detach(), max_elements)
+    backend = backend or ("kdtree" if a.device.type == "cpu" else "torch")
+    if backend == "kdtree":
+        idx1, idx2 = _nearest_index_kdtree(a.detach(), b.detach())
+    elif backend == "torch":
+        idx1, idx2 = _nearest_index(a.detach(), b.detach(), max_elements)
+    else:
+        raise ValueError(f"unknown nearest-neighbour backend {backend!r}; expected 'kdtree' or 'torch'")
     return NearestNeighbours(_pair_sq_dist(a, b, idx1), _pair_sq_dist(b, a, idx2), idx1, idx2)
