@@ -67,7 +67,7 @@ class ObservedCloud:
         points = validate_points(points, "observed points", allow_empty=True)
         if len(points) == 0:
             return 0
-        keys = _pack(voxel_keys(points, self.voxel_size))
+        keys = pack_voxel_keys(voxel_keys(points, self.voxel_size))
         keys, first = np.unique(keys, return_index=True)
         new = ~np.isin(keys, self._keys, assume_unique=True)
         order = np.argsort(first[new], kind="stable")
@@ -81,7 +81,7 @@ class ObservedCloud:
         return other
 
 
-def _pack(keys: np.ndarray) -> np.ndarray:
+def pack_voxel_keys(keys: np.ndarray) -> np.ndarray:
     """Pack (N, 3) int64 voxel indices (each within ±2^20) into one int64 per voxel."""
     offset = keys + (1 << 20)
     return (offset[:, 0] << 42) | (offset[:, 1] << 21) | offset[:, 2]

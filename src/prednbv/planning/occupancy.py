@@ -12,7 +12,7 @@ import octomap
 
 from prednbv.errors import ConfigError
 from prednbv.io import validate_points
-from prednbv.observation import _pack, voxel_keys
+from prednbv.observation import pack_voxel_keys, voxel_keys
 
 UNKNOWN, FREE, OCCUPIED = -1, 0, 1
 _NEIGHBOURS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
@@ -50,7 +50,7 @@ class OccupancyMap:
         """Rays from ``origin`` (3,) to (N, 3) hit points: free along the ray, occupied at the end."""
         points = validate_points(points, "hit points")
         self.tree.insertPointCloud(points, np.asarray(origin, np.float64), discretize=True)
-        keys = _pack(voxel_keys(points, self.resolution))
+        keys = pack_voxel_keys(voxel_keys(points, self.resolution))
         keys, first = np.unique(keys, return_index=True)
         new = ~np.isin(keys, self._hit_keys, assume_unique=True)
         self._hit_keys = np.concatenate([self._hit_keys, keys[new]])
@@ -74,7 +74,7 @@ class OccupancyMap:
         delta, length = delta[keep], length[keep]
         reach = float(min(length.min(), self.max_free_range or np.inf))
         unit = delta / length[:, None]
-        _, first = np.unique(_pack(voxel_keys(origin + reach * unit, self.resolution)), return_index=True)
+        _, first = np.unique(pack_voxel_keys(voxel_keys(origin + reach * unit, self.resolution)), return_index=True)
         self.tree.insertPointCloud(origin + 2 * reach * unit[first], origin, maxrange=reach)
         self._occupied = None
 

@@ -19,13 +19,13 @@ import ompl.util as ou
 from scipy.spatial import cKDTree
 
 from prednbv.errors import ConfigError
-from prednbv.observation import _pack, voxel_keys
+from prednbv.observation import pack_voxel_keys, voxel_keys
 
 ou.setLogLevel(ou.LOG_NONE)
 
 # Offsets of the integer cells within a ball, by radius in cells (cached).
 _BALLS: dict[int, np.ndarray] = {}
-_OFFSET = 1 << 20  # as prednbv.observation._pack
+_OFFSET = 1 << 20  # as prednbv.observation.pack_voxel_keys
 
 
 class Path(NamedTuple):
@@ -67,14 +67,14 @@ class Clearance:
         if len(points):
             cells = np.unique(voxel_keys(points, self.cell), axis=0)
             offsets = _ball(1.0 + np.sqrt(3.0))
-            self.marked = np.unique(_pack((cells[:, None, :] + offsets[None]).reshape(-1, 3)))
+            self.marked = np.unique(pack_voxel_keys((cells[:, None, :] + offsets[None]).reshape(-1, 3)))
         self.near = set(self.marked.tolist())
 
     def clear(self, points: np.ndarray) -> np.ndarray:
         """(N,) bool for (N, 3) points: no obstacle point within the radius."""
         if self.tree is None:
             return np.ones(len(points), dtype=bool)
-        keys = _pack(voxel_keys(points, self.cell))
+        keys = pack_voxel_keys(voxel_keys(points, self.cell))
         maybe = np.isin(keys, self.marked, kind="sort")
         result = np.ones(len(points), dtype=bool)
         if maybe.any():
