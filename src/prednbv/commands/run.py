@@ -73,6 +73,8 @@ class Job(NamedTuple):
     fov: float = 90.0
     checkpoint: str | None = None
     model: str | None = None
+    episode: tuple[tuple[str, object], ...] = ()
+    """Overrides of :class:`~prednbv.planning.episode.EpisodeConfig` fields as (name, value) pairs."""
 
 
 def parse_camera(text: str) -> tuple[int, int]:
@@ -146,8 +148,9 @@ def episode_setup(job: Job, warn=None) -> EpisodeSetup:
         completer, description = default_completer(job.checkpoint, warn=warn)
     elif job.planner in ("observed", "oracle"):
         description = {"observed": "observed cloud", "oracle": "true surface"}[job.planner]
-    planner = make_planner(job.planner, completer=completer, scene=scene)
-    return EpisodeSetup(scene, planner, sensor, EpisodeConfig(max_steps=job.max_steps, seed=job.seed), description)
+    config = EpisodeConfig(**{"max_steps": job.max_steps, "seed": job.seed, **dict(job.episode)})
+    planner = make_planner(job.planner, completer=completer, scene=scene, surface_samples=config.surface_samples)
+    return EpisodeSetup(scene, planner, sensor, config, description)
 
 
 def job_extra(job: Job, setup: EpisodeSetup) -> dict:
