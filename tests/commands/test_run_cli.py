@@ -1,0 +1,108 @@
+"""prednbv run / benchmark / demo on tiny scenes; bad input exits 2 with one line on stderr."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+import trimesh
+
+from prednbv import cli
+
+TINY = ["--size", "10", "--camera", "32x24", "--max-steps", "2"]
+STEP_FIELDS = {"step", "pose", "waypoints", "path_length", "distance", "points_seen", "coverage", "index", "gain",
+               "max_gain", "candidates", "reachable", "collisions", "timings"}
+
+
+def test_run_writes_result_report_and_plots(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli.main(["run", "--object", "rocket", "--planner", "random", *TINY, "--seed", "1", "--out", str(out)]) == 0
+    result = json.loads((out / "result.json").read_text())
+    for key in ("planner", "mesh", "seed", "points_seen", "coverage", "distance", "views", "collisions", "wall_s",
+                "stop_reason", "completer"):
+        assert key in result
+    assert result["planner"] == "random" and result["seed"] == 1 and result["collisions"] == 0
+    assert 1 <= len(result["steps"]) == result["views"] <= 3
+    assert STEP_FIELDS <= set(result["steps"][0])
+    assert set(result["steps"][-1]["timings"]) == {"capture", "map_update", "prediction", "scoring", "path_planning"}
+    assert result["steps"][-1]["distance"] == pytest.approx(result["distance"])
+    assert "plotly" in (out / "report.html").read_text()[:200_000]
+    for png in ("points_seen.png", "distance.png", "coverage_vs_distance.png"):
+        assert (out / png).read_bytes()[:4] == b"\x89PNG"
+    assert "points seen" in capsys.readouterr().out
+
+
+def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
+    mesh = tmp_path / "box.obj"
+    trimesh.creation.box(extents=(2, 3, 4)).export(mesh)
+    out = tmp_path / "out"
+    assert cli.main(["run", "--mesh", str(mesh), "--planner", "prednbv", "--up", "y", *TINY,
+                     "--checkpoint", str(tmp_path / "none.pth"), "--out", str(out)]) == 2
+    assert "none.pth: no such checkpoint" in capsys.readouterr().err
+    assert cli.main(["run", "--mesh", str(mesh), "--planner", "observed", *TINY, "--out", str(out)]) == 0
+    assert json.loads((out / "result.json").read_text())["mesh"] == str(mesh)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--mesh", "missing.obj"], "missing.obj: no such file"),
+    (["--object", "blimp"], "unknown object class 'blimp'"),
+    (["--object", "rocket", "--planner", "astar"], "unknown planner 'astar'"),
+    (["--object", "rocket", "--camera", "big"], "--camera must be WIDTHxHEIGHT"),
+    (["--object", "rocket", "--max-steps", "-1"], "--max-steps must be >= 0"),
+    (["--object", "rocket", "--obstacles", "many"], "--obstacles must be a number"),
+    (["--object", "rocket", "--size", "-3"], "size must be a positive"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
+    assert cli.main(["run", *argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and err.startswith("prednbv run: error:")
+
+
+@pytest.mark.parametrize("argv", [["--object", "rocket"], ["--object", "a", "--mesh", "b", "--out", "o"],
+                                  ["--object", "rocket", "--seed", "x", "--out", "o"]])
+def test_bad_options_are_one_line_and_exit_2(capsys, argv):
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["run", *argv])
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and err.count("\n") == 1 and err.startswith("prednbv run: error:")
+
+
+def test_the_installed_command_reports_errors_in_one_line(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "prednbv.cli", "run", "--object", "blimp", "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "blimp" in proc.stderr
+
+
+def test_benchmark_tiny_suite_resumes(tmp_path, capsys):
+    out = tmp_path / "bench"
+    argv = ["benchmark", "--suite", "tiny", "--planners", "prednbv", "frontier", "--out", str(out)]
+    assert cli.main(argv) == 0
+    episodes = sorted((out / "episodes").rglob("*.json"))
+    assert [p.relative_to(out / "episodes").as_posix() for p in episodes] == [
+        "rocket-0/frontier-s0.json", "rocket-0/prednbv-s0.json", "tower-1/frontier-s0.json",
+        "tower-1/prednbv-s0.json"]
+    table = (out / "table2.md").read_text()
+    assert "| rocket | rocket-0 |" in table and "| **all** | mean of 2 |" in table
+    assert (out / "table2.csv").read_text().startswith("object_class,model,ours,baseline,improvement")
+    assert (out / "curves" / "tower-1.png").is_file() and "views to 90%" in (out / "planners.md").read_text()
+    stamps = [p.stat().st_mtime_ns for p in episodes]
+    capsys.readouterr()
+    assert cli.main(argv) == 0  # resumes: nothing left to run, the tables are rebuilt from the saved episodes
+    assert [p.stat().st_mtime_ns for p in episodes] == stamps
+    assert "4/4 episodes done" in capsys.readouterr().out
+
+
+def test_benchmark_parallel_jobs_and_bad_suite(tmp_path, capsys):
+    out = tmp_path / "bench"
+    assert cli.main(["benchmark", "--suite", "tiny", "--planners", "random", "--jobs", "2", "--out", str(out)]) == 0
+    assert len(list((out / "episodes").rglob("random-s0.json"))) == 2
+    assert cli.main(["benchmark", "--suite", "paper21", "--out", str(out)]) == 2
+    assert "unknown suite 'paper21'" in capsys.readouterr().err
+
+
+def test_demo_small(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert cli.main(["demo", "--out", str(out), "--size", "10", "--camera", "32x24", "--max-steps", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert "| prednbv |" in printed and "| frontier |" in printed and str(out / "prednbv" / "report.html") in printed
+    assert (out / "frontier" / "result.json").is_file() and (out / "coverage_vs_distance.png").is_file()
