@@ -32,10 +32,19 @@ def test_flight_path_and_views_from_steps():
 
 
 def test_arrays_of_a_record_take_precedence():
-    rec = hand_record() | dict(trajectory=[[0, 0, 0], [1, 1, 1]], last_candidates=np.tile(np.eye(4), (3, 1, 1)))
+    rec = hand_record() | dict(trajectory=[[0, 0, 0], [1, 1, 1]], last_candidates=np.tile(np.eye(4), (36, 1, 1)))
     np.testing.assert_array_equal(reports.flight_path(rec), [[0, 0, 0], [1, 1, 1]])
     names = [layer.name for layer in reports.episode_layers(rec)]
-    assert names == ["last candidates", "flight path", "views"]
+    assert names == ["last candidates", "candidate ring 1", "candidate ring 2", "candidate ring 3", "flight path",
+                     "views"]
+
+
+def test_candidate_rings_are_closed_per_ring():
+    positions = np.arange(24 * 3, dtype=float).reshape(24, 3)
+    rings = reports.candidate_rings(positions)
+    assert len(rings) == 2 and rings[1].shape == (13, 3)
+    np.testing.assert_array_equal(rings[1][[0, -1]], positions[[12, 12]])
+    assert reports.candidate_rings(positions[:5]) == []
 
 
 def test_write_report(tmp_path):

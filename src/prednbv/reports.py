@@ -141,6 +141,8 @@ def episode_layers(record, scene=None) -> list:
     candidates = _positions(_array(record, "last_candidates"))
     if candidates is not None and len(candidates):
         layers.append(viz.points_layer("last candidates", candidates, "#9467bd", 4.0))
+        layers += [viz.line_layer(f"candidate ring {k + 1}", ring, "#9467bd", 1.5)
+                   for k, ring in enumerate(candidate_rings(candidates))]
     path = flight_path(record)
     if len(path) > 1:
         layers.append(viz.line_layer("flight path", path, "#d62728", 4.0))
@@ -148,6 +150,15 @@ def episode_layers(record, scene=None) -> list:
     if len(views):
         layers.append(viz.points_layer("views", views, "#000000", 5.0))
     return layers
+
+
+def candidate_rings(positions: np.ndarray, per_ring: int = 12) -> list[np.ndarray]:
+    """Closed (per_ring + 1, 3) polylines through each ring of (K, 3) candidate positions (K = rings × per_ring,
+    ring by ring as :func:`prednbv.planning.candidates.ring_offsets` orders them); [] if K is not a multiple."""
+    if len(positions) == 0 or len(positions) % per_ring:
+        return []
+    rings = positions.reshape(-1, per_ring, 3)
+    return [np.concatenate([ring, ring[:1]]) for ring in rings]
 
 
 def _array(record, key):
