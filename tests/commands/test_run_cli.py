@@ -106,3 +106,14 @@ def test_demo_small(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "| prednbv |" in printed and "| frontier |" in printed and str(out / "prednbv" / "report.html") in printed
     assert (out / "frontier" / "result.json").is_file() and (out / "coverage_vs_distance.png").is_file()
+
+
+def test_benchmark_on_a_mesh_folder(tmp_path):
+    (tmp_path / "meshes" / "boxes").mkdir(parents=True)
+    trimesh.creation.box(extents=(2, 3, 4)).export(tmp_path / "meshes" / "boxes" / "b1.obj")
+    out = tmp_path / "bench"
+    assert cli.main(["benchmark", "--meshes", str(tmp_path / "meshes"), "--planners", "random", "--camera", "32x24",
+                     "--max-steps", "1", "--size", "10", "--out", str(out)]) == 0
+    record = json.loads((out / "episodes" / "boxes_b1" / "random-s0.json").read_text())
+    assert record["object_class"] == "boxes" and record["model"] == "boxes_b1"
+    assert "| random | 1 |" in (out / "planners.md").read_text()

@@ -88,8 +88,9 @@ def suite_jobs(args) -> list[Job]:
         raise ConfigError(f"--max-steps must be >= 0, got {max_steps}")
     checkpoint = None if args.checkpoint is None else str(args.checkpoint)
     obstacles = None if args.obstacles is None else parse_obstacles(args.obstacles)
-    return [Job(planner, cls, mesh, args.size or suite.size, args.up, obs if obstacles is None else obstacles,
-                scene_seed, seed, max_steps, camera, 90.0, checkpoint, model, suite.episode)
+    return [Job(planner, None if mesh else cls, mesh, args.size or suite.size, args.up,
+                obs if obstacles is None else obstacles, scene_seed, seed, max_steps, camera, 90.0, checkpoint, model,
+                suite.episode, cls)
             for cls, mesh, scene_seed, obs, model in _models(args, suite)
             for seed in range(args.seeds) for planner in planners]
 

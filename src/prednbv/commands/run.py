@@ -75,6 +75,8 @@ class Job(NamedTuple):
     model: str | None = None
     episode: tuple[tuple[str, object], ...] = ()
     """Overrides of :class:`~prednbv.planning.episode.EpisodeConfig` fields as (name, value) pairs."""
+    category: str | None = None
+    """The class a model counts under in tables (default ``object_class``, or 'mesh')."""
 
 
 def parse_camera(text: str) -> tuple[int, int]:
@@ -156,8 +158,8 @@ def episode_setup(job: Job, warn=None) -> EpisodeSetup:
 def job_extra(job: Job, setup: EpisodeSetup) -> dict:
     """Fields ``result.json`` carries besides the episode record."""
     return dict(mesh=job.mesh or f"procedural {job.object_class} (seed {job.scene_seed})",
-                object_class=job.object_class or "", model=setup.scene.name, completer=setup.completer,
-                camera=list(job.camera), fov_deg=job.fov, obstacles=job.obstacles)
+                object_class=job.category or job.object_class or "mesh", model=setup.scene.name,
+                completer=setup.completer, camera=list(job.camera), fov_deg=job.fov, obstacles=job.obstacles)
 
 
 def run_job(job: Job, warn=None):
