@@ -237,3 +237,15 @@ def test_seeded_build_is_reproducible_and_leaves_global_rng_alone():
     w = a.base_model.encoder[0].attn.qkv.weight.detach()
     assert abs(float(w.std()) - 0.02) < 0.002  # trunc_normal(std=.02) init of Linear layers
     assert float(a.base_model.encoder[0].merge_map.bias.detach().abs().max()) == 0.0
+
+
+def test_grouper_neighbour_reuse_equals_direct_knn(xyz):
+    """Layer 2's neighbour lists gathered from layer 1's self-kNN equal a direct kNN of the FPS picks."""
+    from prednbv.completion.ops import furthest_point_sample, knn_point
+    from prednbv.completion.pointr import _rows, dgcnn_knn
+
+    coor = xyz.transpose(1, 2)
+    idx = furthest_point_sample(xyz, 128)
+    reused = _rows(dgcnn_knn(coor, coor), idx).sort(-1).values
+    direct = knn_point(16, xyz, gather_points(xyz, idx), backend="dense").sort(-1).values
+    assert torch.equal(reused, direct)

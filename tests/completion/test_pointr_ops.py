@@ -129,3 +129,14 @@ def test_fps_and_knn_on_cuda_match_cpu(clouds):
     on_gpu, on_cpu = nearest_neighbour(a.cuda(), b.cuda()), nearest_neighbour(a, b)
     torch.testing.assert_close(on_gpu.dist1.cpu(), on_cpu.dist1)
     torch.testing.assert_close(on_gpu.dist2.cpu(), on_cpu.dist2)
+
+
+@pytest.mark.parametrize("nq", [2048, 512])
+def test_kdtree_knn_gives_the_dense_sets(nq):
+    rng = np.random.default_rng(8)
+    pts = rng.normal(size=(2, 2048, 3))
+    ref = torch.from_numpy((pts / np.linalg.norm(pts, axis=-1, keepdims=True)).astype(np.float32))
+    query = ref[:, :nq]
+    dense = knn_point(16, ref, query, backend="dense").sort(-1).values
+    assert torch.equal(knn_point(16, ref, query, backend="kdtree").sort(-1).values, dense)
+    assert torch.equal(knn_point(16, ref, query).sort(-1).values, dense)  # the CPU default

@@ -8,8 +8,9 @@ device-agnostic torch code that reproduces their results:
   ``x² + y² + z² <= 1e-3`` are never picked afterwards (this is how zero-padded inputs are handled), distances are
   float32 direct differences ``(x - px)² + (y - py)² + (z - pz)²`` summed in that order, and the next pick is the
   arg-max of the running minimum distance (lowest index on exact ties).
-- :func:`square_distance`, :func:`knn_point` and :func:`get_knn_index` are the kNN helpers of the model, in the
-  ``-2·a·bᵀ + |a|² + |b|²`` form the official code uses.
+- :func:`square_distance`, :func:`knn_point` and :func:`get_knn_index` are the kNN helpers of the model, ranking
+  neighbours by the ``-2·a·bᵀ + |a|² + |b|²`` form the official code uses (on CPU, large problems first pick
+  candidates with a k-d tree).
 - :func:`nearest_neighbour` gives the Chamfer op's squared nearest-neighbour distances in both directions (k-d trees
   on CPU, chunked matmul form elsewhere, so memory stays bounded), with gradients flowing through the nearest pairs
   only (the CUDA op's semantics).
@@ -163,8 +164,24 @@ def square_distance(src: torch.Tensor, dst: torch.Tensor) -> torch.Tensor:
     return dist
 
 
-def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor) -> torch.Tensor:
+#: Extra k-d tree candidates per query beyond k, re-ranked by the official distance form.
+KNN_CANDIDATE_MARGIN = 8
+
+#: Above this many query-reference pairs, CPU kNN pre-selects candidates with a k-d tree (see :func:`knn_point`).
+KNN_DENSE_MAX_PAIRS = 2**17
+
+
+def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor, backend: str | None = None) -> torch.Tensor:
     """Indices of the ``k`` nearest points of ``xyz`` to each query (the query itself included if it is in ``xyz``).
+
+    Neighbours are ranked by the official :func:`square_distance` values and chosen by ``topk``. Backends:
+
+    - ``"dense"``: the whole (B, Nq, Nk) matrix, then ``topk`` -- the official computation, any device.
+    - ``"kdtree"`` (the CPU default above ``KNN_DENSE_MAX_PAIRS`` pairs): scipy k-d trees pick the ``k + 8`` truly
+      nearest candidates, which are then ranked by the same ``-2·a·b + |a|² + |b|²`` form and cut to ``k``. The set
+      equals the dense one unless float32 rounding moved a point across 8 ranks (not seen in tests); like two BLAS
+      libraries, the two may break exact or sub-ulp ties differently. About 3x faster for the grouper's
+      2048x2048 self-kNN on CPU.
 
     Parameters
     ----------
@@ -173,13 +190,39 @@ def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor) -> torch.Tensor:
         Reference points.
     new_xyz : (B, Nq, 3) tensor
         Query points.
+    backend : {"dense", "kdtree"}, optional
 
     Returns
     -------
     (B, Nq, k) int64 tensor, in no particular order within the k (every consumer max-pools over them).
     """
-    sqrdists = square_distance(new_xyz, xyz)
-    return torch.topk(sqrdists, k, dim=-1, largest=False, sorted=False).indices
+    if backend is None:
+        large = xyz.shape[1] * new_xyz.shape[1] > KNN_DENSE_MAX_PAIRS and xyz.shape[1] > 2 * k
+        backend = "kdtree" if xyz.device.type == "cpu" and large else "dense"
+    if backend == "dense":
+        return torch.topk(square_distance(new_xyz, xyz), k, dim=-1, largest=False, sorted=False).indices
+    if backend == "kdtree":
+        return _knn_kdtree(k, xyz, new_xyz)
+    raise ValueError(f"unknown kNN backend {backend!r}; expected 'dense' or 'kdtree'")
+
+
+@torch.no_grad()
+def _knn_kdtree(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor) -> torch.Tensor:
+    """k-d tree candidates (k + margin per query), re-ranked by the official distance form."""
+    from scipy.spatial import cKDTree
+
+    num_cand = min(k + KNN_CANDIDATE_MARGIN, xyz.shape[1])
+    ref64, query64 = xyz.detach().double().cpu().numpy(), new_xyz.detach().double().cpu().numpy()
+    cand = np.stack([cKDTree(r).query(q, k=num_cand, workers=-1)[1] for r, q in zip(ref64, query64, strict=True)])
+    cand = torch.from_numpy(cand.astype(np.int64)).to(xyz.device)  # (B, Nq, 2k)
+    ref = xyz.detach().to(torch.float32)
+    query = new_xyz.detach().to(torch.float32)
+    pts = gather_points(ref, cand.reshape(cand.shape[0], -1)).view(*cand.shape, 3)  # (B, Nq, 2k, 3)
+    dist = -2 * (query.unsqueeze(2) * pts).sum(-1)
+    dist += torch.sum(query**2, -1).unsqueeze(-1)
+    dist += torch.sum(pts**2, -1)
+    best = torch.topk(dist, k, dim=-1, largest=False, sorted=False).indices
+    return torch.gather(cand, 2, best)
 
 
 def get_knn_index(coor_q: torch.Tensor, coor_k: torch.Tensor | None = None, k: int = GEOMETRY_K) -> torch.Tensor:

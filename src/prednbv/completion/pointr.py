@@ -222,27 +222,32 @@ class DecoderBlock(nn.Module):
         return q + self.mlp(self.norm2(q))
 
 
-def dgcnn_graph_feature(coor_q: torch.Tensor, x_q: torch.Tensor, coor_k: torch.Tensor, x_k: torch.Tensor,
-                        k: int = DGCNN_K) -> torch.Tensor:
+def dgcnn_knn(coor_q: torch.Tensor, coor_k: torch.Tensor, k: int = DGCNN_K) -> torch.Tensor:
+    """Neighbour lists of the grouper: (B, 3, Nq) queries, (B, 3, Nk) references -> (B, Nq, k) indices into Nk."""
+    with torch.no_grad():
+        return knn_point(k, coor_k.transpose(1, 2), coor_q.transpose(1, 2))
+
+
+def dgcnn_graph_feature(x_q: torch.Tensor, x_k: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
     """DGCNN edge features of queries against references (channel first).
 
     Parameters
     ----------
-    coor_q : (B, 3, Nq) tensor
     x_q : (B, C, Nq) tensor
-    coor_k : (B, 3, Nk) tensor
+        Query features.
     x_k : (B, C, Nk) tensor
-    k : int
+        Reference features.
+    idx : (B, Nq, k) int64 tensor
+        Neighbours of each query among the references, from :func:`dgcnn_knn`.
 
     Returns
     -------
     (B, 2C, Nq, k) tensor, channel order ``[neighbour - query, query]``.
     """
     bsz, c, num_q = x_q.shape
-    with torch.no_grad():
-        idx = knn_point(k, coor_k.transpose(1, 2), coor_q.transpose(1, 2)).transpose(-1, -2)  # (B, k, Nq)
-        idx = (idx + torch.arange(bsz, device=idx.device).view(-1, 1, 1) * coor_k.shape[2]).reshape(-1)
-    feature = x_k.transpose(1, 2).reshape(-1, c)[idx].view(bsz, k, num_q, c).permute(0, 3, 2, 1)
+    k = idx.shape[-1]
+    flat = (idx + torch.arange(bsz, device=idx.device).view(-1, 1, 1) * x_k.shape[2]).reshape(-1)
+    feature = x_k.transpose(1, 2).reshape(-1, c)[flat].view(bsz, num_q, k, c).permute(0, 3, 1, 2)
     x_q = x_q.unsqueeze(-1).expand(-1, -1, -1, k)
     return torch.cat([feature - x_q, x_q], dim=1)
 
@@ -252,11 +257,20 @@ def _edge_conv(c_in: int, c_out: int) -> nn.Sequential:
                          nn.LeakyReLU(negative_slope=LEAKY))
 
 
-def fps_downsample(coor: torch.Tensor, x: torch.Tensor, num: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """FPS the channel-first coordinates (B, 3, N) and carry features (B, C, N): -> (B, 3, num), (B, C, num)."""
+def fps_downsample(coor: torch.Tensor, x: torch.Tensor, num: int
+                   ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """FPS the channel-first coordinates (B, 3, N), carrying features (B, C, N).
+
+    Returns (B, 3, num) coordinates, (B, C, num) features and the (B, num) picked indices.
+    """
     idx = furthest_point_sample(coor.transpose(1, 2), num)
     new = gather_operation(torch.cat([coor, x], dim=1), idx)
-    return new[:, :3], new[:, 3:]
+    return new[:, :3], new[:, 3:], idx
+
+
+def _rows(neighbours: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
+    """Neighbour lists (B, N, k) of the points idx (B, m) -> (B, m, k)."""
+    return torch.gather(neighbours, 1, idx.unsqueeze(-1).expand(-1, -1, neighbours.shape[-1]))
 
 
 class DGCNNGrouper(nn.Module):
@@ -275,15 +289,22 @@ class DGCNNGrouper(nn.Module):
         self.layer4 = _edge_conv(128, 128)
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """x (B, 3, N) -> centres (B, 3, 128), features (B, 128, 128).
+
+        The FPS-picked queries of layers 2 and 4 are points of the previous level, so their neighbour lists are
+        rows of that level's self-kNN (the same distances, hence the same sets) and are gathered, not recomputed.
+        """
         coor = x
         f = self.input_trans(x)
-        f = self.layer1(dgcnn_graph_feature(coor, f, coor, f)).max(dim=-1)[0]
-        coor_q, f_q = fps_downsample(coor, f, self.centres[0])
-        f = self.layer2(dgcnn_graph_feature(coor_q, f_q, coor, f)).max(dim=-1)[0]
+        nbr = dgcnn_knn(coor, coor)
+        f = self.layer1(dgcnn_graph_feature(f, f, nbr)).max(dim=-1)[0]
+        coor_q, f_q, idx = fps_downsample(coor, f, self.centres[0])
+        f = self.layer2(dgcnn_graph_feature(f_q, f, _rows(nbr, idx))).max(dim=-1)[0]
         coor = coor_q
-        f = self.layer3(dgcnn_graph_feature(coor, f, coor, f)).max(dim=-1)[0]
-        coor_q, f_q = fps_downsample(coor, f, self.centres[1])
-        f = self.layer4(dgcnn_graph_feature(coor_q, f_q, coor, f)).max(dim=-1)[0]
+        nbr = dgcnn_knn(coor, coor)
+        f = self.layer3(dgcnn_graph_feature(f, f, nbr)).max(dim=-1)[0]
+        coor_q, f_q, idx = fps_downsample(coor, f, self.centres[1])
+        f = self.layer4(dgcnn_graph_feature(f_q, f, _rows(nbr, idx))).max(dim=-1)[0]
         return coor_q, f
 
 
