@@ -117,3 +117,32 @@ def test_benchmark_on_a_mesh_folder(tmp_path):
     record = json.loads((out / "episodes" / "boxes_b1" / "random-s0.json").read_text())
     assert record["object_class"] == "boxes" and record["model"] == "boxes_b1"
     assert "| random | 1 |" in (out / "planners.md").read_text()
+
+
+def test_default_completer_loads_a_checkpoint_and_its_yaml(tmp_path):
+    import numpy as np
+    import yaml
+
+    import prednbv.training.config  # noqa: F401  (registers the pointr_tiny variant)
+    from prednbv.commands._completer import default_completer
+    from prednbv.completion import build_pointr, save_pointr_checkpoint
+
+    model = build_pointr("pointr_tiny", seed=0)
+    path = save_pointr_checkpoint(tmp_path / "tiny.pth", model, config=dict(model.config))
+    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump({"input": {"n_points": 512}}))
+    choice = default_completer(path)
+    assert choice.description == "PoinTr (tiny.pth)" and choice.completer.num_input == 512
+    cloud = np.random.default_rng(0).normal(size=(300, 3)) + [10.0, 0, 0]
+    predicted = choice.completer.complete(cloud)
+    assert predicted.shape == (256 + 512, 3) and np.isfinite(predicted).all()
+
+
+def test_default_completer_falls_back_with_one_warning(tmp_path, monkeypatch):
+    from prednbv.commands import _completer
+    from prednbv.completion.base import IdentityCompleter
+
+    monkeypatch.setattr(_completer, "DEFAULT_CHECKPOINT", tmp_path / "absent.pth")
+    warnings = []
+    choice = _completer.default_completer(warn=warnings.append)
+    assert isinstance(choice.completer, IdentityCompleter) and choice.description.startswith("observed cloud")
+    assert len(warnings) == 1 and "absent.pth" in warnings[0] and "\n" not in warnings[0]
