@@ -1,0 +1,48 @@
+"""``prednbv make-data ROOT``: render a completion dataset (PCN layout) from procedural objects or mesh folders."""
+
+from __future__ import annotations
+
+import argparse
+
+HELP = "generate a completion dataset in the PCN layout from procedural objects or a ShapeNetCore folder"
+
+
+def add_generation_arguments(parser: argparse.ArgumentParser) -> None:
+    """The generation flags shared by ``make-data`` and ``train --make-data``."""
+    parser.add_argument("--objects-per-class", type=int, default=150, help="procedural objects per class")
+    parser.add_argument("--classes", nargs="+", help="procedural classes (default: all)")
+    parser.add_argument("--camera-views", type=int, default=8, help="depth-camera partial views per object")
+    parser.add_argument("--lidar-views", type=int, default=4, help="LiDAR partial views per object")
+    parser.add_argument("--resolution", type=int, nargs=2, default=(160, 120), metavar=("W", "H"),
+                        help="depth-camera resolution")
+    parser.add_argument("--data-seed", type=int, default=0, help="root seed of the generated objects and views")
+    parser.add_argument("--processes", type=int, default=1, help="worker processes")
+    parser.add_argument("--ascii", action="store_true", help="write ascii PCD instead of binary")
+    parser.add_argument("--meshes", help="a ShapeNetCore-style folder <synset>/<model>/models/model_normalized.obj "
+                                         "to render instead of procedural objects")
+    parser.add_argument("--up", default="y", help="up axis of the --meshes files (ShapeNet: y)")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("root", help="output folder")
+    add_generation_arguments(parser)
+
+
+def generate(root: str, args: argparse.Namespace) -> int:
+    """Generate under ``root`` from the parsed generation flags; prints a summary."""
+    from prednbv.training.data import DataSpec, make_dataset, mesh_folder_jobs
+
+    spec = DataSpec(classes=tuple(args.classes or ()), objects_per_class=args.objects_per_class,
+                    camera_views=args.camera_views, lidar_views=args.lidar_views, width=args.resolution[0],
+                    height=args.resolution[1], seed=args.data_seed, binary=not args.ascii)
+    jobs = mesh_folder_jobs(root, args.meshes, spec, up=args.up) if args.meshes else None
+    report = make_dataset(root, spec, processes=args.processes, jobs=jobs)
+    print(f"wrote {len(report.records)} objects to {root} in {report.seconds:.1f} s "
+          f"({len(report.records) / max(report.seconds, 1e-9):.2f} objects/s); skipped {len(report.skipped)}")
+    for message in report.skipped:
+        print(f"  skipped {message}")
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    return generate(args.root, args)

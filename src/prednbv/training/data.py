@@ -1,0 +1,424 @@
+"""A completion dataset rendered from meshes with the project's own sensors, written in the PCN layout.
+
+Per object: a complete cloud of ``complete_points`` (16384, as PCN) samples drawn uniformly by area on the surface,
+``camera_views`` partial clouds seen by a :class:`~prednbv.sensors.DepthCamera` from random viewpoints around it (PCN
+renders 8 views at 160x120) and ``lidar_views`` sparse partial clouds seen by a 16-channel
+:class:`~prednbv.sensors.Lidar` (the paper's real-data sensor is a Velodyne).
+
+Layout (the PCN dataset's, read unchanged by :class:`~prednbv.training.datasets.PCNDataset`)::
+
+    root/PCN.json                                   [{taxonomy_id, taxonomy_name, train: [...], val, test}, ...]
+    root/{split}/complete/{taxonomy_id}/{model}.pcd              (16384, 3)
+    root/{split}/partial/{taxonomy_id}/{model}/00.pcd ... 07.pcd     depth camera
+    root/{split}/partial_lidar/{taxonomy_id}/{model}/00.pcd ...      LiDAR
+
+Every split holds all views (PCN's own val/test hold only ``00.pcd``; the loader reads only that one there, as
+the official code does). Splits are drawn by object, never by view.
+
+Normalisation (the frame every file is written in): the complete cloud's centroid is moved to the origin and the
+cloud is scaled so its farthest point is at distance 1 -- ShapeNet-55's ``pc_norm``, the unit-sphere frame the
+paper's Table I was measured in (PCN itself inherits ShapeNetCore v1's bounding-box-diagonal-1 scale, about half
+of this). The partial clouds of an object are written in the frame of its complete cloud, so a loader sees
+them where they lie on the object, exactly as in PCN.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import trimesh
+
+from prednbv.errors import ConfigError, DatasetError
+from prednbv.geometry import look_at_many
+from prednbv.io import write_points
+
+SPLITS = ("train", "val", "test")
+CAMERA_DIR = "partial"
+LIDAR_DIR = "partial_lidar"
+#: Synthetic 8-digit taxonomy ids (ShapeNet synsets start with 0 or 1 and never with 9).
+TAXONOMY_BASE = 90000000
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Specification
+# ------------------------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DataSpec:
+    """What to generate.
+
+    Every field has a default that reproduces the shipped dataset (``scripts/train_pointr_c.sh`` overrides the
+    counts).
+    """
+
+    classes: tuple[str, ...] = ()
+    """Object classes (names of :data:`prednbv.objects.CLASSES`); empty means all of them."""
+    objects_per_class: int = 150
+    """Objects generated per class, split by object into train/val/test."""
+    split_fractions: tuple[float, float, float] = (0.8, 0.1, 0.1)
+    """Fractions of each class's objects in train, val and test (at least one val and one test object)."""
+    complete_points: int = 16384
+    """Points in each complete cloud (PCN: 16384; the loader asserts this number)."""
+    camera_views: int = 8
+    """Depth-camera partial views per object (PCN: 8)."""
+    lidar_views: int = 4
+    """LiDAR partial views per object, written under ``partial_lidar`` (0 for none)."""
+    width: int = 160
+    """Depth-image width in pixels (PCN renders 160x120)."""
+    height: int = 120
+    """Depth-image height in pixels."""
+    fov_deg: float = 90.0
+    """Horizontal field of view of the depth camera, degrees."""
+    camera_distance: tuple[float, float] = (1.8, 3.0)
+    """Camera distance from the object centre, in multiples of the object's bounding radius (uniform draw)."""
+    lidar_distance: tuple[float, float] = (1.5, 3.0)
+    """LiDAR distance from the object centre, in bounding radii."""
+    elevation_deg: tuple[float, float] = (-20.0, 60.0)
+    """Viewpoint elevation above the object centre's horizontal plane, degrees (uniform draw; azimuth uniform)."""
+    lidar_channels: int = 16
+    """LiDAR channels (VLP-16)."""
+    lidar_azimuth_step_deg: float = 0.2
+    """LiDAR azimuth resolution, degrees (VLP-16 at 10 Hz: 0.2)."""
+    min_partial_points: int = 128
+    """A camera view with fewer target points is redrawn (up to ``max_view_tries`` times in all)."""
+    min_lidar_points: int = 48
+    """A LiDAR view with fewer target points is redrawn (thin objects cross few of its 16 scan lines)."""
+    max_view_tries: int = 40
+    """Viewpoints drawn per object before it is rejected as unobservable."""
+    seed: int = 0
+    """Root seed: each (class, object) gets its own child of ``SeedSequence(seed)``."""
+    binary: bool = True
+    """Write ``DATA binary`` PCD (else ascii)."""
+
+    def __post_init__(self):
+        if self.objects_per_class < 3:
+            raise ConfigError(f"objects_per_class must be >= 3 (one per split), got {self.objects_per_class}")
+        if self.complete_points < 1 or self.camera_views < 1 or self.lidar_views < 0:
+            raise ConfigError("need complete_points >= 1, camera_views >= 1 and lidar_views >= 0, got "
+                              f"{self.complete_points}, {self.camera_views}, {self.lidar_views}")
+        if len(self.split_fractions) != 3 or min(self.split_fractions) < 0 or sum(self.split_fractions) <= 0:
+            raise ConfigError(f"split_fractions must be three non-negative numbers, got {self.split_fractions}")
+        for name in ("camera_distance", "lidar_distance"):
+            lo, hi = getattr(self, name)
+            if not 1.0 < lo <= hi:
+                raise ConfigError(f"{name} must satisfy 1 < low <= high (bounding radii), got {(lo, hi)}")
+
+
+class ObjectRecord(NamedTuple):
+    """One generated object: where it went and how many points each view kept."""
+
+    split: str
+    taxonomy_id: str
+    model_id: str
+    camera_points: tuple[int, ...]
+    lidar_points: tuple[int, ...]
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Geometry of one object
+# ------------------------------------------------------------------------------------------------------------------
+
+
+def pc_norm(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """ShapeNet-55's normalisation: subtract the centroid, divide by the largest norm.
+
+    Parameters
+    ----------
+    points : (N, 3) float
+
+    Returns
+    -------
+    normalised : (N, 3) float64, inside the unit sphere
+    centre : (3,) float64, the centroid
+    scale : float, the largest distance from the centroid (1.0 for a single point)
+    """
+    points = np.asarray(points, dtype=np.float64)
+    centre = points.mean(axis=0)
+    scale = float(np.linalg.norm(points - centre, axis=1).max())
+    scale = scale if scale > 0 else 1.0
+    return (points - centre) / scale, centre, scale
+
+
+def random_eyes(rng: np.random.Generator, count: int, centre: np.ndarray, radius: float,
+                distance: tuple[float, float], elevation_deg: tuple[float, float]) -> np.ndarray:
+    """(count, 3) viewpoints around ``centre``: uniform azimuth, elevation and distance (in bounding radii)."""
+    azimuth = rng.uniform(0.0, 2 * np.pi, count)
+    elevation = np.radians(rng.uniform(*elevation_deg, count))
+    dist = radius * rng.uniform(*distance, count)
+    direction = np.stack([np.cos(elevation) * np.cos(azimuth), np.cos(elevation) * np.sin(azimuth),
+                          np.sin(elevation)], axis=1)
+    return centre + dist[:, None] * direction
+
+
+def render_partials(scene, sensor, rng: np.random.Generator, count: int, distance: tuple[float, float],
+                    spec: DataSpec, min_points: int) -> list[np.ndarray]:
+    """``count`` partial target clouds (world frame) with at least ``min_points`` points each.
+
+    Raises
+    ------
+    DatasetError
+        The object was seen well from fewer than ``count`` of ``spec.max_view_tries`` viewpoints.
+    """
+    eyes = random_eyes(rng, spec.max_view_tries, scene.target_center, scene.target_radius, distance,
+                       spec.elevation_deg)
+    poses = look_at_many(eyes, scene.target_center)
+    views = []
+    for T_world_sensor in poses:
+        points = sensor.capture(scene, T_world_sensor).target_points
+        if len(points) >= min_points:
+            views.append(points)
+        if len(views) == count:
+            return views
+    raise DatasetError(f"only {len(views)} of {spec.max_view_tries} viewpoints of a {type(sensor).__name__} saw at "
+                       f"least {min_points} target points; need {count} (is the mesh degenerate?)")
+
+
+def object_clouds(mesh: trimesh.Trimesh, spec: DataSpec, rng: np.random.Generator):
+    """Complete and partial clouds of one mesh, all in the complete cloud's ``pc_norm`` frame.
+
+    Returns
+    -------
+    complete : (complete_points, 3) float64
+    camera : list of (P_i, 3) float64, ``spec.camera_views`` of them
+    lidar : list of (L_i, 3) float64, ``spec.lidar_views`` of them
+    """
+    from prednbv.scene.scene import Scene
+    from prednbv.sensors import DepthCamera, Lidar
+
+    scene = Scene(mesh, name="object")
+    surface, _ = trimesh.sample.sample_surface(mesh, spec.complete_points, seed=int(rng.integers(2**31)))
+    complete, centre, scale = pc_norm(surface)
+    camera = DepthCamera(spec.width, spec.height, spec.fov_deg, min_range=1e-3, max_range=1e9)
+    lidar = Lidar(spec.lidar_channels, azimuth_step_deg=spec.lidar_azimuth_step_deg, min_range=1e-3, max_range=1e9)
+    partial = render_partials(scene, camera, rng, spec.camera_views, spec.camera_distance, spec,
+                              spec.min_partial_points)
+    sparse = (render_partials(scene, lidar, rng, spec.lidar_views, spec.lidar_distance, spec, spec.min_lidar_points)
+              if spec.lidar_views else [])
+    return complete, [(p - centre) / scale for p in partial], [(p - centre) / scale for p in sparse]
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Writing
+# ------------------------------------------------------------------------------------------------------------------
+
+
+def partial_path(root: Path, split: str, taxonomy_id: str, model_id: str, view: int, kind: str = CAMERA_DIR) -> Path:
+    """``root/{split}/{kind}/{taxonomy_id}/{model_id}/{view:02d}.pcd``."""
+    return Path(root) / split / kind / taxonomy_id / model_id / f"{view:02d}.pcd"
+
+
+def complete_path(root: Path, split: str, taxonomy_id: str, model_id: str) -> Path:
+    """``root/{split}/complete/{taxonomy_id}/{model_id}.pcd``."""
+    return Path(root) / split / "complete" / taxonomy_id / f"{model_id}.pcd"
+
+
+def write_object(root: Path, split: str, taxonomy_id: str, model_id: str, complete: np.ndarray,
+                 camera: Sequence[np.ndarray], lidar: Sequence[np.ndarray], binary: bool = True) -> ObjectRecord:
+    """Write one object's clouds in the PCN layout; the complete cloud last, so its presence marks a whole object."""
+    for kind, views in ((CAMERA_DIR, camera), (LIDAR_DIR, lidar)):
+        for view, points in enumerate(views):
+            write_points(partial_path(root, split, taxonomy_id, model_id, view, kind), points, binary=binary)
+    write_points(complete_path(root, split, taxonomy_id, model_id), complete, binary=binary)
+    return ObjectRecord(split, taxonomy_id, model_id, tuple(map(len, camera)), tuple(map(len, lidar)))
+
+
+def split_of(index: int, count: int, fractions: Sequence[float]) -> str:
+    """Split of object ``index`` of ``count``: the last objects of a class go to test, the ones before to val.
+
+    At least one object goes to val and one to test whenever their fraction is positive.
+    """
+    total = float(sum(fractions))
+    n_test = max(int(round(count * fractions[2] / total)), 1 if fractions[2] > 0 else 0)
+    n_val = max(int(round(count * fractions[1] / total)), 1 if fractions[1] > 0 else 0)
+    if index >= count - n_test:
+        return "test"
+    return "val" if index >= count - n_test - n_val else "train"
+
+
+def write_category_file(root: Path, taxonomies: Sequence[tuple[str, str]],
+                        splits: dict[str, dict[str, list[str]]]) -> Path:
+    """Write ``root/PCN.json``: ``[{taxonomy_id, taxonomy_name, train, val, test}]`` with sorted model ids."""
+    entries = [{"taxonomy_id": tid, "taxonomy_name": name,
+                **{split: sorted(splits[tid][split]) for split in SPLITS}} for tid, name in taxonomies]
+    path = Path(root) / "PCN.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(".PCN.json.tmp")
+    tmp.write_text(json.dumps(entries, indent=1))
+    os.replace(tmp, path)
+    return path
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Jobs
+# ------------------------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Job:
+    """One object to generate: a mesh source and where the object goes."""
+
+    root: str
+    split: str
+    taxonomy_id: str
+    model_id: str
+    seed: np.random.SeedSequence
+    spec: DataSpec
+    mesh_class: str | None = None
+    """Procedural class to generate (with :func:`prednbv.objects.generate`), or None to load ``mesh_path``."""
+    mesh_path: str | None = None
+    """A mesh file or ShapeNetCore model folder, loaded with ``up``."""
+    up: str = "z"
+    extra: dict = field(default_factory=dict)
+
+
+def job_mesh(job: Job, rng: np.random.Generator) -> trimesh.Trimesh:
+    """The mesh of a job: a procedural object drawn from ``rng`` or a loaded file."""
+    if job.mesh_class is not None:
+        from prednbv import objects
+
+        return objects.generate(job.mesh_class, rng)
+    from prednbv.scene.loading import load_mesh
+
+    return load_mesh(job.mesh_path, up=job.up)
+
+
+def run_job(job: Job) -> ObjectRecord | str:
+    """Generate and write one object. Returns its record, or an error message when it cannot be observed."""
+    try:
+        mesh_rng, view_rng = (np.random.default_rng(s) for s in job.seed.spawn(2))
+        mesh = job_mesh(job, mesh_rng)
+        complete, camera, lidar = object_clouds(mesh, job.spec, view_rng)
+    except DatasetError as exc:
+        return f"{job.taxonomy_id}/{job.model_id}: {exc}"
+    return write_object(Path(job.root), job.split, job.taxonomy_id, job.model_id, complete, camera, lidar,
+                        job.spec.binary)
+
+
+def procedural_jobs(root, spec: DataSpec) -> tuple[list[Job], list[tuple[str, str]]]:
+    """One job per procedural object, and the (taxonomy_id, class name) list, in class order."""
+    from prednbv import objects
+
+    classes = spec.classes or objects.CLASSES
+    for name in classes:
+        objects.module(name)  # raises InvalidSceneConfig naming the known classes
+    jobs, taxonomies = [], []
+    class_seeds = np.random.SeedSequence(spec.seed).spawn(len(objects.CLASSES))
+    for name in classes:
+        tid = f"{TAXONOMY_BASE + objects.CLASSES.index(name)}"
+        taxonomies.append((tid, name))
+        seeds = class_seeds[objects.CLASSES.index(name)].spawn(spec.objects_per_class)
+        for i, seed in enumerate(seeds):
+            split = split_of(i, spec.objects_per_class, spec.split_fractions)
+            jobs.append(Job(str(root), split, tid, f"{name}_{i:05d}", seed, spec, mesh_class=name))
+    return jobs, taxonomies
+
+
+def mesh_folder_jobs(root, source, spec: DataSpec, up: str = "y") -> tuple[list[Job], list[tuple[str, str]]]:
+    """Jobs for a ShapeNetCore-style tree ``source/<synset>/<model_id>/models/model_normalized.obj``.
+
+    Also accepts ``source/<class>/<name>.(obj|ply|stl|off|glb)``. Objects are split per synset with
+    ``spec.split_fractions`` in sorted model order; the synset folder name is the taxonomy id and name.
+    """
+    source = Path(source)
+    if not source.is_dir():
+        raise DatasetError(f"{source}: no such folder; expected a ShapeNetCore tree <synset>/<model_id>/models/...")
+    jobs, taxonomies = [], []
+    synsets = sorted(p for p in source.iterdir() if p.is_dir())
+    seeds = np.random.SeedSequence(spec.seed).spawn(max(len(synsets), 1))
+    for synset, seed in zip(synsets, seeds, strict=False):
+        models = sorted(p for p in synset.iterdir() if p.is_dir() or p.suffix.lower() in MESH_SUFFIXES)
+        if not models:
+            continue
+        taxonomies.append((synset.name, synset.name))
+        for i, (model, s) in enumerate(zip(models, seed.spawn(len(models)), strict=True)):
+            split = split_of(i, len(models), spec.split_fractions) if len(models) >= 3 else "train"
+            jobs.append(Job(str(root), split, synset.name, model.stem, s, spec, mesh_path=str(model), up=up))
+    if not jobs:
+        raise DatasetError(f"{source}: found no model folders or mesh files under its class folders")
+    return jobs, taxonomies
+
+
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+
+
+class GenerationReport(NamedTuple):
+    """What :func:`make_dataset` wrote: records of written objects, messages of skipped ones, the category file."""
+
+    records: list[ObjectRecord]
+    skipped: list[str]
+    category_file: Path
+    seconds: float
+
+
+def run_jobs(jobs: Sequence[Job], processes: int = 1, progress: bool = True) -> list[ObjectRecord | str]:
+    """Run jobs in order, over ``processes`` worker processes (spawned) when > 1, with a tqdm bar."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(jobs), desc="objects", unit="obj", disable=not progress, dynamic_ncols=True)
+    results = []
+    if processes <= 1:
+        for job in jobs:
+            results.append(run_job(job))
+            bar.update()
+    else:
+        import multiprocessing as mp
+
+        with mp.get_context("spawn").Pool(processes) as pool:
+            for result in pool.imap(run_job, jobs, chunksize=1):
+                results.append(result)
+                bar.update()
+    bar.close()
+    return results
+
+
+def make_dataset(root, spec: DataSpec | None = None, processes: int = 1, progress: bool = True,
+                 jobs: tuple[list[Job], list[tuple[str, str]]] | None = None,
+                 on_object: Callable[[ObjectRecord | str], None] | None = None) -> GenerationReport:
+    """Generate a completion dataset in the PCN layout under ``root``.
+
+    Parameters
+    ----------
+    root : path
+        Output folder (created).
+    spec : DataSpec
+        What to generate; default ``DataSpec()`` (all procedural classes).
+    processes : int
+        Worker processes (``spawn``); 1 runs in this process.
+    progress : bool
+        Show a tqdm bar.
+    jobs : (jobs, taxonomies), optional
+        Pre-built jobs (e.g. :func:`mesh_folder_jobs`); default :func:`procedural_jobs`.
+
+    Returns
+    -------
+    GenerationReport
+        Objects that could not be observed from enough viewpoints are skipped and listed, not written.
+    """
+    import time
+
+    spec = spec or DataSpec()
+    start = time.perf_counter()
+    job_list, taxonomies = jobs if jobs is not None else procedural_jobs(root, spec)
+    results = run_jobs(job_list, processes, progress)
+    records = [r for r in results if isinstance(r, ObjectRecord)]
+    skipped = [r for r in results if isinstance(r, str)]
+    splits = {tid: {s: [] for s in SPLITS} for tid, _ in taxonomies}
+    for rec in records:
+        splits[rec.taxonomy_id][rec.split].append(rec.model_id)
+    path = write_category_file(root, taxonomies, splits)
+    write_spec(root, spec)
+    return GenerationReport(records, skipped, path, time.perf_counter() - start)
+
+
+def write_spec(root, spec: DataSpec) -> Path:
+    """Record the generation spec beside the data (``root/dataspec.json``) so the data can be regenerated."""
+    path = Path(root) / "dataspec.json"
+    path.write_text(json.dumps(asdict(spec), indent=1))
+    return path

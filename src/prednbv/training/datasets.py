@@ -1,0 +1,423 @@
+"""Loaders for the PCN and ShapeNet-55 completion datasets, with the official code's semantics.
+
+- :class:`PCNDataset` reads ``{split}/partial/{taxonomy}/{model}/{view:02d}.pcd`` and
+  ``{split}/complete/{taxonomy}/{model}.pcd`` listed by ``PCN.json``: the real PCN dataset, and the one
+  :mod:`prednbv.training.data` writes. Train picks one of 8 views at random; val and test read ``00.pcd`` only.
+- :class:`ShapeNet55Dataset` reads ``shapenet_pc/{taxonomy}-{model}.npy`` listed by ``{train,test}.txt``,
+  normalises with :func:`~prednbv.training.data.pc_norm` and, when asked, cuts partial clouds on the fly with
+  :func:`seprate_point_cloud` (the official ``misc.seprate_point_cloud``).
+
+Randomness never touches global state: sample ``i`` of epoch ``e`` draws from
+``numpy.random.default_rng([seed, e, i])``, so an order of samples (and a resumed run) is reproducible.
+
+Items are ``(taxonomy_id, model_id, (partial (n_points, 3) float32, gt (G, 3) float32))`` tensors, as the official
+loaders return them.
+
+Bad data raises :class:`~prednbv.errors.DatasetError` naming the file. NaN/inf policy: points with a non-finite
+coordinate in a *partial* cloud are dropped and counted in ``dataset.dropped_points`` (a depth sensor's invalid
+returns); a *complete* cloud with any is an error, since it is the ground truth.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from prednbv.errors import DatasetError, InputFileError, InvalidPointCloud
+from prednbv.training.data import CAMERA_DIR, LIDAR_DIR, SPLITS, complete_path, partial_path, pc_norm
+
+__all__ = ["PCNDataset", "ShapeNet55Dataset", "RandomSamplePoints", "UpSamplePoints", "RandomMirrorPoints",
+           "seprate_point_cloud", "read_cloud", "SHAPENET_TEST_CENTRES"]
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Reading
+# ------------------------------------------------------------------------------------------------------------------
+
+
+def read_cloud(path, finite: str = "error") -> tuple[np.ndarray, int]:
+    """Read a ``.pcd`` or ``.npy`` point cloud as (N, 3) float32.
+
+    Parameters
+    ----------
+    path : path
+    finite : {'error', 'drop'}
+        What to do with rows holding NaN/inf: raise, or drop them.
+
+    Returns
+    -------
+    points : (N, 3) float32, N >= 1
+    dropped : int, rows dropped for non-finite coordinates
+
+    Raises
+    ------
+    DatasetError
+        Missing, unreadable or empty file, wrong shape, or non-finite points with ``finite='error'``.
+    """
+    path = Path(path)
+    try:
+        if path.suffix.lower() == ".npy":
+            points = np.load(path, allow_pickle=False)
+        else:
+            from prednbv.io import read_pcd
+
+            points = read_pcd(path)
+    except (InputFileError, InvalidPointCloud, OSError, ValueError) as exc:
+        raise DatasetError(f"{path}: cannot read the point cloud ({exc})") from None
+    points = np.asarray(points)
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise DatasetError(f"{path}: a point cloud must have shape (N, 3), got {points.shape}")
+    good = np.isfinite(points).all(axis=1)
+    if not good.all() and finite == "error":
+        raise DatasetError(f"{path}: {int((~good).sum())} points have NaN or inf coordinates; a ground-truth cloud "
+                           "must be finite")
+    points = points[good]
+    if len(points) == 0:
+        raise DatasetError(f"{path}: the point cloud is empty (no finite points)")
+    return points.astype(np.float32), int((~good).sum())
+
+
+def _check_files(paths: Sequence[Path], what: str) -> None:
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        shown = "\n  ".join(missing[:5])
+        more = f"\n  ... and {len(missing) - 5} more" if len(missing) > 5 else ""
+        raise DatasetError(f"{what} names {len(missing)} file(s) that do not exist:\n  {shown}{more}")
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# Transforms (official data_transforms semantics, drawing from a given Generator)
+# ------------------------------------------------------------------------------------------------------------------
+
+
+class RandomSamplePoints:
+    """Random permutation, keep the first ``n_points``, zero-pad when there are fewer (official, PCN train/test)."""
+
+    def __init__(self, n_points: int = 2048):
+        self.n_points = n_points
+
+    def __call__(self, points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        points = points[rng.permutation(len(points))[: self.n_points]]
+        pad = np.zeros((self.n_points - len(points), 3), dtype=points.dtype)
+        return np.concatenate([points, pad]) if len(pad) else points
+
+
+class UpSamplePoints:
+    """Exactly ``n_points``: permute down, or tile and add random duplicates (official ``UpSamplePoints``, PCNv2)."""
+
+    def __init__(self, n_points: int = 2048):
+        self.n_points = n_points
+
+    def __call__(self, points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        n = len(points)
+        if n >= self.n_points:
+            return points[rng.permutation(n)[: self.n_points]]
+        reps, rest = divmod(self.n_points, n)
+        extra = points[rng.permutation(n)[:rest]]
+        return np.concatenate([np.tile(points, (reps, 1)), extra])
+
+
+class RandomMirrorPoints:
+    """One uniform draw u per sample, shared by partial and gt: u <= 0.25 mirrors both axes, <= 0.5 the first,
+    <= 0.75 the second, else nothing.
+
+    ``axes`` are the mirrored coordinate indices: the official (0, 2) = x and z are horizontal in ShapeNet's
+    Y-up frame; the project's Z-up data uses (0, 1).
+    """
+
+    def __init__(self, axes: tuple[int, int] = (0, 2)):
+        self.axes = tuple(axes)
+
+    def signs(self, rng: np.random.Generator) -> np.ndarray:
+        """(3,) the per-axis signs of one draw."""
+        u = rng.uniform(0.0, 1.0)
+        first, second = u <= 0.5, u <= 0.25 or 0.5 < u <= 0.75
+        signs = np.ones(3, dtype=np.float32)
+        signs[self.axes[0]] = -1.0 if first else 1.0
+        signs[self.axes[1]] = -1.0 if second else 1.0
+        return signs
+
+    def __call__(self, clouds: Sequence[np.ndarray], rng: np.random.Generator) -> list[np.ndarray]:
+        signs = self.signs(rng)
+        return [c * signs for c in clouds]
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# PCN
+# ------------------------------------------------------------------------------------------------------------------
+
+
+class _EpochSeeded(Dataset):
+    """A dataset whose sample ``i`` draws from ``default_rng([seed, epoch, i])``."""
+
+    seed: int = 0
+    epoch: int = 0
+
+    def set_epoch(self, epoch: int) -> None:
+        """Select the epoch whose random draws ``__getitem__`` makes (as ``DistributedSampler.set_epoch``)."""
+        self.epoch = int(epoch)
+
+    def rng(self, index: int) -> np.random.Generator:
+        return np.random.default_rng([self.seed, self.epoch, int(index)])
+
+
+class PCNDataset(_EpochSeeded):
+    """The PCN completion dataset (``datasets/PCNDataset.py`` semantics).
+
+    Parameters
+    ----------
+    root : path
+        Folder holding ``PCN.json`` and the split folders.
+    split : {'train', 'val', 'test'}
+    n_points : int
+        Input points per partial cloud (2048).
+    n_renderings : int, sequence of int, or None
+        Views per model in the train split, one count for all ``partial_dirs`` or one per folder (PCN: 8). None reads
+        the counts from ``dataspec.json`` when the data was generated by :mod:`prednbv.training.data`, else 8.
+        val/test use view 00 only, as the official loader.
+    partial_dirs : sequence of str
+        Partial-cloud folders to draw views from: ``('partial',)`` is PCN; the generated data adds
+        ``'partial_lidar'``. With several, a train sample picks uniformly among all their views.
+    sampling : {'zero_pad', 'upsample'}
+        :class:`RandomSamplePoints` (official PCN) or :class:`UpSamplePoints` (official PCNv2 and inference).
+    mirror_axes : (int, int) or None
+        Axes for :class:`RandomMirrorPoints` in the train split (official (0, 2)); None for no mirroring.
+    complete_points : int
+        Required size of every complete cloud (16384; the official loader asserts it).
+    classes : sequence of str, optional
+        Keep only these taxonomy ids or names.
+    seed : int
+        Seed of the per-sample draws.
+
+    Raises
+    ------
+    DatasetError
+        Missing or malformed ``PCN.json``, an unknown split, or files that the split lists but that do not exist.
+    """
+
+    def __init__(self, root, split: str = "train", n_points: int = 2048,
+                 n_renderings: int | Sequence[int] | None = None,
+                 partial_dirs: Sequence[str] = (CAMERA_DIR,), sampling: str = "zero_pad",
+                 mirror_axes: tuple[int, int] | None = (0, 2), complete_points: int = 16384,
+                 classes: Sequence[str] | None = None, seed: int = 0):
+        if split not in SPLITS:
+            raise DatasetError(f"unknown split {split!r}; PCN has {', '.join(SPLITS)}")
+        if sampling not in ("zero_pad", "upsample"):
+            raise DatasetError(f"sampling must be 'zero_pad' or 'upsample', got {sampling!r}")
+        self.root, self.split, self.seed = Path(root), split, seed
+        self.complete_points = complete_points
+        self.partial_dirs = tuple(partial_dirs)
+        self.views = self._view_counts(n_renderings) if split == "train" else (1,) * len(self.partial_dirs)
+        self.sample = (RandomSamplePoints if sampling == "zero_pad" else UpSamplePoints)(n_points)
+        self.mirror = RandomMirrorPoints(mirror_axes) if (split == "train" and mirror_axes) else None
+        self.taxonomies = self._read_categories(classes)
+        self.items = [(tid, mid) for tid, _, ids in self.taxonomies for mid in ids]
+        _check_files([p for item in self.items for p in self._paths(*item)], f"{self.root / 'PCN.json'} ({split})")
+        self.dropped_points = 0
+
+    def _read_categories(self, classes) -> list[tuple[str, str, list[str]]]:
+        path = self.root / "PCN.json"
+        try:
+            entries = json.loads(path.read_text())
+            cats = [(str(e["taxonomy_id"]), str(e["taxonomy_name"]), [str(m) for m in e[self.split]]) for e in entries]
+        except FileNotFoundError:
+            raise DatasetError(f"{path}: no such file; a PCN dataset root holds PCN.json and train/val/test") from None
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise DatasetError(f"{path}: not a PCN category file (a list of {{taxonomy_id, taxonomy_name, train, "
+                               f"val, test}}): {type(exc).__name__}: {exc}") from None
+        if classes:
+            wanted = set(classes)
+            cats = [c for c in cats if c[0] in wanted or c[1] in wanted]
+            if not cats:
+                raise DatasetError(f"{path}: none of the classes {sorted(wanted)} is in the category file")
+        return cats
+
+    def _view_counts(self, n_renderings) -> tuple[int, ...]:
+        if n_renderings is None:
+            spec = self.root / "dataspec.json"
+            counts = json.loads(spec.read_text()) if spec.is_file() else {}
+            known = {CAMERA_DIR: counts.get("camera_views", 8), LIDAR_DIR: counts.get("lidar_views", 8)}
+            return tuple(int(known.get(d, 8)) for d in self.partial_dirs)
+        if isinstance(n_renderings, int):
+            return (n_renderings,) * len(self.partial_dirs)
+        if len(n_renderings) != len(self.partial_dirs):
+            raise DatasetError(f"n_renderings {tuple(n_renderings)} needs one count per partial folder "
+                               f"{self.partial_dirs}")
+        return tuple(int(n) for n in n_renderings)
+
+    @property
+    def n_renderings(self) -> int:
+        """Views per model in all partial folders (1 per folder outside train)."""
+        return sum(self.views)
+
+    def _paths(self, tid: str, mid: str) -> list[Path]:
+        partials = [partial_path(self.root, self.split, tid, mid, v, kind)
+                    for kind, n in zip(self.partial_dirs, self.views, strict=True) for v in range(n)]
+        return [*partials, complete_path(self.root, self.split, tid, mid)]
+
+    @property
+    def taxonomy_names(self) -> dict[str, str]:
+        """taxonomy id -> name."""
+        return {tid: name for tid, name, _ in self.taxonomies}
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def load(self, index: int, view: int) -> tuple[np.ndarray, np.ndarray]:
+        """Raw (partial (P, 3), complete (complete_points, 3)) float32 of item ``index``, view ``view``."""
+        paths = self._paths(*self.items[index])
+        partial, dropped = read_cloud(paths[view], finite="drop")
+        self.dropped_points += dropped
+        gt, _ = read_cloud(paths[-1], finite="error")
+        if len(gt) != self.complete_points:
+            raise DatasetError(f"{paths[-1]}: a complete cloud must have {self.complete_points} points, "
+                               f"got {len(gt)}")
+        return partial, gt
+
+    def __getitem__(self, index: int):
+        rng = self.rng(index)
+        view = int(rng.integers(self.n_renderings)) if self.split == "train" else 0
+        partial, gt = self.load(index, view)
+        partial = self.sample(partial, rng)
+        if self.mirror is not None:
+            partial, gt = self.mirror([partial, gt], rng)
+        tid, mid = self.items[index]
+        return tid, mid, (torch.from_numpy(np.ascontiguousarray(partial, dtype=np.float32)),
+                          torch.from_numpy(np.ascontiguousarray(gt, dtype=np.float32)))
+
+
+# ------------------------------------------------------------------------------------------------------------------
+# ShapeNet-55/34
+# ------------------------------------------------------------------------------------------------------------------
+
+#: The official test viewpoints (not unit vectors: the crop ranks points by distance to these exact points).
+SHAPENET_TEST_CENTRES = np.array([[x, y, z] for x in (1, -1) for y in (1, -1) for z in (1, -1)], dtype=np.float32)
+
+#: Crop ratios of the official test difficulties.
+DIFFICULTY = {"easy": 1 / 4, "median": 1 / 2, "hard": 3 / 4}
+
+
+def seprate_point_cloud(xyz: torch.Tensor, crop: int | tuple[int, int], rng: np.random.Generator,
+                        fixed_points: np.ndarray | None = None, padding_zeros: bool = False,
+                        fps_points: int = 2048) -> tuple[torch.Tensor, torch.Tensor]:
+    """Cut each cloud of a batch into an input and a crop, as the official ``misc.seprate_point_cloud``.
+
+    Parameters
+    ----------
+    xyz : (B, N, 3) float32
+    crop : int or (low, high)
+        Points removed; a pair draws ``num_crop`` uniformly in [low, high] (inclusive) per sample and then
+        FPS-samples both parts to ``fps_points``.
+    rng : numpy Generator
+        Draws num_crop and the viewpoint ``normalize(randn(3))`` when ``fixed_points`` is None.
+    fixed_points : (3,) or (K, 3), optional
+        Viewpoint(s); with K rows one is picked at random per sample.
+    padding_zeros : bool
+        Zero the cropped points instead of removing them.
+
+    Returns
+    -------
+    input : (B, N - num_crop, 3), or (B, fps_points, 3) with a range crop, or (B, N, 3) with ``padding_zeros``
+    crop : (B, num_crop, 3) or (B, fps_points, 3)
+        The ``num_crop`` points nearest the viewpoint are the crop; the rest is the input.
+    """
+    from prednbv.completion.ops import fps
+
+    inputs, crops = [], []
+    for points in xyz:
+        num_crop = int(rng.integers(crop[0], crop[1] + 1)) if isinstance(crop, (tuple, list)) else int(crop)
+        if fixed_points is None:
+            centre = rng.standard_normal(3)
+            centre = centre / max(np.linalg.norm(centre), 1e-12)
+        else:
+            fixed = np.asarray(fixed_points, dtype=np.float64).reshape(-1, 3)
+            centre = fixed[int(rng.integers(len(fixed)))]
+        dist = torch.linalg.norm(points - torch.as_tensor(centre, dtype=points.dtype), dim=-1)
+        idx = torch.argsort(dist)
+        if padding_zeros:
+            inp = points.clone()
+            inp[idx[:num_crop]] = 0.0
+        else:
+            inp = points[idx[num_crop:]]
+        cut = points[idx[:num_crop]]
+        if isinstance(crop, (tuple, list)):
+            inp, cut = fps(inp[None].contiguous(), fps_points)[0], fps(cut[None].contiguous(), fps_points)[0]
+        inputs.append(inp)
+        crops.append(cut)
+    return torch.stack(inputs).contiguous(), torch.stack(crops).contiguous()
+
+
+class ShapeNet55Dataset(_EpochSeeded):
+    """ShapeNet-55/34 (``datasets/ShapeNet55Dataset.py`` semantics).
+
+    Parameters
+    ----------
+    data_path : path
+        Folder with the split lists ``train.txt`` / ``test.txt`` (e.g. ``ShapeNet55-34/ShapeNet-55``).
+    pc_path : path
+        Folder with the ``{taxonomy}-{model}.npy`` clouds (``ShapeNet55-34/shapenet_pc``).
+    split : {'train', 'test'}
+    n_points : int
+        Points per complete cloud (8192).
+    partial : {None, 'random', 'easy', 'median', 'hard'}
+        None returns the complete cloud only, as the official dataset (``(tid, mid, gt)``). 'random' cuts a
+        training partial (crop uniform in [N/4, 3N/4] from a random unit viewpoint, FPS to 2048);
+        a difficulty cuts ``int(N * ratio)`` from one of the 8 fixed centres (±1, ±1, ±1), FPS to 2048.
+        With a partial, items are ``(tid, mid, (partial (2048, 3), gt (N, 3)))``.
+    seed : int
+
+    Raises
+    ------
+    DatasetError
+        Missing split list, a list naming missing ``.npy`` files, an unreadable/empty/NaN cloud.
+    """
+
+    def __init__(self, data_path, pc_path, split: str = "train", n_points: int = 8192,
+                 partial: str | None = None, seed: int = 0):
+        if partial not in (None, "random", *DIFFICULTY):
+            raise DatasetError(f"partial must be None, 'random' or one of {list(DIFFICULTY)}, got {partial!r}")
+        self.pc_path, self.split, self.n_points, self.partial, self.seed = Path(pc_path), split, n_points, partial, seed
+        list_file = Path(data_path) / f"{split}.txt"
+        if not list_file.is_file():
+            raise DatasetError(f"{list_file}: no such split list; expected {split}.txt beside the other split lists")
+        lines = [ln.strip() for ln in list_file.read_text().splitlines() if ln.strip()]
+        self.items = [self.parse(line) for line in lines]
+        _check_files([self.pc_path / line for line in lines], str(list_file))
+        self.files = lines
+
+    @staticmethod
+    def parse(line: str) -> tuple[str, str]:
+        """``'02691156-1a04e3.npy'`` -> ``('02691156', '1a04e3')`` (taxonomy before the first '-')."""
+        if "-" not in line:
+            raise DatasetError(f"split list entry {line!r} is not '<taxonomy>-<model>.npy'")
+        taxonomy, rest = line.split("-", 1)
+        return taxonomy, rest.split(".")[0]
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def __getitem__(self, index: int):
+        path = self.pc_path / self.files[index]
+        points, _ = read_cloud(path, finite="error")
+        if len(points) < self.n_points:
+            raise DatasetError(f"{path}: need at least {self.n_points} points, got {len(points)}")
+        gt = torch.from_numpy(pc_norm(points[: self.n_points])[0].astype(np.float32))
+        tid, mid = self.items[index]
+        if self.partial is None:
+            return tid, mid, gt
+        rng = self.rng(index)
+        if self.partial == "random":
+            crop = (self.n_points // 4, self.n_points * 3 // 4)
+            partial, _ = seprate_point_cloud(gt[None], crop, rng)
+        else:
+            from prednbv.completion.ops import fps
+
+            partial, _ = seprate_point_cloud(gt[None], int(self.n_points * DIFFICULTY[self.partial]), rng,
+                                             fixed_points=SHAPENET_TEST_CENTRES)
+            partial = fps(partial, 2048)
+        return tid, mid, (partial[0], gt)
