@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+import trimesh
 
 from prednbv.errors import ConfigError
 from prednbv.geometry import invert, look_at, look_at_many, transform_points
@@ -33,9 +34,19 @@ def test_unobserved_half_is_seen_from_its_side():
     observed = points[points[:, 0] > 0]
     poses = look_at_many(np.array([[8.0, 0, 0], [-8.0, 0, 0]]), [0, 0, 0])
     for gain in ("points", "pixels"):
-        g = ViewScorer(DepthCamera(160, 120), gain=gain, unobserved_radius=0.05, hpr_points=None).score(
+        g = ViewScorer(DepthCamera(160, 120), gain=gain, unobserved_radius=0.05, hpr_set="prediction").score(
             points, observed, poses).gains
         assert g[0] < 0.05 * g[1] and g[1] > 0
+
+
+def test_paper_hpr_set_ignores_observed_occluders():
+    # The paper runs HPR on the unobserved points only: from +x the inside of the unseen bowl is visible.
+    points = _sphere() * 2
+    observed = points[points[:, 0] > 0]
+    poses = look_at_many(np.array([[8.0, 0, 0], [-8.0, 0, 0]]), [0, 0, 0])
+    scores = ViewScorer(DepthCamera(160, 120), unobserved_radius=0.05).score(points, observed, poses)
+    assert scores.gains[1] > 0 and scores.gains[0] > 0.5 * scores.gains[1]
+    assert not scores.counted[:, ~scores.unobserved].any()
 
 
 def test_vectorised_camera_frames_and_in_image_match_the_camera():
@@ -59,3 +70,47 @@ def test_bad_options():
         ViewScorer(gain="votes")
     with pytest.raises(ConfigError):
         ViewScorer(unobserved_radius=0)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_exact_scores_match_open3d_hidden_point_removal(seed):
+    import open3d as o3d
+
+    from prednbv.objects import generate
+
+    rng = np.random.default_rng(seed)
+    surface, _ = trimesh.sample.sample_surface(generate(["airplane", "rocket"][seed % 2], seed=seed), 3000, seed=seed)
+    points = np.asarray(surface, dtype=np.float64) + rng.normal(0, 1e-3, (3000, 3))
+    observed = points[points[:, 0] > np.median(points[:, 0])]
+    center = points.mean(axis=0)
+    eyes = center + np.array([[6.0, 0, 1], [0, 7, 2], [-6, 1, 0], [1, -6, -1],
+                                                             [4, 4, 3]]) * np.ptp(points, axis=0).max() / 4
+    poses = look_at_many(eyes, center)
+    camera = DepthCamera(120, 90)
+    scores = ViewScorer(camera, unobserved_radius=0.02, hpr_radius="release").score(points, observed, poses)
+    unseen = points[scores.unobserved]
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(unseen))
+    diameter = np.linalg.norm(np.ptp(points, axis=0))
+    for k, pose in enumerate(poses):
+        _, idx = cloud.hidden_point_removal(pose[:3, 3], 100 * diameter)
+        visible = np.zeros(len(unseen), dtype=bool)
+        visible[np.asarray(idx)] = True
+        expected = visible & in_image(camera, transform_points(unseen, invert(pose)))
+        assert np.array_equal(scores.counted[k, scores.unobserved], expected)
+
+
+def test_zbuffer_sees_the_near_side_of_a_sphere():
+    points = _sphere(6000) * 2
+    poses = look_at_many(np.array([[8.0, 0, 0], [0, -8.0, 0]]), [0, 0, 0])
+    scores = ViewScorer(DepthCamera(160, 120), unobserved_radius=0.01, visibility="zbuffer").score(
+        points, np.zeros((0, 3)), poses)
+    near, far = points[:, 0] > 0.5, points[:, 0] < -0.2
+    assert scores.counted[0, near].mean() > 0.9 and scores.counted[0, far].mean() < 0.08
+    assert scores.counted[1, points[:, 1] < -0.5].mean() > 0.9
+
+
+def test_bad_visibility_options():
+    with pytest.raises(ConfigError):
+        ViewScorer(visibility="raytrace")
+    with pytest.raises(ConfigError):
+        ViewScorer(hpr_set="observed")

@@ -17,7 +17,7 @@ from prednbv.completion.base import Completer, IdentityCompleter
 from prednbv.errors import ConfigError
 from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
-from prednbv.planning.scorer import GAINS, HPR_RADII, ViewScorer
+from prednbv.planning.scorer import GAINS, HPR_RADII, HPR_SETS, VISIBILITIES, ViewScorer
 from prednbv.sensors.camera import DepthCamera
 
 THRESHOLDS = ("paper", "release")
@@ -51,12 +51,19 @@ class PredNBVOptions:
     hpr_points: int | None = None
     """Points drawn per candidate hull (None, the default: the whole prediction, exact). Drawing fewer is faster
     but HPR is density-sensitive: 3000 of 16k points overstate gains by ~40 % (benchmarks/RESULTS.md)."""
+    hpr_set: str = "unobserved"
+    """'unobserved': hidden-point removal on the unobserved predicted points only, as the paper states it;
+    'prediction': on the whole prediction (its observed part occludes too)."""
+    visibility: str = "hpr"
+    """'hpr': hidden-point removal (paper, exact); 'zbuffer': a point z-buffer over all candidates at once,
+    ~10x faster scoring but a different, approximate visibility (benchmarks/RESULTS.md, '## Planner speed')."""
     prediction_obstacles: bool = True
     """Treat the predicted points as obstacles for paths (besides observed points and occupied voxels)."""
 
     def __post_init__(self):
         for name, allowed in (("gain", GAINS), ("threshold", THRESHOLDS), ("cost", COSTS),
-                              ("ring_heights", RING_HEIGHTS), ("hpr_radius", HPR_RADII)):
+                              ("ring_heights", RING_HEIGHTS), ("hpr_radius", HPR_RADII),
+                              ("hpr_set", HPR_SETS), ("visibility", VISIBILITIES)):
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"PredNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.tau is not None and not 0 < self.tau <= 1:
@@ -117,7 +124,7 @@ class PredNBVPlanner(Planner):
         o = self.options
         camera = state.sensor if isinstance(state.sensor, DepthCamera) else None
         return ViewScorer(camera, o.gain, o.unobserved_radius or state.observed.voxel_size, o.hpr_radius,
-                          o.hpr_exponent, o.hpr_points)
+                          o.hpr_exponent, o.hpr_points, hpr_set=o.hpr_set, visibility=o.visibility)
 
     def select(self, state: PlannerState) -> ViewDecision:
         o, timings = self.options, {}

@@ -2,7 +2,9 @@
 
 I(view) = the number of predicted points that are not yet observed (no observed point within
 ``unobserved_radius``), survive hidden-point removal from the view (Katz et al. 2007) and fall inside the
-camera image. The authors' release counts instead the distinct pixels those points hit on a 480×480, 90° camera
+camera image. As the paper states it, hidden-point removal runs on the unobserved predicted points only
+(``hpr_set='unobserved'``); ``hpr_set='prediction'`` runs it on the whole prediction (observed parts then occlude).
+The authors' release counts instead the distinct pixels those points hit on a 480×480, 90° camera
 (``gain='pixels'``).
 
 Hidden-point removal flips the cloud about a sphere of radius R centred on the camera (p -> p + 2 (R - |p|) p/|p|)
@@ -10,6 +12,11 @@ and keeps the points on the convex hull of the flipped cloud and the camera cent
 one step that cannot be vectorised (scipy's Qhull, about as fast as Open3D's); everything else is numpy over
 (K, N). ``hpr_points`` draws fewer points per hull (the rest take the visibility of their nearest drawn point):
 faster, but HPR is density-sensitive and gains then come out too high (see benchmarks/RESULTS.md).
+
+``visibility='zbuffer'`` replaces hidden-point removal by a point z-buffer for all candidates at once (not the
+paper's operator, an approximation ~10x faster): each in-image point is splatted into a cell of about
+``zbuffer_splat`` point spacings, and is visible if its depth is within ``zbuffer_tolerance`` point spacings of
+the nearest depth in its cell. Its gains differ from HPR's (benchmarks/RESULTS.md, '## Planner speed').
 """
 
 from __future__ import annotations
@@ -24,6 +31,8 @@ from prednbv.sensors.camera import DepthCamera
 
 GAINS = ("points", "pixels")
 HPR_RADII = ("katz", "release")
+HPR_SETS = ("unobserved", "prediction")
+VISIBILITIES = ("hpr", "zbuffer")
 
 
 class Scores(NamedTuple):
@@ -75,8 +84,8 @@ def pixels(camera: DepthCamera, points_camera: np.ndarray) -> np.ndarray:
 
 def spherical_flip(points_camera: np.ndarray, radius: float) -> np.ndarray:
     """(N, 3) points flipped about the sphere of ``radius`` centred on the camera (Katz et al. 2007, eq. 1)."""
-    norm = np.linalg.norm(points_camera, axis=-1, keepdims=True)
-    return points_camera * ((2 * radius - norm) / np.maximum(norm, 1e-12))
+    norm = np.maximum(np.linalg.norm(points_camera, axis=-1, keepdims=True), 1e-12)
+    return points_camera + 2 * (radius - norm) * points_camera / norm  # Open3D's formula, to the last bit
 
 
 def hpr_visible(points_camera: np.ndarray, radius: float) -> np.ndarray:
@@ -95,6 +104,46 @@ def hpr_visible(points_camera: np.ndarray, radius: float) -> np.ndarray:
     return visible
 
 
+def point_spacing(points: np.ndarray) -> float:
+    """Median distance from each of (N, 3) points to its nearest other point (metres)."""
+    if len(points) < 2:
+        return 1.0
+    distance, _ = cKDTree(points).query(points, k=2)
+    return float(max(np.median(distance[:, 1]), 1e-12))
+
+
+def zbuffer_visible(camera: DepthCamera, points_camera: np.ndarray, inside: np.ndarray, spacing: float,
+                    splat: float = 4.0, tolerance: float = 8.0) -> np.ndarray:
+    """(K, N) bool point z-buffer visibility of (K, N, 3) camera-frame points, all candidates at once.
+
+    Only ``inside`` (K, N) points take part. Candidate k's image is cut into square cells of
+    ``splat · spacing · f / mean depth`` pixels; a point is visible if its depth is at most the nearest depth in
+    its cell plus ``tolerance · spacing``.
+    """
+    K = camera.intrinsics
+    k, n = np.nonzero(inside)
+    visible = np.zeros(inside.shape, dtype=bool)
+    if len(k) == 0:
+        return visible
+    p = points_camera[k, n]
+    z = p[:, 2]
+    count = np.maximum(np.bincount(k, minlength=len(inside)), 1)
+    mean = np.bincount(k, weights=z, minlength=len(inside)) / count
+    cell_px = np.maximum(splat * spacing * K[0, 0] / np.maximum(mean, 1e-9), 1.0)[k]
+    u = np.floor((K[0, 0] * p[:, 0] / z + K[0, 2]) / cell_px).astype(np.int64)
+    v = np.floor((K[1, 1] * p[:, 1] / z + K[1, 2]) / cell_px).astype(np.int64)
+    key = (k * (camera.height + 1) + v) * (camera.width + 1) + u
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    starts = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
+    nearest = np.minimum.reduceat(z[order], starts)
+    nearest = np.repeat(nearest, np.diff(np.r_[starts, len(ks)]))
+    seen = np.empty(len(k), dtype=bool)
+    seen[order] = z[order] <= nearest + tolerance * spacing
+    visible[k, n] = seen
+    return visible
+
+
 class ViewScorer:
     """Scores candidate views against a predicted cloud.
 
@@ -104,45 +153,79 @@ class ViewScorer:
     hpr_radius : 'katz' (R = farthest point × 10**hpr_exponent) or 'release' (R = 100 × the cloud's diameter).
     hpr_points : points drawn for the convex hull per candidate (None, the default: all, exact).
     seed : for drawing those points (fixed, so scores are deterministic).
+    hpr_set : 'unobserved' (paper: hidden-point removal on the unobserved predicted points) or 'prediction'
+        (on the whole prediction; observed parts then occlude too).
+    visibility : 'hpr' (paper: hidden-point removal, exact) or 'zbuffer' (a point z-buffer, approximate, fast).
+    zbuffer_splat, zbuffer_tolerance : z-buffer cell size and depth tolerance, in point spacings.
     """
 
     def __init__(self, camera: DepthCamera | None = None, gain: str = "points", unobserved_radius: float = 0.01,
                  hpr_radius: str = "katz", hpr_exponent: float = 2.0, hpr_points: int | None = None,
-                 seed: int = 0):
+                 seed: int = 0, hpr_set: str = "unobserved", visibility: str = "hpr", zbuffer_splat: float = 4.0,
+                 zbuffer_tolerance: float = 8.0):
         if gain not in GAINS:
             raise ConfigError(f"gain must be one of {GAINS}, got {gain!r}")
         if hpr_radius not in HPR_RADII:
             raise ConfigError(f"hpr_radius must be one of {HPR_RADII}, got {hpr_radius!r}")
+        if hpr_set not in HPR_SETS:
+            raise ConfigError(f"hpr_set must be one of {HPR_SETS}, got {hpr_set!r}")
+        if visibility not in VISIBILITIES:
+            raise ConfigError(f"visibility must be one of {VISIBILITIES}, got {visibility!r}")
         if not (np.isfinite(unobserved_radius) and unobserved_radius > 0):
             raise ConfigError(f"unobserved_radius must be positive metres, got {unobserved_radius}")
         if not (np.isfinite(hpr_exponent) and hpr_exponent > 0):
             raise ConfigError(f"hpr_exponent must be positive, got {hpr_exponent}")
         if hpr_points is not None and hpr_points < 4:
             raise ConfigError(f"hpr_points must be >= 4 or None, got {hpr_points}")
+        if not (zbuffer_splat > 0 and zbuffer_tolerance >= 0):
+            raise ConfigError(f"need zbuffer_splat > 0 and zbuffer_tolerance >= 0 point spacings, got "
+                              f"{zbuffer_splat} and {zbuffer_tolerance}")
         pixel_camera = DepthCamera(480, 480, 90.0, 0.1, 1000.0)
         self.camera = camera if camera is not None and gain == "points" else pixel_camera
         if camera is not None and gain == "pixels":
             self.camera = DepthCamera(480, 480, 90.0, camera.min_range, camera.max_range)
         self.gain, self.unobserved_radius = gain, float(unobserved_radius)
         self.hpr_radius, self.hpr_exponent, self.hpr_points, self.seed = hpr_radius, hpr_exponent, hpr_points, seed
+        self.hpr_set, self.visibility = hpr_set, visibility
+        self.zbuffer_splat, self.zbuffer_tolerance = float(zbuffer_splat), float(zbuffer_tolerance)
 
     def score(self, prediction: np.ndarray, observed: np.ndarray, poses: np.ndarray) -> Scores:
         """Gains of (K, 4, 4) candidate ``poses`` for an (N, 3) ``prediction`` given (M, 3) ``observed`` points."""
         prediction = np.asarray(prediction, dtype=np.float64)
+        poses = np.asarray(poses, dtype=np.float64)
         unobserved = unobserved_mask(prediction, np.asarray(observed, np.float64).reshape(-1, 3),
                                      self.unobserved_radius)
-        cam = to_camera(prediction, np.asarray(poses, dtype=np.float64))
+        counted = np.zeros((len(poses), len(prediction)), dtype=bool)
+        used = np.flatnonzero(unobserved) if self.hpr_set == "unobserved" else np.arange(len(prediction))
+        if len(used) == 0:
+            return Scores(np.zeros(len(poses)), counted, unobserved)
+        points = prediction[used]
+        cam = to_camera(points, poses)
         inside = in_image(self.camera, cam)
-        counted = self.visible(prediction, cam, inside & unobserved) & inside & unobserved
-        return Scores(self.gains_of(cam, counted), counted, unobserved)
+        wanted = inside & unobserved[used]
+        diameter = float(np.linalg.norm(np.ptp(prediction, axis=0)))
+        counted[:, used] = self.visible(points, cam, wanted, poses[:, :3, 3], diameter) & wanted
+        return Scores(self.gains_of(cam, counted[:, used]), counted, unobserved)
 
-    def visible(self, prediction: np.ndarray, cam: np.ndarray, wanted: np.ndarray) -> np.ndarray:
-        """(K, N) bool hidden-point-removal visibility (computed only for candidates with a wanted point)."""
+    def visible(self, prediction: np.ndarray, cam: np.ndarray, wanted: np.ndarray,
+                eyes: np.ndarray | None = None, diameter: float | None = None) -> np.ndarray:
+        """(K, N) bool visibility of (N, 3) ``prediction`` points from each candidate, ``cam`` (K, N, 3) being
+        their camera-frame coordinates (computed only for candidates with a ``wanted`` (K, N) point).
+
+        eyes : (K, 3) the candidates' positions, world frame; when given, each hull is built on
+        ``prediction - eye`` (rotation-free, as Open3D does, so the visible sets agree to the last bit).
+        diameter : metres, for ``hpr_radius='release'`` (None: that of ``prediction``).
+        """
+        if self.visibility == "zbuffer":
+            inside = in_image(self.camera, cam) & wanted.any(axis=1, keepdims=True)
+            return zbuffer_visible(self.camera, cam, inside, point_spacing(prediction), self.zbuffer_splat,
+                                   self.zbuffer_tolerance)
         drawn, owner = self.hpr_subset(prediction)
         visible = np.zeros(cam.shape[:2], dtype=bool)
         for k in np.flatnonzero(wanted.any(axis=1)):
-            radius = self.radius(cam[k], prediction)
-            visible[k] = hpr_visible(cam[k, drawn], radius)[owner]
+            radius = self.radius(cam[k], prediction if diameter is None else diameter)
+            centred = cam[k, drawn] if eyes is None else prediction[drawn] - eyes[k]
+            visible[k] = hpr_visible(centred, radius)[owner]
         return visible
 
     def hpr_subset(self, prediction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -154,10 +237,11 @@ class ViewScorer:
         _, nearest = cKDTree(prediction[drawn]).query(prediction, k=1)
         return drawn, nearest
 
-    def radius(self, points_camera: np.ndarray, prediction: np.ndarray) -> float:
-        """The flip radius R for one candidate."""
+    def radius(self, points_camera: np.ndarray, cloud: np.ndarray | float) -> float:
+        """The flip radius R for one candidate; ``cloud`` is the (N, 3) cloud or its diameter (metres)."""
         if self.hpr_radius == "release":
-            return 100.0 * float(np.linalg.norm(np.ptp(prediction, axis=0)))
+            diameter = cloud if np.isscalar(cloud) else np.linalg.norm(np.ptp(cloud, axis=0))
+            return 100.0 * float(diameter)
         return float(np.linalg.norm(points_camera, axis=1).max()) * 10.0 ** self.hpr_exponent
 
     def gains_of(self, cam: np.ndarray, counted: np.ndarray) -> np.ndarray:
