@@ -61,7 +61,7 @@ def record_op_calls(model, xyz):
 def stage_times(model, xyz):
     """Median time of each named stage, run in sequence on the stage outputs."""
     base = model.base_model
-    coor, f = base.forward_grouper(xyz)
+    coor, f, _ = base.forward_grouper(xyz)
     x = base.forward_encoder(coor, f)
     q, coarse = base.forward_query(x)
     q = base.forward_decoder(q, x, coarse, coor)

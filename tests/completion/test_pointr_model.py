@@ -249,3 +249,11 @@ def test_grouper_neighbour_reuse_equals_direct_knn(xyz):
     reused = _rows(dgcnn_knn(coor, coor), idx).sort(-1).values
     direct = knn_point(16, xyz, gather_points(xyz, idx), backend="dense").sort(-1).values
     assert torch.equal(reused, direct)
+
+
+def test_input_fps_reuses_the_grouper_prefix_exactly(tiny, xyz):
+    from prednbv.completion.ops import fps, furthest_point_sample
+
+    first_stage = furthest_point_sample(xyz, 512)
+    assert torch.equal(tiny.input_fps(xyz, first_stage), fps(xyz, 16))  # greedy: a prefix of the 512 picks
+    assert torch.equal(tiny.input_fps(xyz), fps(xyz, 16))

@@ -30,6 +30,7 @@ from prednbv.completion.ops import (
     fps,
     furthest_point_sample,
     gather_operation,
+    gather_points,
     get_knn_index,
     knn_point,
 )
@@ -289,7 +290,12 @@ class DGCNNGrouper(nn.Module):
         self.layer4 = _edge_conv(128, 128)
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """x (B, 3, N) -> centres (B, 3, 128), features (B, 128, 128).
+        """x (B, 3, N) -> centres (B, 3, 128), features (B, 128, 128)."""
+        coor, f, _ = self.forward_with_index(x)
+        return coor, f
+
+    def forward_with_index(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """As :meth:`forward`, also returning the (B, 512) FPS indices of the first stage into the N inputs.
 
         The FPS-picked queries of layers 2 and 4 are points of the previous level, so their neighbour lists are
         rows of that level's self-kNN (the same distances, hence the same sets) and are gathered, not recomputed.
@@ -303,9 +309,10 @@ class DGCNNGrouper(nn.Module):
         coor = coor_q
         nbr = dgcnn_knn(coor, coor)
         f = self.layer3(dgcnn_graph_feature(f, f, nbr)).max(dim=-1)[0]
+        first_idx = idx
         coor_q, f_q, idx = fps_downsample(coor, f, self.centres[1])
         f = self.layer4(dgcnn_graph_feature(f_q, f, _rows(nbr, idx))).max(dim=-1)[0]
-        return coor_q, f
+        return coor_q, f, first_idx
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -353,10 +360,10 @@ class PCTransformer(nn.Module):
         self.decoder = nn.ModuleList([DecoderBlock(embed_dim, num_heads, mlp_ratio) for _ in range(depth[1])])
         self.apply(init_weights)
 
-    def forward_grouper(self, xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B, N, 3) -> proxy coordinates (B, 3, 128) and features (B, 128, 128)."""
+    def forward_grouper(self, xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(B, N, 3) -> proxy coordinates (B, 3, 128), features (B, 128, 128), first-stage FPS indices (B, 512)."""
         with record_function("pointr.grouper"):
-            return self.grouper(xyz.transpose(1, 2).contiguous())
+            return self.grouper.forward_with_index(xyz.transpose(1, 2).contiguous())
 
     def forward_encoder(self, coor: torch.Tensor, f: torch.Tensor) -> torch.Tensor:
         """Proxies -> encoder memory (B, 128, C); ``pos`` is added at every block input."""
@@ -388,12 +395,13 @@ class PCTransformer(nn.Module):
                 q = blk(q, x, self_index, cross_index) if i < self.knn_layer else blk(q, x)
             return q
 
-    def forward(self, xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """xyz (B, N, 3) -> queries (B, M, C), coarse points (B, M, 3)."""
-        coor, f = self.forward_grouper(xyz)
+    def forward(self, xyz: torch.Tensor, return_fps_index: bool = False):
+        """xyz (B, N, 3) -> queries (B, M, C), coarse points (B, M, 3) [, first-stage FPS indices (B, 512)]."""
+        coor, f, fps_idx = self.forward_grouper(xyz)
         x = self.forward_encoder(coor, f)
         q, coarse = self.forward_query(x)
-        return self.forward_decoder(q, x, coarse, coor), coarse
+        q = self.forward_decoder(q, x, coarse, coor)
+        return (q, coarse, fps_idx) if return_fps_index else (q, coarse)
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -507,12 +515,18 @@ class PoinTr(nn.Module):
 
     def forward(self, xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """xyz (B, N, 3) float32 -> coarse (B, 2M, 3), fine (B, M·S + N, 3); see the class notes."""
-        q, coarse = self.base_model(xyz)
+        q, coarse, fps_idx = self.base_model(xyz, return_fps_index=True)
         fine = self.forward_fold(q, coarse)
         with record_function("pointr.output"):
-            coarse_out = torch.cat([coarse, fps(xyz, self.num_query)], dim=1).contiguous()
+            coarse_out = torch.cat([coarse, self.input_fps(xyz, fps_idx)], dim=1).contiguous()
             fine_out = torch.cat([fine, xyz], dim=1).contiguous()
         return coarse_out, fine_out
+
+    def input_fps(self, xyz: torch.Tensor, grouper_fps_idx: torch.Tensor | None = None) -> torch.Tensor:
+        """fps(xyz, M) (B, M, 3). FPS is greedy, so its first M picks of 512 are fps(xyz, M): reused when M <= 512."""
+        if grouper_fps_idx is not None and self.num_query <= grouper_fps_idx.shape[1]:
+            return gather_points(xyz, grouper_fps_idx[:, : self.num_query])
+        return fps(xyz, self.num_query)
 
     def get_loss(self, ret: tuple[torch.Tensor, torch.Tensor], gt: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The official training loss: (Chamfer-ℓ1(coarse, gt), Chamfer-ℓ1(fine, gt)); backpropagate their sum."""
