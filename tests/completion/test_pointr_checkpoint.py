@@ -45,9 +45,9 @@ def test_save_writes_the_official_format_atomically(tmp_path, trained):
     model, opt, _ = trained
     path = save_pointr_checkpoint(tmp_path / "ckpt-last.pth", model, opt, epoch=7, metrics={"CDL1": 8.4},
                                   best_metrics={"CDL1": np.float64(8.3)})
-    save_pointr_checkpoint(path, model, opt, epoch=8)  # overwrite in place
+    save_pointr_checkpoint(path, model, opt, epoch=8, extra={"step": 80})  # overwrite in place
     ckpt = torch.load(path, weights_only=True)
-    assert OFFICIAL_KEYS <= set(ckpt) and ckpt["epoch"] == 8 and ckpt["config"] == TINY
+    assert OFFICIAL_KEYS <= set(ckpt) and ckpt["epoch"] == 8 and ckpt["config"] == TINY and ckpt["step"] == 80
     assert list(ckpt["base_model"]) == list(model.state_dict())  # no 'module.' prefix
     assert ckpt["optimizer"]["state"]  # the AdamW moments
     assert sorted(os.listdir(tmp_path)) == ["ckpt-last.pth"]  # no temporary file left behind

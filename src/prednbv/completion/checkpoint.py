@@ -206,7 +206,8 @@ def _unwrap(model: nn.Module) -> nn.Module:
 def save_pointr_checkpoint(path: str | os.PathLike, model: nn.Module, optimizer: torch.optim.Optimizer | None = None,
                            epoch: int = 0, metrics: Mapping[str, float] | None = None,
                            best_metrics: Mapping[str, float] | None = None,
-                           config: Mapping[str, Any] | None = None, fp16: bool = False) -> Path:
+                           config: Mapping[str, Any] | None = None, fp16: bool = False,
+                           extra: Mapping[str, Any] | None = None) -> Path:
     """Write a checkpoint in the official format, atomically.
 
     Parameters
@@ -225,6 +226,9 @@ def save_pointr_checkpoint(path: str | os.PathLike, model: nn.Module, optimizer:
         The official ``model:`` section; defaults to ``model.config``. Stored under our extra key ``config``.
     fp16 : bool
         Store floating-point weights as float16 (half the size, for shipping); :func:`load_pointr` casts them back.
+    extra : mapping, optional
+        More top-level entries (e.g. ``scheduler``, ``step``, RNG state for exact resume); they must be loadable
+        with ``weights_only=True`` (tensors, numbers, strings, containers) and may not replace the keys above.
 
     Returns
     -------
@@ -244,6 +248,10 @@ def save_pointr_checkpoint(path: str | os.PathLike, model: nn.Module, optimizer:
         "best_metrics": {k: float(v) for k, v in (best_metrics or {}).items()},
         "config": dict(config) if config is not None else None,
     }
+    clash = sorted(set(extra or {}) & set(payload))
+    if clash:
+        raise ValueError(f"extra checkpoint entries may not replace {clash}")
+    payload.update(extra or {})
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
