@@ -42,14 +42,18 @@ class OccupancyMap:
         """Insert one :class:`prednbv.sensors.Frame`: its hits (all labels) and its missed rays."""
         origin = np.asarray(frame.origin, dtype=np.float64)
         if len(frame.points):
-            self.insert_hits(frame.points, origin)
+            self.insert_hits(frame.points, origin, lazy=True)
         if len(frame.misses):
-            self.insert_misses(frame.misses, origin)
+            self.insert_misses(frame.misses, origin, lazy=True)
+        self.tree.updateInnerOccupancy()  # once per frame instead of once per insertion (~35 % faster)
 
-    def insert_hits(self, points: np.ndarray, origin: np.ndarray) -> None:
-        """Rays from ``origin`` (3,) to (N, 3) hit points: free along the ray, occupied at the end."""
+    def insert_hits(self, points: np.ndarray, origin: np.ndarray, lazy: bool = False) -> None:
+        """Rays from ``origin`` (3,) to (N, 3) hit points: free along the ray, occupied at the end.
+
+        lazy : skip OctoMap's inner-node update (the caller then calls ``tree.updateInnerOccupancy()``).
+        """
         points = validate_points(points, "hit points")
-        self.tree.insertPointCloud(points, np.asarray(origin, np.float64), discretize=True)
+        self.tree.insertPointCloud(points, np.asarray(origin, np.float64), discretize=True, lazy_eval=lazy)
         keys = pack_voxel_keys(voxel_keys(points, self.resolution))
         keys, first = np.unique(keys, return_index=True)
         new = ~np.isin(keys, self._hit_keys, assume_unique=True)
@@ -58,12 +62,13 @@ class OccupancyMap:
         self._hit_centers = np.concatenate([self._hit_centers, centers])
         self._occupied = None
 
-    def insert_misses(self, endpoints: np.ndarray, origin: np.ndarray) -> None:
+    def insert_misses(self, endpoints: np.ndarray, origin: np.ndarray, lazy: bool = False) -> None:
         """Rays from ``origin`` towards (M, 3) max-range endpoints that hit nothing: free space only.
 
         Rays are truncated at one common range, the nearer of ``max_free_range`` and the shortest miss (so no
         ray is cleared past what it measured), thinned to one per voxel at that range, and inserted from twice as
-        far with OctoMap's ``maxrange`` so that no endpoint is marked occupied.
+        far with OctoMap's ``maxrange`` so that no endpoint is marked occupied. ``lazy`` as for :meth:`insert_hits`.
+        The cost is the free volume cleared (~1 µs per free voxel): keep ``max_free_range`` to what planning needs.
         """
         origin = np.asarray(origin, np.float64)
         delta = np.asarray(endpoints, np.float64) - origin
@@ -75,7 +80,7 @@ class OccupancyMap:
         reach = float(min(length.min(), self.max_free_range or np.inf))
         unit = delta / length[:, None]
         _, first = np.unique(pack_voxel_keys(voxel_keys(origin + reach * unit, self.resolution)), return_index=True)
-        self.tree.insertPointCloud(origin + 2 * reach * unit[first], origin, maxrange=reach)
+        self.tree.insertPointCloud(origin + 2 * reach * unit[first], origin, maxrange=reach, lazy_eval=lazy)
         self._occupied = None
 
     def labels(self, points: np.ndarray) -> np.ndarray:

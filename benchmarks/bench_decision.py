@@ -1,0 +1,50 @@
+"""One whole Pred-NBV decision: 36 ring candidates scored against a 16 384-point prediction plus paths to all.
+
+The prediction is given (samples of the procedural airplane's surface, as PoinTr outputs; an oracle-style
+planner so the completer's time is not counted), the state is an episode's first step (one 640×480 capture
+in the OctoMap and the observed cloud). Paths: straight segments checked for all candidates at once, RRT-Connect
+only for blocked ones within the state's plan_time. Median of RUNS decisions per setting, in one process.
+
+Run: OMP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_decision.py
+"""
+
+import time
+
+import numpy as np
+
+from prednbv.objects import generate
+from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
+from prednbv.planning.oracle import OraclePlanner
+from prednbv.planning.prednbv_planner import PredNBVOptions
+from prednbv.scene.scene import Scene
+from prednbv.sensors import DepthCamera
+
+N_PRED, RUNS = 16384, 5
+
+
+def main():
+    scene = Scene(generate("airplane", seed=0), name="airplane")
+    prediction = scene.surface_samples(N_PRED, seed=3)
+    t0 = time.perf_counter()
+    state = EpisodeRunner(scene, OraclePlanner(prediction), DepthCamera(640, 480), EpisodeConfig(seed=0)).reset()
+    print(f"episode reset (first capture + map insert): {time.perf_counter() - t0:.2f} s; "
+          f"{len(state.observed)} observed points\n")
+    print("| visibility | decision median (s) | scoring (s) | paths (s) | reachable | RRT-Connect paths |")
+    print("|---|---|---|---|---|---|")
+    for name, options in (("exact HPR (paper default)", PredNBVOptions()),
+                          ("z-buffer (option)", PredNBVOptions(visibility="zbuffer"))):
+        planner = OraclePlanner(prediction, options)
+        planner.reset(np.random.default_rng(0))
+        runs = []
+        for _ in range(RUNS):
+            t = time.perf_counter()
+            decision = planner.select(state)
+            runs.append((time.perf_counter() - t, decision.timings["scoring"], decision.timings["path_planning"]))
+        total, scoring, paths = np.median(np.array(runs), axis=0)
+        rrt = sum(1 for p in decision.paths if p is not None and len(p.waypoints) > 2)
+        print(f"| {name} | {total:.3f} | {scoring:.3f} | {paths:.3f} | {int(decision.reachable.sum())}/"
+              f"{len(decision.reachable)} | {rrt} |")
+
+
+if __name__ == "__main__":
+    main()
