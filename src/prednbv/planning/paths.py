@@ -8,8 +8,8 @@ near an obstacle (built once per decision, vectorised); only positions in such c
 
 from __future__ import annotations
 
+import itertools
 import math
-import time
 from typing import NamedTuple
 
 import numpy as np
@@ -101,18 +101,24 @@ class PathPlanner:
     safety_radius : metres to keep from obstacle points and from the faces of occupied voxels.
     unknown_traversable : whether voxels never observed may be flown through.
     seed : seeds OMPL's random number generator for this decision, so a run is deterministic.
+    rrt_iterations : RRT-Connect gives up after this many iterations. Counting iterations rather than seconds
+        keeps an episode the same under any machine load; ``time_limit`` arguments are only a safety net.
     keep_free : (3,) a position known to be free (the robot is there); obstacle points nearer to it than the
         safety radius are dropped (a prediction may overlap the robot) so the start is always valid.
     """
 
     def __init__(self, occupancy, points: np.ndarray, bounds: np.ndarray, safety_radius: float,
-                 unknown_traversable: bool = True, seed: int = 0, keep_free: np.ndarray | None = None):
+                 unknown_traversable: bool = True, seed: int = 0, keep_free: np.ndarray | None = None,
+                 rrt_iterations: int = 3000):
         if not (np.isfinite(safety_radius) and safety_radius > 0):
             raise ConfigError(f"safety_radius must be positive metres, got {safety_radius}")
         bounds = np.asarray(bounds, dtype=np.float64)
         if bounds.shape != (2, 3) or not np.all(bounds[1] > bounds[0]):
             raise ConfigError(f"flight bounds must be (2, 3) [min, max] with max > min, got {bounds.tolist()}")
+        if int(rrt_iterations) != rrt_iterations or rrt_iterations < 1:
+            raise ConfigError(f"rrt_iterations must be a positive whole number, got {rrt_iterations}")
         self.occupancy, self.bounds, self.seed = occupancy, bounds, int(seed)
+        self.rrt_iterations = int(rrt_iterations)
         self.safety_radius, self.unknown_traversable = float(safety_radius), bool(unknown_traversable)
         voxels = occupancy.occupied_centers() if occupancy is not None else np.zeros((0, 3))
         points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
@@ -172,9 +178,9 @@ class PathPlanner:
     def plan_many(self, start: np.ndarray, goals: np.ndarray, time_limit: float = 1.0) -> list[Path | None]:
         """Paths from ``start`` (3,) to each of (K, 3) ``goals`` within ``time_limit`` seconds in all.
 
-        Straight segments are checked for all goals at once; the rest share what is left of the time budget.
+        Straight segments are checked for all goals at once; RRT-Connect runs for the rest, each capped by
+        ``rrt_iterations`` (``time_limit`` is a safety net only).
         """
-        deadline = time.perf_counter() + time_limit
         start, goals = np.asarray(start, np.float64), np.asarray(goals, np.float64).reshape(-1, 3)
         paths: list[Path | None] = [None] * len(goals)
         if len(goals) == 0 or not self.valid(start[None])[0]:
@@ -185,9 +191,8 @@ class PathPlanner:
         for k in np.flatnonzero(straight):
             paths[k] = Path(np.stack([start, goals[k]]), float(np.linalg.norm(goals[k] - start)))
         pending = np.flatnonzero(ok & ~straight)
-        for i, k in enumerate(pending):
-            budget = (deadline - time.perf_counter()) / (len(pending) - i)
-            paths[k] = self._rrt_connect(start, goals[k], max(budget, 0.01))
+        for k in pending:
+            paths[k] = self._rrt_connect(start, goals[k], time_limit)
         return paths
 
     def _rrt_connect(self, start: np.ndarray, goal: np.ndarray, time_limit: float) -> Path | None:
@@ -206,7 +211,9 @@ class PathPlanner:
         setup.setPlanner(og.RRTConnect(info))
         setup.setStartState(_state(space, start))
         setup.setGoalState(_state(space, goal))
-        setup.solve(float(time_limit))
+        iterations = itertools.count()
+        capped = ob.PlannerTerminationCondition(lambda: next(iterations) >= self.rrt_iterations)
+        setup.solve(ob.plannerOrTerminationCondition(capped, ob.timedPlannerTerminationCondition(10 * time_limit)))
         if not setup.haveExactSolutionPath():
             return None
         setup.simplifySolution()
