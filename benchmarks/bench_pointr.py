@@ -146,10 +146,11 @@ def main():
     print("|---|---|---|")
     print(f"| numpy backend (CPU default) | {numpy_s * 1e3:.1f} | {torch_s / numpy_s:.2f} |")
     print(f"| torch backend (GPU default) | {torch_s * 1e3:.1f} | 1.00 |")
-    rate = bench_train_step("pointr_small")
     print("\n| training step (forward, Chamfer-L1 coarse+fine vs 8192 gt points, backward, AdamW) | samples/s |")
     print("|---|---|")
-    print(f"| pointr_small, batch 4 | {rate:.2f} |")
+    for threads in (1, 2):
+        torch.set_num_threads(threads)
+        print(f"| pointr_small, batch 4, {threads} thread(s) | {bench_train_step('pointr_small'):.2f} |")
 
 
 if __name__ == "__main__":
