@@ -75,21 +75,22 @@ def test_the_installed_command_reports_errors_in_one_line(tmp_path):
 
 def test_benchmark_tiny_suite_resumes(tmp_path, capsys):
     out = tmp_path / "bench"
-    argv = ["benchmark", "--suite", "tiny", "--planners", "prednbv", "frontier", "--out", str(out)]
+    argv = ["benchmark", "--suite", "tiny", "--planners", "prednbv", "frontier", "oracle", "--out", str(out)]
     assert cli.main(argv) == 0
     episodes = sorted((out / "episodes").rglob("*.json"))
     assert [p.relative_to(out / "episodes").as_posix() for p in episodes] == [
-        "rocket-0/frontier-s0.json", "rocket-0/prednbv-s0.json", "tower-1/frontier-s0.json",
-        "tower-1/prednbv-s0.json"]
+        f"{model}/{planner}-s0.json" for model in ("rocket-0", "tower-1") for planner in ("frontier", "oracle",
+                                                                                         "prednbv")]
     table = (out / "table2.md").read_text()
     assert "| rocket | rocket-0 |" in table and "| **all** | mean of 2 |" in table
+    assert "Points seen Pred-NBV with the true surface" in (out / "table2_oracle.md").read_text()
     assert (out / "table2.csv").read_text().startswith("object_class,model,ours,baseline,improvement")
     assert (out / "curves" / "tower-1.png").is_file() and "views to 90%" in (out / "planners.md").read_text()
     stamps = [p.stat().st_mtime_ns for p in episodes]
     capsys.readouterr()
     assert cli.main(argv) == 0  # resumes: nothing left to run, the tables are rebuilt from the saved episodes
     assert [p.stat().st_mtime_ns for p in episodes] == stamps
-    assert "4/4 episodes done" in capsys.readouterr().out
+    assert "6/6 episodes done" in capsys.readouterr().out
 
 
 def test_benchmark_parallel_jobs_and_bad_suite(tmp_path, capsys):

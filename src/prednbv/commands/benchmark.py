@@ -2,7 +2,8 @@
 
 Each finished episode is kept as its own JSON file under ``OUT/episodes/<model>/<planner>-s<seed>.json``, so a
 rerun skips what is done. Outputs: ``benchmark.md`` (everything below), ``table2.md/.csv`` (points seen by Pred-NBV
-and the frontier baseline per model, improvement, per-class means), ``planners.md/.csv`` (all planners: coverage,
+and the frontier baseline per model, improvement, per-class means; ``table2_oracle`` and ``table2_observed`` for
+those planners), ``planners.md/.csv`` (all planners: coverage,
 its ratio to the oracle's, AUC of coverage over views and over distance, views and metres to reach 80/90/95 %,
 collisions), ``episodes.csv`` and ``curves/<model>.png`` (coverage vs distance, every planner, seed 0).
 """
@@ -197,17 +198,37 @@ def load_records(out: Path, jobs: list[Job]) -> list[dict]:
     return [json.loads(p.read_text()) for p in paths if p.is_file()]
 
 
+TABLE2_NAMES = {"prednbv": "Pred-NBV", "oracle": "Pred-NBV with the true surface (oracle)",
+                "observed": "Pred-NBV with the observed cloud"}
+"""Planners compared with the frontier baseline in a Table II each: ``table2.md`` for prednbv,
+``table2_<planner>.md`` for the others (the paper's column is Pred-NBV with PoinTr-C)."""
+
+
+def table2_files(out: Path, summaries) -> dict[str, str]:
+    """Write a Table II (Markdown + CSV) for every Pred-NBV-family planner that ran; returns {planner: markdown}."""
+    from prednbv import benchmarking as bm
+
+    tables = {}
+    for ours in TABLE2_NAMES:
+        rows = bm.table2(summaries, ours=ours, baseline="frontier")
+        if not rows:
+            continue
+        means = bm.class_means(rows)
+        stem = "table2" if ours == "prednbv" else f"table2_{ours}"
+        tables[ours] = bm.table2_markdown(rows, means, ours=TABLE2_NAMES[ours].split(" (")[0])
+        (out / f"{stem}.md").write_text(tables[ours])
+        bm.write_csv(out / f"{stem}.csv", rows + means)
+    return tables
+
+
 def write_outputs(out: Path, records: list[dict], errors: list[str], title: str) -> str:
     """Write every table, CSV and curve; return the Markdown summary."""
     from prednbv import benchmarking as bm
     from prednbv.reports import plot_comparison
 
     summaries = bm.summarize(records)
-    rows, planners = bm.table2(summaries), bm.planner_table(summaries)
-    means = bm.class_means(rows)
-    table = bm.table2_markdown(rows, means) if rows else "(Table II needs both prednbv and frontier episodes.)\n"
-    (out / "table2.md").write_text(table)
-    bm.write_csv(out / "table2.csv", rows + means)
+    planners = bm.planner_table(summaries)
+    tables = table2_files(out, summaries)
     (out / "planners.md").write_text(bm.planner_markdown(planners))
     bm.write_csv(out / "planners.csv", planners)
     bm.write_csv(out / "episodes.csv", summaries)
@@ -215,8 +236,12 @@ def write_outputs(out: Path, records: list[dict], errors: list[str], title: str)
         first = [r for r in records if bm.model_name(r) == model and int(r.get("seed", 0)) == 0]
         if first:
             plot_comparison(out / "curves" / f"{model}.png", first, title=model)
-    text = (f"# {title}\n\n## Table II: points seen, Pred-NBV vs the frontier baseline\n\n{table}\n"
-            f"## All planners (means over episodes)\n\n{bm.planner_markdown(planners)}")
+    text = f"# {title}\n\n"
+    for ours, table in tables.items():
+        text += f"## Table II: points seen, {TABLE2_NAMES[ours]} vs the frontier baseline\n\n{table}\n"
+    if not tables:
+        text += "(Table II needs frontier episodes and prednbv, oracle or observed ones.)\n\n"
+    text += f"## All planners (means over episodes)\n\n{bm.planner_markdown(planners)}"
     if errors:
         text += "\n## Episodes that failed\n\n" + "".join(f"- {e}\n" for e in errors)
     (out / "benchmark.md").write_text(text)
