@@ -3,9 +3,9 @@
 Each finished episode is kept as its own JSON file under ``OUT/episodes/<model>/<planner>-s<seed>.json``, so a
 rerun skips what is done. Outputs: ``benchmark.md`` (everything below), ``table2.md/.csv`` (points seen by Pred-NBV
 and the frontier baseline per model, improvement, per-class means; ``table2_oracle`` and ``table2_observed`` for
-those planners), ``planners.md/.csv`` (all planners: coverage,
-its ratio to the oracle's, AUC of coverage over views and over distance, views and metres to reach 80/90/95 %,
-collisions), ``episodes.csv`` and ``curves/<model>.png`` (coverage vs distance, every planner, seed 0).
+those planners), ``planners.md/.csv`` (all planners: coverage, its ratio to the oracle's, AUC of coverage over
+views and over distance, views and metres to reach 80/90/95 %, collisions), ``episodes.csv`` and
+``curves/<model>.png`` (coverage vs distance, every planner, seed 0).
 """
 
 from __future__ import annotations
