@@ -102,6 +102,13 @@ def test_coarse_second_half_is_fps_of_input(tiny, xyz):
     assert torch.equal(coarse[:, 16:], gather_points(xyz, idx))
 
 
+def test_too_few_input_points_is_refused(tiny):
+    from prednbv.errors import InvalidPointCloud
+
+    with pytest.raises(InvalidPointCloud, match="N >= 512"):
+        tiny(torch.zeros(1, 511, 3))
+
+
 def test_zero_padded_input_never_puts_padding_in_coarse(tiny, xyz):
     padded = xyz.clone()
     padded[:, 200:] = 0.0

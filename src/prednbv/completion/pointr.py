@@ -34,7 +34,7 @@ from prednbv.completion.ops import (
     get_knn_index,
     knn_point,
 )
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, InvalidPointCloud
 
 __all__ = [
     "PoinTr",
@@ -514,7 +514,10 @@ class PoinTr(nn.Module):
             return (rel + coarse.unsqueeze(-1)).transpose(2, 3).reshape(bsz, -1, 3)
 
     def forward(self, xyz: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """xyz (B, N, 3) float32 -> coarse (B, 2M, 3), fine (B, M·S + N, 3); see the class notes."""
+        """xyz (B, N, 3) float32, N >= 512 -> coarse (B, 2M, 3), fine (B, M·S + N, 3); see the class notes."""
+        if xyz.dim() != 3 or xyz.shape[-1] != 3 or xyz.shape[1] < self.base_model.grouper.centres[0]:
+            raise InvalidPointCloud(f"PoinTr input must be (B, N, 3) with N >= {self.base_model.grouper.centres[0]}, "
+                                    f"got {tuple(xyz.shape)}")
         q, coarse, fps_idx = self.base_model(xyz, return_fps_index=True)
         fine = self.forward_fold(q, coarse)
         with record_function("pointr.output"):
