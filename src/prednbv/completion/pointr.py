@@ -304,12 +304,11 @@ class DGCNNGrouper(nn.Module):
         f = self.input_trans(x)
         nbr = dgcnn_knn(coor, coor)
         f = self.layer1(dgcnn_graph_feature(f, f, nbr)).max(dim=-1)[0]
-        coor_q, f_q, idx = fps_downsample(coor, f, self.centres[0])
-        f = self.layer2(dgcnn_graph_feature(f_q, f, _rows(nbr, idx))).max(dim=-1)[0]
+        coor_q, f_q, first_idx = fps_downsample(coor, f, self.centres[0])
+        f = self.layer2(dgcnn_graph_feature(f_q, f, _rows(nbr, first_idx))).max(dim=-1)[0]
         coor = coor_q
         nbr = dgcnn_knn(coor, coor)
         f = self.layer3(dgcnn_graph_feature(f, f, nbr)).max(dim=-1)[0]
-        first_idx = idx
         coor_q, f_q, idx = fps_downsample(coor, f, self.centres[1])
         f = self.layer4(dgcnn_graph_feature(f_q, f, _rows(nbr, idx))).max(dim=-1)[0]
         return coor_q, f, first_idx
