@@ -32,6 +32,17 @@ def test_run_writes_result_report_and_plots(tmp_path, capsys):
     assert "points seen" in capsys.readouterr().out
 
 
+def test_planner_options_reach_the_planner():
+    from prednbv.commands.run import Job, episode_setup, parse_planner_options
+
+    options = parse_planner_options(["revisit_radius=5", "gain=pixels"], release=False)
+    assert options == (("revisit_radius", 5), ("gain", "pixels"))
+    setup = episode_setup(Job("oracle", "rocket", size=10.0, camera=(8, 6), planner_options=options))
+    assert setup.planner.options.revisit_radius == 5 and setup.planner.options.gain == "pixels"
+    release = episode_setup(Job("observed", "rocket", size=10.0, planner_options=(("release", True),)))
+    assert release.planner.options.cost == "straight" and release.planner.options.threshold == "release"
+
+
 def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
     mesh = tmp_path / "box.obj"
     trimesh.creation.box(extents=(2, 3, 4)).export(mesh)
@@ -51,6 +62,9 @@ def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
     (["--object", "rocket", "--max-steps", "-1"], "--max-steps must be >= 0"),
     (["--object", "rocket", "--obstacles", "many"], "--obstacles must be a number"),
     (["--object", "rocket", "--size", "-3"], "size must be a positive"),
+    (["--object", "rocket", "--option", "speed=3"], "unknown planner option(s) speed"),
+    (["--object", "rocket", "--option", "tau"], "--option must be KEY=VALUE"),
+    (["--object", "rocket", "--option", "tau=2"], "tau must be in (0, 1]"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
     assert cli.main(["run", *argv, "--out", str(tmp_path / "o")]) == 2

@@ -16,7 +16,14 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from prednbv.commands.run import PLANNER_NAMES, Job, add_scene_arguments, check_planner, one_line_errors
+from prednbv.commands.run import (
+    PLANNER_NAMES,
+    PREDNBV_FAMILY,
+    Job,
+    add_scene_arguments,
+    check_planner,
+    one_line_errors,
+)
 
 HELP = "run planners on a suite of objects (paper20, tiny) or a folder of meshes; write Table II, curves, AUCs"
 
@@ -65,6 +72,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--max-steps", type=int, help="views after the first (default: the suite's)")
     parser.add_argument("--camera", metavar="WxH", help="depth-camera resolution (default: the suite's)")
     parser.add_argument("--checkpoint", type=Path, help="PoinTr checkpoint for prednbv (default: shipped PoinTr-C)")
+    parser.add_argument("--release", action="store_true", help="Pred-NBV family: the authors' release settings")
+    parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                        help="Pred-NBV family: one PredNBVOptions field, e.g. revisit_radius=5 (repeatable)")
     add_scene_arguments(parser)
     parser.set_defaults(obstacles=None)
     parser.add_argument("--out", required=True, type=Path, help="output folder (reruns resume in it)")
@@ -75,7 +85,7 @@ def add_arguments(parser) -> None:
 
 def suite_jobs(args) -> list[Job]:
     """Every episode to run, models outermost so that a partial run covers whole models."""
-    from prednbv.commands.run import parse_camera, parse_obstacles
+    from prednbv.commands.run import parse_camera, parse_obstacles, parse_planner_options
     from prednbv.errors import ConfigError
 
     planners = [check_planner(p) for p in dict.fromkeys(args.planners)]
@@ -89,9 +99,10 @@ def suite_jobs(args) -> list[Job]:
         raise ConfigError(f"--max-steps must be >= 0, got {max_steps}")
     checkpoint = None if args.checkpoint is None else str(args.checkpoint)
     obstacles = None if args.obstacles is None else parse_obstacles(args.obstacles)
+    options = parse_planner_options(args.option, args.release)
     return [Job(planner, None if mesh else cls, mesh, args.size or suite.size, args.up,
                 obs if obstacles is None else obstacles, scene_seed, seed, max_steps, camera, 90.0, checkpoint, model,
-                suite.episode, cls)
+                suite.episode, cls, options)
             for cls, mesh, scene_seed, obs, model in _models(args, suite)
             for seed in range(args.seeds) for planner in planners]
 
@@ -159,6 +170,20 @@ def run_and_save(job: Job, out: str) -> tuple[str, str]:
     return str(path), ""
 
 
+def _done(out: Path, job: Job) -> bool:
+    """Whether ``job``'s episode is saved; ConfigError if it was saved with other planner options."""
+    from prednbv.errors import ConfigError
+
+    path = episode_path(out, job)
+    if not path.is_file():
+        return False
+    saved = json.loads(path.read_text()).get("planner_options") or {}
+    if job.planner in PREDNBV_FAMILY and saved != dict(job.planner_options):
+        raise ConfigError(f"{path} was run with planner options {saved}, not {dict(job.planner_options)}; "
+                          "use another --out for other options")
+    return True
+
+
 def _init_worker() -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     os.environ.setdefault("EGL_PLATFORM", "surfaceless")
@@ -168,7 +193,7 @@ def run_jobs(jobs: list[Job], out: Path, workers: int) -> list[str]:
     """Run every job whose JSON is missing, ``workers`` at a time, with a progress bar; returns error lines."""
     from tqdm import tqdm
 
-    todo = [j for j in jobs if not episode_path(out, j).is_file()]
+    todo = [j for j in jobs if not _done(out, j)]
     errors: list[str] = []
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="episodes", unit="ep", file=sys.stderr,
                dynamic_ncols=True)

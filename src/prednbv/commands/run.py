@@ -14,6 +14,8 @@ from typing import NamedTuple
 HELP = "fly one NBV episode around an object (mesh file or procedural class); write result.json, report.html, PNGs"
 
 PLANNER_NAMES = ("prednbv", "frontier", "oracle", "random", "observed")
+PREDNBV_FAMILY = ("prednbv", "observed", "oracle")
+"""Planners built on Pred-NBV's scoring, which ``--option`` / ``--release`` configure."""
 DEFAULT_CAMERA = "160x120"
 """Default depth-camera resolution (90° FOV): enough for planning, and an episode takes seconds on 2 cores."""
 
@@ -55,6 +57,10 @@ def add_episode_arguments(parser) -> None:
     parser.add_argument("--camera", default=DEFAULT_CAMERA, metavar="WxH",
                         help=f"depth-camera resolution, 90° FOV (default {DEFAULT_CAMERA})")
     parser.add_argument("--fov", type=float, default=90.0, help="horizontal field of view in degrees")
+    parser.add_argument("--release", action="store_true",
+                        help="Pred-NBV family: every setting of the authors' released code (PredNBVOptions.release)")
+    parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                        help="Pred-NBV family: set one PredNBVOptions field, e.g. revisit_radius=5 (repeatable)")
 
 
 class Job(NamedTuple):
@@ -77,6 +83,9 @@ class Job(NamedTuple):
     """Overrides of :class:`~prednbv.planning.episode.EpisodeConfig` fields as (name, value) pairs."""
     category: str | None = None
     """The class a model counts under in tables (default ``object_class``, or 'mesh')."""
+    planner_options: tuple[tuple[str, object], ...] = ()
+    """:class:`~prednbv.planning.prednbv_planner.PredNBVOptions` fields for the Pred-NBV family; a leading
+    ('release', True) starts from the authors' release settings."""
 
 
 def parse_camera(text: str) -> tuple[int, int]:
@@ -120,7 +129,43 @@ def job_from_args(args) -> Job:
         raise ConfigError(f"--seed must be >= 0, got {args.seed}")
     return Job(check_planner(args.planner), args.object, None if args.mesh is None else str(args.mesh), args.size,
                args.up, parse_obstacles(args.obstacles), args.seed, args.seed, args.max_steps,
-               parse_camera(args.camera), args.fov, None if args.checkpoint is None else str(args.checkpoint))
+               parse_camera(args.camera), args.fov, None if args.checkpoint is None else str(args.checkpoint),
+               planner_options=parse_planner_options(args.option, args.release))
+
+
+def parse_planner_options(items, release: bool = False) -> tuple[tuple[str, object], ...]:
+    """['revisit_radius=5', 'gain=pixels'] -> (('revisit_radius', 5), ('gain', 'pixels')), checked by building
+    the options once; values are read as YAML scalars (numbers, none, true/false, words)."""
+    import yaml
+
+    from prednbv.errors import ConfigError
+
+    pairs = [("release", True)] if release else []
+    for item in items:
+        key, sep, value = str(item).partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--option must be KEY=VALUE, e.g. revisit_radius=5, got {item!r}")
+        pairs.append((key.strip(), yaml.safe_load(value) if value.strip() else None))
+    planner_options(tuple(pairs))
+    return tuple(pairs)
+
+
+def planner_options(pairs):
+    """The :class:`~prednbv.planning.prednbv_planner.PredNBVOptions` of ``pairs`` (None when empty)."""
+    from dataclasses import fields, replace
+
+    from prednbv.errors import ConfigError
+    from prednbv.planning.prednbv_planner import PredNBVOptions
+
+    if not pairs:
+        return None
+    values = dict(pairs)
+    base = PredNBVOptions.release() if values.pop("release", False) else PredNBVOptions()
+    known = {f.name for f in fields(PredNBVOptions)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ConfigError(f"unknown planner option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    return replace(base, **values)
 
 
 class EpisodeSetup(NamedTuple):
@@ -151,7 +196,8 @@ def episode_setup(job: Job, warn=None) -> EpisodeSetup:
     elif job.planner in ("observed", "oracle"):
         description = {"observed": "observed cloud", "oracle": "true surface"}[job.planner]
     config = EpisodeConfig(**{"max_steps": job.max_steps, "seed": job.seed, **dict(job.episode)})
-    planner = make_planner(job.planner, completer=completer, scene=scene, surface_samples=config.surface_samples)
+    planner = make_planner(job.planner, completer=completer, scene=scene, options=planner_options(job.planner_options),
+                           surface_samples=config.surface_samples)
     return EpisodeSetup(scene, planner, sensor, config, description)
 
 
@@ -159,7 +205,8 @@ def job_extra(job: Job, setup: EpisodeSetup) -> dict:
     """Fields ``result.json`` carries besides the episode record."""
     return dict(mesh=job.mesh or f"procedural {job.object_class} (seed {job.scene_seed})",
                 object_class=job.category or job.object_class or "mesh", model=setup.scene.name,
-                completer=setup.completer, camera=list(job.camera), fov_deg=job.fov, obstacles=job.obstacles)
+                completer=setup.completer, camera=list(job.camera), fov_deg=job.fov, obstacles=job.obstacles,
+                planner_options=dict(job.planner_options) if job.planner in PREDNBV_FAMILY else {})
 
 
 def run_job(job: Job, warn=None):
