@@ -19,27 +19,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--frame", choices=["canonical", "partial"], help="force one input frame for every model")
     parser.add_argument("--examples", type=int, default=1, help="objects per class kept for the figure")
     parser.add_argument("--seed", type=int, default=0, help="seed of the input sampling and perturbations")
-    parser.add_argument("--threads", type=int, default=0, help="torch threads (0 = default)")
+    parser.add_argument("--threads", type=int, default=0, help="torch threads per process (0 = default)")
+    parser.add_argument("--processes", type=int, default=1, help="worker processes (one sensor each)")
     parser.add_argument("-o", "--out", default="runs/evaluation", help="output folder")
 
 
 def run(args: argparse.Namespace) -> int:
-    import torch
-
     from prednbv.errors import ConfigError
-    from prednbv.training.evaluate import evaluate, load_model, write_report
+    from prednbv.training.evaluate import evaluate_checkpoints, load_model, write_report
 
-    if args.threads:
-        torch.set_num_threads(args.threads)
-    labels = args.label or []
-    if labels and len(labels) != len(args.checkpoint):
+    labels = args.label or [None] * len(args.checkpoint)
+    if len(labels) != len(args.checkpoint):
         raise ConfigError(f"give one --label per --checkpoint ({len(args.checkpoint)}), got {len(labels)}")
-    models = [load_model(path, labels[i] if labels else None, args.frame) for i, path in enumerate(args.checkpoint)]
-    names = [m.label for m in models]
+    names = [lab or load_model(path).label for lab, path in zip(labels, args.checkpoint, strict=True)]
     if len(set(names)) != len(names):
         raise ConfigError(f"model labels must differ, got {names}; pass --label for each checkpoint")
-    rows, examples, taxonomy = evaluate(models, args.data, args.split, args.sensors, args.max_per_class, args.seed,
-                                        keep_predictions=args.examples)
+    rows, examples, taxonomy = evaluate_checkpoints(args.checkpoint, names, args.frame, args.data, args.split,
+                                                    args.sensors, args.max_per_class, args.seed, args.examples,
+                                                    args.processes, args.threads)
     paths = write_report(args.out, rows, examples, taxonomy, names)
     print(paths["markdown"].read_text())
     print("wrote " + ", ".join(str(p) for p in paths.values()))

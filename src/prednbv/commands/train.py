@@ -60,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     cfg = load_config(args.config, overrides_of(args))
     result = train(cfg, resume=args.resume)
-    if result.step and result.out_dir:
+    import os
+
+    if os.environ.get("RANK", "0") == "0":
         print(f"step {result.step}: loss {result.last_loss * 1000:.3f} (x1000); checkpoints in {result.out_dir}")
     return 0

@@ -187,8 +187,8 @@ class PCNDataset(_EpochSeeded):
         :class:`RandomSamplePoints` (official PCN) or :class:`UpSamplePoints` (official PCNv2 and inference).
     mirror_axes : (int, int) or None
         Axes for :class:`RandomMirrorPoints` in the train split (official (0, 2)); None for no mirroring.
-    complete_points : int
-        Required size of every complete cloud (16384; the official loader asserts it).
+    complete_points : int or None
+        Required size of every complete cloud (16384; the official loader asserts it); None accepts any size.
     classes : sequence of str, optional
         Keep only these taxonomy ids or names.
     seed : int
@@ -203,7 +203,7 @@ class PCNDataset(_EpochSeeded):
     def __init__(self, root, split: str = "train", n_points: int = 2048,
                  n_renderings: int | Sequence[int] | None = None,
                  partial_dirs: Sequence[str] = (CAMERA_DIR,), sampling: str = "zero_pad",
-                 mirror_axes: tuple[int, int] | None = (0, 2), complete_points: int = 16384,
+                 mirror_axes: tuple[int, int] | None = (0, 2), complete_points: int | None = 16384,
                  classes: Sequence[str] | None = None, seed: int = 0):
         if split not in SPLITS:
             raise DatasetError(f"unknown split {split!r}; PCN has {', '.join(SPLITS)}")
@@ -274,7 +274,7 @@ class PCNDataset(_EpochSeeded):
         partial, dropped = read_cloud(paths[view], finite="drop")
         self.dropped_points += dropped
         gt, _ = read_cloud(paths[-1], finite="error")
-        if len(gt) != self.complete_points:
+        if self.complete_points is not None and len(gt) != self.complete_points:
             raise DatasetError(f"{paths[-1]}: a complete cloud must have {self.complete_points} points, "
                                f"got {len(gt)}")
         return partial, gt

@@ -127,7 +127,7 @@ def evaluate(models: Sequence[Model], root, split: str = "test", sensors: Sequen
     for sensor in sensors:
         if sensor not in SENSORS:
             raise ConfigError(f"unknown sensor {sensor!r}; choose from {list(SENSORS)}")
-        data = PCNDataset(root, split, partial_dirs=(SENSORS[sensor],), mirror_axes=None)
+        data = PCNDataset(root, split, partial_dirs=(SENSORS[sensor],), mirror_axes=None, complete_points=None)
         names.update(data.taxonomy_names)
         chosen = _per_class(data.items, max_per_class)
         bar = tqdm(chosen, desc=f"evaluate {sensor}", unit="obj", disable=not progress, dynamic_ncols=True)
@@ -148,6 +148,39 @@ def evaluate(models: Sequence[Model], root, split: str = "test", sensors: Sequen
                         inp = batch.norm.to_canonical(batch.partial)[0].numpy()
                         ex.setdefault("input", inp[np.abs(batch.partial[0].numpy()).sum(1) > 0])
                         ex[model.label] = pred
+    return rows, examples, names
+
+
+def _evaluate_sensor(paths: Sequence[str], labels: Sequence[str | None], frame: str | None, root, split: str,
+                     sensor: str, max_per_class: int, seed: int, keep_predictions: int, threads: int):
+    """One sensor in a worker process: load the checkpoints there and run :func:`evaluate`."""
+    if threads:
+        torch.set_num_threads(threads)
+    models = [load_model(p, lab, frame) for p, lab in zip(paths, labels, strict=True)]
+    return evaluate(models, root, split, (sensor,), max_per_class, seed, keep_predictions=keep_predictions,
+                    progress=False)
+
+
+def evaluate_checkpoints(paths: Sequence[str], labels: Sequence[str | None], frame: str | None, root,
+                         split: str = "test", sensors: Sequence[str] = ("camera", "lidar"), max_per_class: int = 0,
+                         seed: int = 0, keep_predictions: int = 1, processes: int = 1, threads: int = 0):
+    """:func:`evaluate` from checkpoint paths, one sensor per worker process when ``processes > 1``."""
+    if processes <= 1 or len(sensors) == 1:
+        if threads:
+            torch.set_num_threads(threads)
+        models = [load_model(p, lab, frame) for p, lab in zip(paths, labels, strict=True)]
+        return evaluate(models, root, split, sensors, max_per_class, seed, keep_predictions=keep_predictions)
+    import multiprocessing as mp
+
+    jobs = [(list(paths), list(labels), frame, str(root), split, s, max_per_class, seed, keep_predictions, threads)
+            for s in sensors]
+    with mp.get_context("spawn").Pool(min(processes, len(sensors))) as pool:
+        parts = pool.starmap(_evaluate_sensor, jobs)
+    rows, examples, names = [], {}, {}
+    for r, e, n in parts:
+        rows += r
+        examples.update(e)
+        names.update(n)
     return rows, examples, names
 
 

@@ -152,14 +152,18 @@ VALIDATION_STREAM = 2**40
 
 @torch.no_grad()
 def validate(model: nn.Module, dataset, cfg: TrainConfig, perturbed: bool, device: torch.device) -> dict[str, float]:
-    """Mean metrics over the first ``val_samples`` items; ``perturbed`` uses the last curriculum stage."""
+    """Mean metrics over ``val_samples`` items spread evenly over the split (so over its classes, which the
+    split lists in order); ``perturbed`` uses the last curriculum stage."""
+    import numpy as np
+
     was_training = model.training
     model.eval()
     n = min(cfg.val_samples, len(dataset))
+    chosen = np.linspace(0, len(dataset) - 1, n).round().astype(int).tolist()
     rows: list[dict[str, float]] = []
     dataset.set_epoch(0)
     for start in range(0, n, cfg.val_batch):
-        _, _, (partial, gt) = collate([dataset[i] for i in range(start, min(n, start + cfg.val_batch))])
+        _, _, (partial, gt) = collate([dataset[i] for i in chosen[start:start + cfg.val_batch]])
         partial, gt = partial.to(device), gt.to(device)
         if perturbed:
             rot, trans = cfg.stages[-1]
