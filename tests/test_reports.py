@@ -49,14 +49,15 @@ def test_candidate_rings_are_closed_per_ring():
 
 def test_write_report(tmp_path):
     scene = Scene(trimesh.creation.box(extents=(2, 2, 2)), name="box")
-    rec = hand_record() | dict(observed_points=np.zeros((4, 3)))
+    rec = hand_record() | dict(observed_points=np.zeros((4, 3)), last_prediction=np.ones((6, 3)))
     files = reports.write_report(tmp_path / "out", rec, scene, extra=dict(mesh="box.obj"))
     assert json.loads(files.result.read_text())["observed_points"] == [[0.0, 0.0, 0.0]] * 4
     assert [p.name for p in files.plots] == ["points_seen.png", "distance.png", "coverage_vs_distance.png"]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in files.plots)
     page = files.html.read_text()
     assert page.count("<script") >= 2 and "<script src=" not in page  # plotly.js inlined: opens offline
-    for name in ("target mesh", "observed points", "flight path", "coverage vs distance flown", "path_planning"):
+    for name in ("target mesh", "observed points", "last prediction", "flight path", "coverage vs distance flown",
+                 "path_planning"):
         assert name in page
     assert "<th>stop_reason</th><td>ratio</td>" in page and "<th>mesh</th><td>box.obj</td>" in page
     assert json.loads(files.result.read_text())["mesh"] == "box.obj"
