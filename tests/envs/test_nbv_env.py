@@ -11,9 +11,11 @@ from prednbv.errors import ConfigError
 from prednbv.geometry import look_at
 from prednbv.planning.episode import EpisodeConfig
 
-# A small rocket, a 32x24 camera and a coarse map keep a step at ~10 ms.
+# A small rocket, a 32x24 camera and a coarse map keep a step at ~10 ms; flying through unknown space lets random
+# picks be reachable, so rollouts last several steps.
 TINY = dict(object_class="rocket", size=10.0, camera=(32, 24), max_points=1024,
-            config=EpisodeConfig(surface_samples=1000, map_resolution=0.5, max_free_range=6.0, plan_time=0.2))
+            config=EpisodeConfig(surface_samples=1000, map_resolution=0.5, max_free_range=6.0, plan_time=0.2,
+                                 unknown_traversable=True))
 
 
 @pytest.mark.filterwarnings("ignore::UserWarning")
@@ -34,7 +36,7 @@ def rollout(seed: int, steps: int = 4, **kwargs):
 
 def test_one_seed_one_rollout():
     (a, info_a), (b, info_b) = rollout(7), rollout(7)
-    assert len(a) == len(b) > 1
+    assert len(a) == len(b) > 2
     for (obs_a, *rest_a), (obs_b, *rest_b) in zip(a, b, strict=True):
         assert rest_a == rest_b
         for key in obs_a:

@@ -135,7 +135,7 @@ class NBVEnv(gymnasium.Env):
     def _info(self) -> dict:
         r = self.runner.record_
         return dict(points_seen=r.points_seen, coverage=r.coverage, distance=r.distance, views=r.views,
-                    collisions=r.collisions, stop_reason=self.runner.stop_reason, candidates=self._candidates)
+                    collisions=r.collisions, stop_reason=self.runner.stop_reason, candidates=self._candidates.copy())
 
 
 def _untimed(step: dict) -> dict:
