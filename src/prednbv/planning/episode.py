@@ -44,8 +44,9 @@ class EpisodeConfig:
     collision_clearance: float | None = None
     """A flown segment nearer than this to a true mesh counts as a collision (the UAV's radius);
     None: safety_radius / 2."""
-    unknown_traversable: bool = True
-    """Whether paths may cross space never observed (MoveIt's default treats unknown as free)."""
+    unknown_traversable: bool = False
+    """Whether paths may cross space never observed. The paper plans "through the observed space" (the default);
+    True is MoveIt's default, which can fly through the unseen side of the target."""
     max_free_range: float | None = None
     """Rays that hit nothing clear free space up to this range; None: 3 × the target's bounding radius."""
     plan_time: float = 0.6

@@ -44,7 +44,8 @@ class PredNBVOptions:
     revisit_radius: float | None = None
     """Drop candidates within this many metres of a visited position (release: 5.0); None keeps all."""
     unobserved_radius: float | None = None
-    """A predicted point is unobserved if no observed point is this near; None: the observed cloud's voxel."""
+    """A predicted point is unobserved if no observed point is this near; None: 2 voxels of the observed cloud,
+    the default coverage radius, so that for the oracle the gain is exactly the coverage a view would add."""
     hpr_radius: str = "katz"
     """'katz': R = farthest point × 10**hpr_exponent; 'release': R = 100 × the cloud's diameter."""
     hpr_exponent: float = 2.0
@@ -123,7 +124,7 @@ class PredNBVPlanner(Planner):
     def scorer(self, state: PlannerState) -> ViewScorer:
         o = self.options
         camera = state.sensor if isinstance(state.sensor, DepthCamera) else None
-        return ViewScorer(camera, o.gain, o.unobserved_radius or state.observed.voxel_size, o.hpr_radius,
+        return ViewScorer(camera, o.gain, o.unobserved_radius or 2 * state.observed.voxel_size, o.hpr_radius,
                           o.hpr_exponent, o.hpr_points, hpr_set=o.hpr_set, visibility=o.visibility)
 
     def select(self, state: PlannerState) -> ViewDecision:

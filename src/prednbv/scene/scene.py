@@ -98,7 +98,9 @@ def segments_collide(scene: Scene, starts: np.ndarray, ends: np.ndarray, clearan
     """Vectorised collision test of (S, 3) segments against all scene meshes.
 
     A segment collides when a ray along it hits a surface before its end, or when a point sampled along it is
-    inside a closed mesh or nearer than ``clearance`` to a surface. Returns (S,) bool.
+    nearer than ``clearance`` to a surface. (A flight starts outside every mesh, so it can only get inside one by
+    crossing its surface: no inside test is needed, and none is made, since ray-parity tests fail on meshes made of
+    overlapping closed parts.) Returns (S,) bool.
     """
     import open3d as o3d
 
@@ -115,7 +117,5 @@ def segments_collide(scene: Scene, starts: np.ndarray, ends: np.ndarray, clearan
     frac = (np.arange(n.sum()) - first) / np.repeat(n - 1, n)
     samples = (starts[owner] + frac[:, None] * delta[owner]).astype(np.float32)
     query = o3d.core.Tensor.from_numpy(samples)
-    distance = scene.raycaster.compute_distance(query).numpy()
-    occupancy = scene.raycaster.compute_occupancy(query).numpy()
-    near = (distance < clearance) | (occupancy > 0.5)
+    near = scene.raycaster.compute_distance(query).numpy() < clearance
     return hit | np.bincount(owner, weights=near, minlength=len(starts)).astype(bool)
