@@ -2,13 +2,15 @@
 
     .venv/bin/python benchmarks/bench_training.py [--steps 3] [--objects 8]
 
-Prints two Markdown tables: training samples/s (forward + loss + backward + AdamW step, batch 8, 2048 input points)
+Prints two Markdown tables: training samples/s (forward + loss + backward + AdamW step, batch 8, 2048 input points;
+fastest of ``--steps`` interleaved steps per row)
 for the shipped CPU variant ``pointr_c_small`` and for ``pointr_small``, with the loss on 4096 random ground-truth
 points (the shipped recipe) and on all 16384 (official); and data generation objects/s (procedural mesh + 16384
 surface samples + 8 depth-camera 160x120 partials, with and without 8 LiDAR partials).
 """
 
 import argparse
+import dataclasses
 import tempfile
 import time
 
@@ -17,35 +19,60 @@ import torch
 from prednbv.completion import build_pointr
 from prednbv.completion.losses import chamfer_l1
 from prednbv.training import config as _config  # noqa: F401  (registers pointr_c_small)
-from prednbv.training.data import DataSpec, make_dataset
+from prednbv.training.data import DataSpec, procedural_jobs, run_job
 from prednbv.training.train import param_groups, subsample
 
 
-def train_rate(variant: str, gt_points: int, steps: int, batch: int = 8) -> float:
-    gen = torch.Generator().manual_seed(0)
-    model = build_pointr(variant, seed=0).train()
-    opt = torch.optim.AdamW(param_groups(model, 5e-4), lr=5e-4)
-    partial, gt = torch.rand(batch, 2048, 3, generator=gen) - 0.5, torch.rand(batch, 16384, 3, generator=gen) - 0.5
-    times = []
-    for _ in range(steps + 1):  # the first step warms up
+class _Trainer:
+    """One model + optimizer + fixed batch; ``step()`` times one forward/loss/backward/AdamW step."""
+
+    def __init__(self, variant: str, gt_points: int, batch: int = 8):
+        self.gen = torch.Generator().manual_seed(0)
+        self.model = build_pointr(variant, seed=0).train()
+        self.opt = torch.optim.AdamW(param_groups(self.model, 5e-4), lr=5e-4)
+        self.partial = torch.rand(batch, 2048, 3, generator=self.gen) - 0.5
+        self.gt = torch.rand(batch, 16384, 3, generator=self.gen) - 0.5
+        self.gt_points, self.batch = gt_points, batch
+
+    def step(self) -> float:
         tic = time.perf_counter()
-        target = subsample(gt, gt_points, gen)
-        coarse, fine = model(partial)
+        target = subsample(self.gt, self.gt_points, self.gen)
+        coarse, fine = self.model(self.partial)
         loss = chamfer_l1(coarse, target) + chamfer_l1(fine, target)
-        opt.zero_grad()
+        self.opt.zero_grad()
         loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
-        opt.step()
-        times.append(time.perf_counter() - tic)
-    return batch / (sum(times[1:]) / steps)
+        torch.nn.utils.clip_grad_norm_(self.model.parameters(), 10.0)
+        self.opt.step()
+        return time.perf_counter() - tic
 
 
-def data_rate(objects: int, lidar_views: int) -> float:
-    with tempfile.TemporaryDirectory() as root:
-        spec = DataSpec(classes=("airplane", "rocket", "tower", "train"), objects_per_class=max(3, objects // 4),
-                        lidar_views=lidar_views)
-        report = make_dataset(root, spec, progress=False)
-        return len(report.records) / report.seconds
+def train_rates(rows, rounds: int) -> dict:
+    """samples/s from the fastest of ``rounds`` steps per config, configs interleaved round-robin (the machine is
+    shared: the fastest step is the least disturbed one)."""
+    trainers = {row: _Trainer(*row) for row in rows}
+    for t in trainers.values():
+        t.step()  # warm-up
+    times = {row: [] for row in rows}
+    for _ in range(rounds):
+        for row, t in trainers.items():
+            times[row].append(t.step())
+    return {row: trainers[row].batch / min(ts) for row, ts in times.items()}
+
+
+def data_rates(objects: int) -> tuple[float, float]:
+    """Objects/s without and with the 8 LiDAR views, the same objects alternately, fastest of each pair kept."""
+    cam, both = [], []
+    for i in range(objects):
+        for views, out in ((0, cam), (8, both)):
+            spec = DataSpec(classes=(("airplane", "rocket", "tower", "train")[i % 4],), objects_per_class=3,
+                            lidar_views=views, seed=i)
+            jobs, _ = procedural_jobs("unused", spec)
+            with tempfile.TemporaryDirectory() as root:
+                job = dataclasses.replace(jobs[0], root=root)
+                tic = time.perf_counter()
+                run_job(job)
+                out.append(time.perf_counter() - tic)
+    return len(cam) / sum(cam), len(both) / sum(both)
 
 
 def main() -> None:
@@ -56,12 +83,11 @@ def main() -> None:
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads\n")
     print("| variant | loss gt points | samples/s | ratio to shipped recipe |\n|---|---|---|---|")
     rows = [("pointr_c_small", 4096), ("pointr_c_small", 16384), ("pointr_small", 4096), ("pointr_small", 16384)]
-    rates = {row: train_rate(*row, steps=args.steps) for row in rows}
+    rates = train_rates(rows, args.steps)
     for (variant, gt), rate in rates.items():
         print(f"| {variant} | {gt} | {rate:.2f} | {rate / rates[rows[0]]:.2f} |")
     print("\n| data generation | objects/s | ratio |\n|---|---|---|")
-    cam = data_rate(args.objects, 0)
-    both = data_rate(args.objects, 8)
+    cam, both = data_rates(args.objects)
     print(f"| 8 camera views | {cam:.2f} | 1.00 |\n| 8 camera + 8 LiDAR views | {both:.2f} | {both / cam:.2f} |")
 
 

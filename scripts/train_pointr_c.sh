@@ -40,9 +40,12 @@ curriculum() {  # PoinTr-C: fine-tune from PoinTr through the paper's 8 stages (
     --init "$BASE_OUT/ckpt-last.pth" --resume
 }
 
-eval() {  # Table I on the held-out test objects, depth camera and LiDAR, without and with perturbation
-  $NICE $PREDNBV evaluate --checkpoint "$BASE_OUT/ckpt-last.pth" --checkpoint "$C_OUT/ckpt-last.pth" \
-    --label PoinTr --label PoinTr-C --data "$DATA" --max-per-class "$EVAL_PER_CLASS" --processes 2 --threads 1 -o "$EVAL_OUT"
+eval() {  # Table I on the held-out test objects, depth camera and LiDAR, without and with perturbation;
+          # PoinTr twice: as trained (canonical frame) and fed like PoinTr-C (own centroid and radius, as Pred-NBV runs it)
+  $NICE $PREDNBV evaluate --checkpoint "$BASE_OUT/ckpt-last.pth" --checkpoint "$BASE_OUT/ckpt-last.pth" \
+    --checkpoint "$C_OUT/ckpt-last.pth" --label PoinTr --label "PoinTr (own-centroid input)" --label PoinTr-C \
+    --frame model --frame partial --frame model --data "$DATA" --max-per-class "$EVAL_PER_CLASS" \
+    --processes 2 --threads 1 -o "$EVAL_OUT"
 }
 
 export_ckpt() {  # fp16 official-format checkpoint + YAML (model keys and input recipe) for the completer

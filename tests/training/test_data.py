@@ -56,3 +56,24 @@ def test_pc_norm_and_split_rule():
     assert centre.tolist() == [3, 0, 0] and scale == 1.0
     splits = [split_of(i, 10, (0.8, 0.1, 0.1)) for i in range(10)]
     assert splits == ["train"] * 8 + ["val", "test"]
+
+
+def test_shapenetcore_folder_builder(tmp_path, tiny_spec):
+    import trimesh
+
+    from prednbv.training.data import mesh_folder_jobs
+
+    src = tmp_path / "ShapeNetCore"
+    for i, mesh in enumerate([trimesh.creation.box((2, 1, 0.5)), trimesh.creation.capsule(1.0, 0.3),
+                              trimesh.creation.icosphere(2)]):
+        folder = src / "02691156" / f"m{i}" / "models"
+        folder.mkdir(parents=True)
+        mesh.export(folder / "model_normalized.obj")
+    out = tmp_path / "rendered"
+    spec = dataclasses.replace(tiny_spec, classes=())
+    report = make_dataset(out, spec, jobs=mesh_folder_jobs(out, src, spec, up="y"), progress=False)
+    assert not report.skipped
+    entry = json.loads((out / "PCN.json").read_text())[0]
+    assert entry["taxonomy_id"] == "02691156"
+    assert (entry["train"], entry["val"], entry["test"]) == (["m0"], ["m1"], ["m2"])
+    assert read_pcd(out / "test" / "complete" / "02691156" / "m2.pcd").shape == (4096, 3)

@@ -57,7 +57,7 @@ def test_evaluate_rows_and_aggregation(checkpoints, tiny_pcn):
 def test_cli_writes_markdown_csv_and_figure(checkpoints, tiny_pcn, tmp_path, capsys):
     out = tmp_path / "eval"
     args = ["evaluate", "--checkpoint", str(checkpoints[0]), "--checkpoint", str(checkpoints[1]), "--data",
-            str(tiny_pcn), "--max-per-class", "1", "--processes", "2", "-o", str(out)]
+            str(tiny_pcn), "--max-per-class", "1", "-o", str(out)]
     assert main(args) == 0
     text = capsys.readouterr().out
     assert "| ✓ | PoinTr-C |" in text and "F-score ratio PoinTr-C / PoinTr" in text

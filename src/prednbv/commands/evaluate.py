@@ -16,7 +16,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--split", default="test", help="split to evaluate (default test)")
     parser.add_argument("--sensors", nargs="+", default=["camera", "lidar"], choices=["camera", "lidar"])
     parser.add_argument("--max-per-class", type=int, default=0, help="objects per class (0 = all)")
-    parser.add_argument("--frame", choices=["canonical", "partial"], help="force one input frame for every model")
+    parser.add_argument("--frame", action="append", choices=["canonical", "partial", "model"],
+                        help="input frame: once for every model, or once per --checkpoint; 'model' keeps the "
+                             "checkpoint's own (default)")
     parser.add_argument("--examples", type=int, default=1, help="objects per class kept for the figure")
     parser.add_argument("--seed", type=int, default=0, help="seed of the input sampling and perturbations")
     parser.add_argument("--threads", type=int, default=0, help="torch threads per process (0 = default)")
@@ -31,10 +33,15 @@ def run(args: argparse.Namespace) -> int:
     labels = args.label or [None] * len(args.checkpoint)
     if len(labels) != len(args.checkpoint):
         raise ConfigError(f"give one --label per --checkpoint ({len(args.checkpoint)}), got {len(labels)}")
+    frames = args.frame or ["model"]
+    frames = frames * len(args.checkpoint) if len(frames) == 1 else frames
+    if len(frames) != len(args.checkpoint):
+        raise ConfigError(f"give --frame once or once per --checkpoint ({len(args.checkpoint)}), got {len(frames)}")
+    frames = [None if f == "model" else f for f in frames]
     names = [lab or load_model(path).label for lab, path in zip(labels, args.checkpoint, strict=True)]
     if len(set(names)) != len(names):
         raise ConfigError(f"model labels must differ, got {names}; pass --label for each checkpoint")
-    rows, examples, taxonomy = evaluate_checkpoints(args.checkpoint, names, args.frame, args.data, args.split,
+    rows, examples, taxonomy = evaluate_checkpoints(args.checkpoint, names, frames, args.data, args.split,
                                                     args.sensors, args.max_per_class, args.seed, args.examples,
                                                     args.processes, args.threads)
     paths = write_report(args.out, rows, examples, taxonomy, names)

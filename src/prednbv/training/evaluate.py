@@ -151,29 +151,30 @@ def evaluate(models: Sequence[Model], root, split: str = "test", sensors: Sequen
     return rows, examples, names
 
 
-def _evaluate_sensor(paths: Sequence[str], labels: Sequence[str | None], frame: str | None, root, split: str,
-                     sensor: str, max_per_class: int, seed: int, keep_predictions: int, threads: int):
+def _evaluate_sensor(paths: Sequence[str], labels: Sequence[str | None], frames: Sequence[str | None], root,
+                     split: str, sensor: str, max_per_class: int, seed: int, keep_predictions: int, threads: int):
     """One sensor in a worker process: load the checkpoints there and run :func:`evaluate`."""
     if threads:
         torch.set_num_threads(threads)
-    models = [load_model(p, lab, frame) for p, lab in zip(paths, labels, strict=True)]
+    models = [load_model(p, lab, fr) for p, lab, fr in zip(paths, labels, frames, strict=True)]
     return evaluate(models, root, split, (sensor,), max_per_class, seed, keep_predictions=keep_predictions,
                     progress=False)
 
 
-def evaluate_checkpoints(paths: Sequence[str], labels: Sequence[str | None], frame: str | None, root,
+def evaluate_checkpoints(paths: Sequence[str], labels: Sequence[str | None], frames: Sequence[str | None], root,
                          split: str = "test", sensors: Sequence[str] = ("camera", "lidar"), max_per_class: int = 0,
                          seed: int = 0, keep_predictions: int = 1, processes: int = 1, threads: int = 0):
-    """:func:`evaluate` from checkpoint paths, one sensor per worker process when ``processes > 1``."""
+    """:func:`evaluate` from checkpoint paths (one label and input frame, or None, per path), one sensor per
+    worker process when ``processes > 1``."""
     if processes <= 1 or len(sensors) == 1:
         if threads:
             torch.set_num_threads(threads)
-        models = [load_model(p, lab, frame) for p, lab in zip(paths, labels, strict=True)]
+        models = [load_model(p, lab, fr) for p, lab, fr in zip(paths, labels, frames, strict=True)]
         return evaluate(models, root, split, sensors, max_per_class, seed, keep_predictions=keep_predictions)
     import multiprocessing as mp
 
-    jobs = [(list(paths), list(labels), frame, str(root), split, s, max_per_class, seed, keep_predictions, threads)
-            for s in sensors]
+    jobs = [(list(paths), list(labels), list(frames), str(root), split, s, max_per_class, seed, keep_predictions,
+             threads) for s in sensors]
     with mp.get_context("spawn").Pool(min(processes, len(sensors))) as pool:
         parts = pool.starmap(_evaluate_sensor, jobs)
     rows, examples, names = [], {}, {}
@@ -246,14 +247,14 @@ def markdown(summary: dict, names: dict[str, str], labels: Sequence[str]) -> str
 
 
 def _ratios(summary: dict, sensor: str, labels: Sequence[str]) -> list[str]:
-    if len(labels) < 2:
-        return []
+    """F-score ratio of the last model (PoinTr-C) to each other one, without and with perturbation."""
     out = []
-    for perturbed in (False, True):
-        a, b = (summary.get((lab, sensor, perturbed), {}).get("mean") for lab in labels[:2])
-        if a and b and a["F-Score"] > 0:
-            out.append(f"- F-score ratio {labels[1]} / {labels[0]} {'with' if perturbed else 'without'} "
-                       f"perturbation: {b['F-Score'] / a['F-Score']:.3f}")
+    for other in labels[:-1]:
+        for perturbed in (False, True):
+            a, b = (summary.get((lab, sensor, perturbed), {}).get("mean") for lab in (other, labels[-1]))
+            if a and b and a["F-Score"] > 0:
+                out.append(f"- F-score ratio {labels[-1]} / {other} {'with' if perturbed else 'without'} "
+                           f"perturbation: {b['F-Score'] / a['F-Score']:.3f}")
     return out
 
 
