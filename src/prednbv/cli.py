@@ -1,4 +1,4 @@
-"""The ``prednbv`` command line. Each subcommand lives in ``prednbv.commands.<name>``.
+"""The ``prednbv`` command line. Each subcommand lives in ``prednbv.commands.<name>`` (``-`` read as ``_``).
 
 A subcommand module exposes ``HELP`` (one line), ``add_arguments(parser)`` and ``run(args) -> int``.
 Errors a user can cause (:class:`~prednbv.errors.PredNBVError`) print as one line and exit with status 2.
@@ -12,19 +12,14 @@ import sys
 
 from prednbv.errors import PredNBVError
 
-COMMANDS = ("scan", "complete", "train", "evaluate", "run", "benchmark", "demo")
+COMMANDS = ("scan", "complete", "make-data", "train", "evaluate", "run", "benchmark", "demo")
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="prednbv", description="Prediction-guided next-best-view planning.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"prednbv.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"prednbv.commands.{name}":
-                raise
-            continue
+        module = importlib.import_module(f"prednbv.commands.{name.replace('-', '_')}")
         command = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(command)
         command.set_defaults(run=module.run)
