@@ -49,10 +49,19 @@ def run(args) -> int:
     comparison = plot_comparison(args.out / "coverage_vs_distance.png", results, title=results[0]["scene"])
     summaries = bm.summarize(results)
     print()
-    print(bm.planner_markdown(bm.planner_table(summaries)), end="")
+    print(short_table(bm.planner_table(summaries)), end="")
     rows = bm.table2(summaries)
     if rows:
         print(f"\nPred-NBV saw {rows[0].improvement:+.1f} % points compared with the frontier baseline "
               f"({rows[0].ours:.0f} vs {rows[0].baseline:.0f}); completer: {results[0]['completer']}")
     print("\ninteractive reports (open in a browser):", *lines, f"comparison plot: {comparison}", sep="\n")
     return 0
+
+
+def short_table(rows) -> str:
+    """Planner, points seen, coverage, metres flown, views, collisions and coverage AUC, in Markdown."""
+    lines = ["| planner | points seen | coverage | distance [m] | views | collisions | AUC coverage-distance |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r.planner} | {r.points_seen:.0f} | {r.coverage:.3f} | {r.distance:.1f} | {r.views:.0f} | "
+              f"{r.collisions:.0f} | {r.auc_distance:.3f} |" for r in rows]
+    return "\n".join(lines) + "\n"
