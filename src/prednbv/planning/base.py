@@ -46,7 +46,7 @@ class PlannerState:
     sensor: object
     rng: np.random.Generator
     safety_radius: float
-    unknown_traversable: bool = False
+    unknown_traversable: bool = True
     plan_time: float = 0.6
 
     @property

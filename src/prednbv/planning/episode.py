@@ -44,9 +44,11 @@ class EpisodeConfig:
     collision_clearance: float | None = None
     """A flown segment nearer than this to a true mesh counts as a collision (the UAV's radius);
     None: safety_radius / 2."""
-    unknown_traversable: bool = False
-    """Whether paths may cross space never observed. The paper plans "through the observed space" (the default);
-    True is MoveIt's default, which can fly through the unseen side of the target."""
+    unknown_traversable: bool = True
+    """Whether paths may cross space never observed (MoveIt's default). The paper plans "through the observed
+    space" (False), but with a 90° camera the space observed from one view is a cone that holds none of the
+    neighbouring ring candidates, so most episodes would never leave the start view. Paths always keep the
+    safety radius from observed and predicted target points and from occupied voxels."""
     max_free_range: float | None = None
     """Rays that hit nothing clear free space up to this range; None: 3 × the target's bounding radius."""
     plan_time: float = 0.6

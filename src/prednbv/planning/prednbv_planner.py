@@ -42,7 +42,9 @@ class PredNBVOptions:
     ring_heights: str = "paper"
     """'paper': outer rings at centre ± 0.25 z-range; 'release': centre ± half the top height above it."""
     revisit_radius: float | None = None
-    """Drop candidates within this many metres of a visited position (release: 5.0); None keeps all."""
+    """Drop candidates within this many metres of a visited position (release: 5.0); None: within the safety
+    radius, i.e. only views already taken, which in a static world add nothing (re-capturing where the robot
+    stands would otherwise win the shortest-path rule whenever HPR counts a few points there as unseen)."""
     unobserved_radius: float | None = None
     """A predicted point is unobserved if no observed point is this near; None: 2 voxels of the observed cloud,
     the default coverage radius, so that for the oracle the gain is exactly the coverage a view would add."""
@@ -160,7 +162,8 @@ class PredNBVPlanner(Planner):
                             prediction, "", timings)
 
     def _not_revisited(self, poses: np.ndarray, state: PlannerState) -> np.ndarray:
-        if self.options.revisit_radius is None or len(state.visited) == 0:
+        if len(state.visited) == 0:
             return np.ones(len(poses), dtype=bool)
+        radius = self.options.revisit_radius or state.safety_radius
         d = np.linalg.norm(poses[:, None, :3, 3] - state.visited[None], axis=2).min(axis=1)
-        return d > self.options.revisit_radius
+        return d > radius
