@@ -15,8 +15,17 @@ from prednbv.errors import PredNBVError
 COMMANDS = ("scan", "complete", "make-data", "train", "evaluate", "run", "benchmark", "demo")
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser (and, through ``add_subparsers``, every subcommand's) that reports a bad option on one
+    stderr line and exits 2, like every other prednbv error."""
+
+    def error(self, message: str):
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="prednbv", description="Prediction-guided next-best-view planning.")
+    parser = OneLineParser(prog="prednbv", description="Prediction-guided next-best-view planning.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
         module = importlib.import_module(f"prednbv.commands.{name.replace('-', '_')}")

@@ -22,7 +22,6 @@ from prednbv.commands.run import (
     Job,
     add_scene_arguments,
     check_planner,
-    one_line_errors,
 )
 
 HELP = "run planners on a suite of objects (paper20, tiny) or a folder of meshes; write Table II, curves, AUCs"
@@ -61,7 +60,6 @@ SUITES = {
 
 
 def add_arguments(parser) -> None:
-    one_line_errors(parser)
     source = parser.add_mutually_exclusive_group()
     source.add_argument("--suite", default=None, help=f"a built-in suite: {', '.join(SUITES)} (default paper20)")
     source.add_argument("--meshes", type=Path, help="a folder of mesh files (sub-folder names become classes)")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from prednbv.commands.run import DEFAULT_CAMERA, Job, job_extra, one_line_errors, parse_camera, run_job
+from prednbv.commands.run import DEFAULT_CAMERA, Job, job_extra, parse_camera, run_job
 
 HELP = "Pred-NBV vs the frontier baseline on a built-in airplane scene (hangar + tower); reports in --out"
 
@@ -14,7 +14,6 @@ DEMO_STEPS = 15
 
 
 def add_arguments(parser) -> None:
-    one_line_errors(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/demo"), help="output folder (default runs/demo)")
     parser.add_argument("--seed", type=int, default=0, help="scene and episode seed")
     parser.add_argument("--max-steps", type=int, default=DEMO_STEPS, help=f"views after the first ({DEMO_STEPS})")

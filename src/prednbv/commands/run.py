@@ -7,7 +7,6 @@ The helpers here (scene/episode arguments, :func:`episode_setup`, :func:`run_job
 from __future__ import annotations
 
 import re
-import sys
 from pathlib import Path
 from typing import NamedTuple
 
@@ -21,7 +20,6 @@ DEFAULT_CAMERA = "160x120"
 
 
 def add_arguments(parser) -> None:
-    one_line_errors(parser)
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--mesh", help="a mesh file (OBJ, PLY, STL, OFF, GLB/GLTF) or a ShapeNetCore model folder")
     source.add_argument("--object", metavar="CLASS", help="a procedural object class, e.g. airplane")
@@ -31,16 +29,6 @@ def add_arguments(parser) -> None:
     add_episode_arguments(parser)
     parser.add_argument("--seed", type=int, default=0, help="one seed for the scene and the episode")
     parser.add_argument("--out", required=True, type=Path, help="output folder")
-
-
-def one_line_errors(parser) -> None:
-    """Make argparse report a bad option on one stderr line (exit 2), like every other prednbv error."""
-
-    def error(message: str):
-        print(f"{parser.prog}: error: {message}", file=sys.stderr)
-        sys.exit(2)
-
-    parser.error = error
 
 
 def add_scene_arguments(parser) -> None:
