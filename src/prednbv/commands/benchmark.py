@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from prednbv.commands.run import (
+    DEFAULT_CAMERA,
     PLANNER_NAMES,
     PREDNBV_FAMILY,
     Job,
@@ -37,7 +38,7 @@ class Suite:
     """
 
     models: tuple[tuple[str, int, int | str], ...]
-    camera: tuple[int, int] = (160, 120)
+    camera: tuple[int, int] = DEFAULT_CAMERA
     max_steps: int = 20
     size: float | None = None
     episode: tuple[tuple[str, object], ...] = ()

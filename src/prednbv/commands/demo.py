@@ -17,7 +17,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", type=Path, default=Path("runs/demo"), help="output folder (default runs/demo)")
     parser.add_argument("--seed", type=int, default=0, help="scene and episode seed")
     parser.add_argument("--max-steps", type=int, default=DEMO_STEPS, help=f"views after the first ({DEMO_STEPS})")
-    parser.add_argument("--camera", default=DEFAULT_CAMERA, metavar="WxH", help="depth-camera resolution")
+    parser.add_argument("--camera", default="{}x{}".format(*DEFAULT_CAMERA), metavar="WxH",
+                        help="depth-camera resolution")
     parser.add_argument("--size", type=float, help="airplane wingspan-scale in metres (default: realistic)")
     parser.add_argument("--checkpoint", type=Path, help="PoinTr checkpoint (default: the shipped PoinTr-C)")
 

@@ -15,7 +15,8 @@ HELP = "fly one NBV episode around an object (mesh file or procedural class); wr
 PLANNER_NAMES = ("prednbv", "frontier", "oracle", "random", "observed")
 PREDNBV_FAMILY = ("prednbv", "observed", "oracle")
 """Planners built on Pred-NBV's scoring, which ``--option`` / ``--release`` configure."""
-DEFAULT_CAMERA = "160x120"
+DEFAULT_CAMERA = (320, 240)
+"""Depth-camera resolution of run, benchmark and demo: fine enough that one view samples every voxel it sees."""
 """Default depth-camera resolution (90° FOV): enough for planning, and an episode takes seconds on 2 cores."""
 
 
@@ -42,8 +43,8 @@ def add_episode_arguments(parser) -> None:
     parser.add_argument("--checkpoint", type=Path,
                         help="PoinTr checkpoint for the prednbv planner (default: the shipped PoinTr-C)")
     parser.add_argument("--max-steps", type=int, default=20, help="views after the first (default 20)")
-    parser.add_argument("--camera", default=DEFAULT_CAMERA, metavar="WxH",
-                        help=f"depth-camera resolution, 90° FOV (default {DEFAULT_CAMERA})")
+    parser.add_argument("--camera", default="{}x{}".format(*DEFAULT_CAMERA), metavar="WxH",
+                        help="depth-camera resolution, 90° FOV (default {}x{})".format(*DEFAULT_CAMERA))
     parser.add_argument("--fov", type=float, default=90.0, help="horizontal field of view in degrees")
     parser.add_argument("--release", action="store_true",
                         help="Pred-NBV family: every setting of the authors' released code (PredNBVOptions.release)")
@@ -63,7 +64,7 @@ class Job(NamedTuple):
     scene_seed: int = 0
     seed: int = 0
     max_steps: int = 20
-    camera: tuple[int, int] = (160, 120)
+    camera: tuple[int, int] = DEFAULT_CAMERA
     fov: float = 90.0
     checkpoint: str | None = None
     model: str | None = None
