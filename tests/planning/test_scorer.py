@@ -39,14 +39,18 @@ def test_unobserved_half_is_seen_from_its_side():
         assert g[0] < 0.05 * g[1] and g[1] > 0
 
 
-def test_paper_hpr_set_ignores_observed_occluders():
-    # The paper runs HPR on the unobserved points only: from +x the inside of the unseen bowl is visible.
+def test_hpr_on_unobserved_points_only_ignores_observed_occluders():
+    # hpr_set='unobserved' runs HPR on the unobserved points only: from +x the inside of the unseen bowl is visible;
+    # by default the observed near half hides it.
     points = _sphere() * 2
     observed = points[points[:, 0] > 0]
     poses = look_at_many(np.array([[8.0, 0, 0], [-8.0, 0, 0]]), [0, 0, 0])
-    scores = ViewScorer(DepthCamera(160, 120), unobserved_radius=0.05).score(points, observed, poses)
+    literal = ViewScorer(DepthCamera(160, 120), unobserved_radius=0.05, hpr_set="unobserved")
+    scores = literal.score(points, observed, poses)
     assert scores.gains[1] > 0 and scores.gains[0] > 0.5 * scores.gains[1]
     assert not scores.counted[:, ~scores.unobserved].any()
+    default = ViewScorer(DepthCamera(160, 120), unobserved_radius=0.05).score(points, observed, poses)
+    assert default.gains[1] > 0 and default.gains[0] < 0.05 * default.gains[1]
 
 
 def test_vectorised_camera_frames_and_in_image_match_the_camera():
@@ -87,16 +91,22 @@ def test_exact_scores_match_open3d_hidden_point_removal(seed):
                                                              [4, 4, 3]]) * np.ptp(points, axis=0).max() / 4
     poses = look_at_many(eyes, center)
     camera = DepthCamera(120, 90)
-    scores = ViewScorer(camera, unobserved_radius=0.02, hpr_radius="release").score(points, observed, poses)
-    unseen = points[scores.unobserved]
-    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(unseen))
     diameter = np.linalg.norm(np.ptp(points, axis=0))
-    for k, pose in enumerate(poses):
-        _, idx = cloud.hidden_point_removal(pose[:3, 3], 100 * diameter)
-        visible = np.zeros(len(unseen), dtype=bool)
-        visible[np.asarray(idx)] = True
-        expected = visible & in_image(camera, transform_points(unseen, invert(pose)))
-        assert np.array_equal(scores.counted[k, scores.unobserved], expected)
+    for hpr_set in ("prediction", "unobserved"):
+        scorer = ViewScorer(camera, unobserved_radius=0.02, hpr_radius="release", hpr_set=hpr_set)
+        scores = scorer.score(points, observed, poses)
+        used = points[scores.unobserved] if hpr_set == "unobserved" else points
+        cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(used))
+        for k, pose in enumerate(poses):
+            _, idx = cloud.hidden_point_removal(pose[:3, 3], 100 * diameter)
+            visible = np.zeros(len(used), dtype=bool)
+            visible[np.asarray(idx)] = True
+            expected = visible & in_image(camera, transform_points(used, invert(pose)))
+            if hpr_set == "prediction":
+                expected &= scores.unobserved
+                assert np.array_equal(scores.counted[k], expected)
+            else:
+                assert np.array_equal(scores.counted[k, scores.unobserved], expected)
 
 
 def test_zbuffer_sees_the_near_side_of_a_sphere():

@@ -54,9 +54,10 @@ class PredNBVOptions:
     hpr_points: int | None = None
     """Points drawn per candidate hull (None, the default: the whole prediction, exact). Drawing fewer is faster
     but HPR is density-sensitive: 3000 of 16k points overstate gains by ~40 % (benchmarks/RESULTS.md)."""
-    hpr_set: str = "unobserved"
-    """'unobserved': hidden-point removal on the unobserved predicted points only, as the paper states it;
-    'prediction': on the whole prediction (its observed part occludes too)."""
+    hpr_set: str = "prediction"
+    """'prediction': hidden-point removal on the whole prediction, so observed surfaces occlude too (default);
+    'unobserved': on the unobserved predicted points only, a literal reading of the paper's sentence, under which
+    surfaces already seen hide nothing (see prednbv.planning.scorer)."""
     visibility: str = "hpr"
     """'hpr': hidden-point removal (paper, exact); 'zbuffer': a point z-buffer over all candidates at once,
     ~10x faster scoring but a different, approximate visibility (benchmarks/RESULTS.md, '## Planner speed')."""

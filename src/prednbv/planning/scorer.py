@@ -2,8 +2,12 @@
 
 I(view) = the number of predicted points that are not yet observed (no observed point within
 ``unobserved_radius``), survive hidden-point removal from the view (Katz et al. 2007) and fall inside the
-camera image. As the paper states it, hidden-point removal runs on the unobserved predicted points only
-(``hpr_set='unobserved'``); ``hpr_set='prediction'`` runs it on the whole prediction (observed parts then occlude).
+camera image. Hidden-point removal runs on the whole prediction (``hpr_set='prediction'``, the default), so the
+predicted object occludes itself, observed parts included; the paper's sentence ("identifies the predicted points
+distinct from the observed point cloud, then apply a hidden point removal operator on them") can also be read as
+HPR on the unobserved points only (``hpr_set='unobserved'``), where surfaces already seen hide nothing. On paper20
+that reading counts points behind observed surfaces, picks views that see little, and stops early: the oracle
+saw 11 % fewer points than the frontier baseline with it and 0.1 % more with the default (benchmarks/RESULTS.md).
 The authors' release counts instead the distinct pixels those points hit on a 480×480, 90° camera
 (``gain='pixels'``).
 
@@ -153,15 +157,15 @@ class ViewScorer:
     hpr_radius : 'katz' (R = farthest point × 10**hpr_exponent) or 'release' (R = 100 × the cloud's diameter).
     hpr_points : points drawn for the convex hull per candidate (None, the default: all, exact).
     seed : for drawing those points (fixed, so scores are deterministic).
-    hpr_set : 'unobserved' (paper: hidden-point removal on the unobserved predicted points) or 'prediction'
-        (on the whole prediction; observed parts then occlude too).
+    hpr_set : 'prediction' (hidden-point removal on the whole prediction; observed parts occlude too) or
+        'unobserved' (on the unobserved predicted points only: a literal reading of the paper's sentence).
     visibility : 'hpr' (paper: hidden-point removal, exact) or 'zbuffer' (a point z-buffer, approximate, fast).
     zbuffer_splat, zbuffer_tolerance : z-buffer cell size and depth tolerance, in point spacings.
     """
 
     def __init__(self, camera: DepthCamera | None = None, gain: str = "points", unobserved_radius: float = 0.01,
                  hpr_radius: str = "katz", hpr_exponent: float = 2.0, hpr_points: int | None = None,
-                 seed: int = 0, hpr_set: str = "unobserved", visibility: str = "hpr", zbuffer_splat: float = 4.0,
+                 seed: int = 0, hpr_set: str = "prediction", visibility: str = "hpr", zbuffer_splat: float = 4.0,
                  zbuffer_tolerance: float = 8.0):
         if gain not in GAINS:
             raise ConfigError(f"gain must be one of {GAINS}, got {gain!r}")
