@@ -62,16 +62,17 @@ def train_rates(rows, rounds: int) -> dict:
 def data_rates(objects: int) -> tuple[float, float]:
     """Objects/s without and with the 8 LiDAR views, the same objects alternately, fastest of each pair kept."""
     cam, both = [], []
-    for i in range(objects):
+    for i in range(-1, objects):  # i = -1 warms up (imports, Open3D) and is not counted
         for views, out in ((0, cam), (8, both)):
             spec = DataSpec(classes=(("airplane", "rocket", "tower", "train")[i % 4],), objects_per_class=3,
-                            lidar_views=views, seed=i)
+                            lidar_views=views, seed=max(i, 0))
             jobs, _ = procedural_jobs("unused", spec)
             with tempfile.TemporaryDirectory() as root:
                 job = dataclasses.replace(jobs[0], root=root)
                 tic = time.perf_counter()
                 run_job(job)
-                out.append(time.perf_counter() - tic)
+                if i >= 0:
+                    out.append(time.perf_counter() - tic)
     return len(cam) / sum(cam), len(both) / sum(both)
 
 

@@ -21,10 +21,10 @@ NICE=${NICE:-nice -n 10}
 DATA=${DATA:-data/procedural}
 BASE_OUT=${BASE_OUT:-runs/pointr_small}
 C_OUT=${C_OUT:-runs/pointr_c_small}
-BASE_STEPS=${BASE_STEPS:-1300}
-CURRICULUM_STEPS=${CURRICULUM_STEPS:-1000}
+BASE_STEPS=${BASE_STEPS:-879}
+CURRICULUM_STEPS=${CURRICULUM_STEPS:-730}
 EVAL_OUT=${EVAL_OUT:-runs/evaluation}
-EVAL_PER_CLASS=${EVAL_PER_CLASS:-4}
+EVAL_PER_CLASS=${EVAL_PER_CLASS:-3}
 SHIP=${SHIP:-src/prednbv/checkpoints/pointr_c_small.pth}
 
 data() {  # 8 classes x 250 objects (200 train / 25 val / 25 test), 8 camera (160x120) + 8 LiDAR partials each
@@ -35,7 +35,7 @@ base() {  # PoinTr (pointr_c_small variant, C=96), unperturbed, canonical frame,
   $NICE $TORCHRUN train --config pointr_small_procedural --data "$DATA" --out "$BASE_OUT" --steps "$BASE_STEPS" --resume
 }
 
-curriculum() {  # PoinTr-C: fine-tune from PoinTr through the paper's 8 stages (80 steps each, then the last holds)
+curriculum() {  # PoinTr-C: fine-tune from PoinTr through the paper's 8 stages (60 steps each, then the last holds)
   $NICE $TORCHRUN train --config pointr_c_small_procedural --data "$DATA" --out "$C_OUT" --steps "$CURRICULUM_STEPS" \
     --init "$BASE_OUT/ckpt-last.pth" --resume
 }

@@ -164,12 +164,12 @@ PRESETS: dict[str, TrainConfig] = {
     "pointr_small_procedural": TrainConfig(
         model="pointr_c_small", data_root="data/procedural", partial_dirs=("partial", "partial_lidar"),
         mirror_axes=(0, 1), input_frame="canonical", steps=1300, batch_size=8, lr=5e-4, loss_gt_points=4096,
-        val_every=150, val_samples=16, ckpt_every=10, num_threads=1, out_dir="runs/pointr_small"),
+        bn_momentum=0.02, val_every=150, val_samples=16, ckpt_every=10, num_threads=1, out_dir="runs/pointr_small"),
     "pointr_c_small_procedural": TrainConfig(
         model="pointr_c_small", init_checkpoint="runs/pointr_small/ckpt-last.pth", data_root="data/procedural",
         partial_dirs=("partial", "partial_lidar"), mirror_axes=(0, 1), input_frame="partial", sampling="upsample",
-        curriculum=True, steps=1000, stage_steps=80, batch_size=8, lr=2e-4, loss_gt_points=4096, val_every=100,
-        val_samples=16, ckpt_every=10, num_threads=1, out_dir="runs/pointr_c_small"),
+        curriculum=True, steps=1000, stage_steps=60, batch_size=8, lr=2e-4, loss_gt_points=4096, val_every=100,
+        bn_momentum=0.02, val_samples=16, ckpt_every=10, num_threads=1, out_dir="runs/pointr_c_small"),
     "pointr_pcn": TrainConfig(model="pointr_pcn", data_root="data/PCN", steps=300 * 604, batch_size=48,
                               out_dir="runs/pointr_pcn"),
 }

@@ -30,7 +30,9 @@ def export(source, destination, fp16: bool = True) -> tuple[Path, Path]:
                         "normalisation": "centroid and max radius of the input cloud (unit sphere)"
                         if tc.get("input_frame") == "partial" else "none (canonical object frame)"},
               "training": {"steps": int(ckpt.get("step", 0)), "curriculum": bool(tc.get("curriculum", False)),
-                           "source": str(source), "val_metrics": {k: float(v) for k, v in metrics.items()}}}
+                           "source": str(source),
+                           ("val_metrics_perturbed" if tc.get("curriculum") else "val_metrics"):
+                               {k: float(v) for k, v in metrics.items()}}}
     yml = dst.with_suffix(".yaml")
     yml.write_text(yaml.safe_dump(config, sort_keys=False, allow_unicode=True))
     return dst, yml
