@@ -24,7 +24,7 @@ C_OUT=${C_OUT:-runs/pointr_c_small}
 BASE_STEPS=${BASE_STEPS:-879}
 CURRICULUM_STEPS=${CURRICULUM_STEPS:-730}
 EVAL_OUT=${EVAL_OUT:-runs/evaluation}
-EVAL_PER_CLASS=${EVAL_PER_CLASS:-3}
+EVAL_PER_CLASS=${EVAL_PER_CLASS:-6}
 SHIP=${SHIP:-src/prednbv/checkpoints/pointr_c_small.pth}
 
 data() {  # 8 classes x 250 objects (200 train / 25 val / 25 test), 8 camera (160x120) + 8 LiDAR partials each
