@@ -55,9 +55,16 @@ class PlannerState:
         return self.pose[:3, 3]
 
     def path_planner(self, points: np.ndarray) -> PathPlanner:
-        """A :class:`PathPlanner` for this decision: occupied voxels plus (P, 3) target ``points`` as obstacles."""
+        """A :class:`PathPlanner` for this decision: occupied voxels plus (P, 3) target ``points`` as obstacles.
+
+        Inside the bounding box of ``points`` grown by the safety radius only observed-free space is flown, since
+        an unseen part of the target can only be there.
+        """
+        box = None
+        if len(points):
+            box = np.stack([points.min(axis=0) - self.safety_radius, points.max(axis=0) + self.safety_radius])
         return PathPlanner(self.occupancy, points, self.bounds, self.safety_radius, self.unknown_traversable,
-                           seed=int(self.rng.integers(2**31)), keep_free=self.position)
+                           seed=int(self.rng.integers(2**31)), keep_free=self.position, known_only_box=box)
 
 
 class ViewDecision(NamedTuple):
