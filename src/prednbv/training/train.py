@@ -193,28 +193,11 @@ def save_training_checkpoint(path: Path, model: nn.Module, optimizer, scheduler,
     the completion package's ``config`` (official model keys); ours ``scheduler``, ``step``, ``train_config``,
     ``torch_rng``. :func:`prednbv.completion.load_pointr` and the official ``builder.load_model`` read it.
     """
-    import tempfile
+    from prednbv.completion.checkpoint import save_pointr_checkpoint
 
-    net = _unwrap(model)
-    payload = {"base_model": net.state_dict(), "optimizer": optimizer.state_dict(), "epoch": int(epoch),
-               "metrics": {k: float(v) for k, v in metrics.items()},
-               "best_metrics": {k: float(v) for k, v in best_metrics.items()},
-               "config": dict(net.config), "scheduler": scheduler.state_dict(), "step": int(step),
-               "train_config": cfg.to_dict(), "torch_rng": torch.get_rng_state()}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            torch.save(payload, fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    extra = {"scheduler": scheduler.state_dict(), "step": int(step), "train_config": cfg.to_dict(),
+             "torch_rng": torch.get_rng_state()}
+    return save_pointr_checkpoint(path, model, optimizer, epoch, metrics, best_metrics, extra=extra)
 
 
 def restore(path: Path, model: nn.Module, optimizer, scheduler) -> tuple[int, dict]:
