@@ -1,8 +1,9 @@
 """View scoring, measured side by side in one process.
 
 36 paper-ring candidates against a 16 384-point prediction of a procedural airplane (samples of its surface,
-what PoinTr outputs), one 640×480 capture already observed, HPR radius 100 × diameter. As the paper states it,
-hidden-point removal runs on the predicted points not yet observed; every row uses that same point set:
+what PoinTr outputs), one 640×480 capture already observed, HPR radius 100 × diameter. Hidden-point removal runs
+on the whole prediction (the default) and the unobserved visible points inside the image are counted; every row
+uses that same point set:
 - a plain Python loop of Open3D ``PointCloud.hidden_point_removal`` per candidate, then the in-image test;
 - prednbv's ViewScorer, exact (the default: the same visible sets, checked here);
 - ViewScorer with the z-buffer visibility option (approximate) and with 3000 points drawn per hull.
@@ -27,14 +28,16 @@ N_PRED, REPEAT = 16384, 3
 
 
 def open3d_loop(prediction, observed, poses, camera, radius):
-    """One Open3D HPR call per candidate on the unobserved predicted points, then the in-image test."""
-    points = prediction[unobserved_mask(prediction, observed, radius)]
-    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    """One Open3D HPR call per candidate on the prediction, then the unobserved and in-image tests."""
+    unobserved = unobserved_mask(prediction, observed, radius)
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(prediction))
     diameter = np.linalg.norm(np.ptp(prediction, axis=0))
     gains = []
     for pose in poses:
         _, visible = cloud.hidden_point_removal(pose[:3, 3], 100 * diameter)
-        cam = to_camera(points[np.asarray(visible)], pose[None])[0]
+        visible = np.asarray(visible)
+        visible = visible[unobserved[visible]]
+        cam = to_camera(prediction[visible], pose[None])[0]
         gains.append(int(in_image(camera, cam).sum()))
     return np.array(gains, dtype=float)
 
