@@ -1,5 +1,6 @@
 """The PoinTr model against the spec's pitfalls, one by one, and its state-dict keys against the official list."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,8 @@ from prednbv.completion.pointr import (
 )
 from prednbv.errors import ConfigError
 
-REFERENCE = Path(__file__).resolve().parents[3] / "shared" / "reference" / "pointr-state-dict-keys.txt"
+# A copy of shared/reference/pointr-state-dict-keys.txt: the official key -> shape lists of both configs.
+REFERENCE = Path(__file__).resolve().parent / "data" / "pointr-state-dict-keys.txt"
 CONFIGS = Path(__file__).resolve().parents[2] / "src" / "prednbv" / "configs"
 N = 512
 
@@ -32,7 +34,7 @@ def reference_keys() -> dict[str, list[tuple[str, list[int]]]]:
             out[current] = []
         elif line.strip():
             key, shape = line.split("\t")
-            out[current].append((key.removeprefix("module."), eval(shape)))  # shapes are literal lists
+            out[current].append((key.removeprefix("module."), json.loads(shape)))
     return out
 
 
