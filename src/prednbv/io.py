@@ -145,11 +145,12 @@ def _ascii_column(dtype: np.dtype, name: str) -> int:
 
 
 def _ascii_rows(body: bytes, path: Path) -> np.ndarray:
+    if not body.strip():
+        return np.zeros((0, 0))
     try:
-        rows = np.loadtxt(body.decode("ascii").splitlines(), dtype=np.float64, ndmin=2)
-    except ValueError as exc:
+        return np.loadtxt(body.decode("ascii").splitlines(), dtype=np.float64, ndmin=2)
+    except (ValueError, UnicodeDecodeError) as exc:
         raise InputFileError(f"{path}: PCD ascii data is corrupt ({exc})") from None
-    return rows
 
 
 # --- PLY, NPY, text ------------------------------------------------------------------------------------------
