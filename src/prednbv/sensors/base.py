@@ -21,13 +21,23 @@ class Frame:
     image : (H, W) float32 range or z-depth image, NaN where nothing was hit.
     label_image : (H, W) int32 segmentation image, -1 where nothing was hit.
     misses : (M, 3) float64, world frame — for rays that hit nothing in range, the point at max range (free space
-        up to there; what an occupancy map needs). Computed on first use.
+        up to there; what an occupancy map needs).
+
+    The images and ``misses`` are computed on first use from the per-ray results the frame keeps.
     """
 
-    def __init__(self, points, labels, origin, image, label_image, miss_directions=None):
+    def __init__(self, points, labels, origin, ray_t, ray_labels, valid, image_shape, miss_directions=None):
         self.points, self.labels, self.origin = points, labels, origin
-        self.image, self.label_image = image, label_image
+        self._ray_t, self._ray_labels, self._valid, self._shape = ray_t, ray_labels, valid, image_shape
         self._miss_directions = miss_directions
+
+    @cached_property
+    def image(self) -> np.ndarray:
+        return np.where(self._valid, self._ray_t, np.float32(np.nan)).reshape(self._shape)
+
+    @cached_property
+    def label_image(self) -> np.ndarray:
+        return np.where(self._valid, self._ray_labels, NO_HIT).reshape(self._shape)
 
     @cached_property
     def misses(self) -> np.ndarray:
@@ -96,10 +106,12 @@ class Sensor(ABC):
 
         One matrix product ``[1, d] @ M`` with M (4, 6) = [[origin, 0], [0, R^T]], so the rays come out contiguous.
         """
-        M = np.zeros((4, 6), dtype=np.float32)
-        M[0, :3] = T_world_sensor[:3, 3]
-        M[1:, 3:] = T_world_sensor[:3, :3].T
-        return self._homogeneous_directions @ M
+        return self._homogeneous_directions @ _ray_matrix(T_world_sensor)
+
+    @cached_property
+    def _ray_buffer(self) -> np.ndarray:
+        """(R, 6) float32 reused by every capture: fresh pages for 7 MB of rays cost as much as a third of a cast."""
+        return np.empty((len(self.directions), 6), dtype=np.float32)
 
     @cached_property
     def _homogeneous_directions(self) -> np.ndarray:
@@ -112,7 +124,7 @@ class Sensor(ABC):
 
         rng : needed only when the sensor has noise; without one, noise is drawn from a fixed seed.
         """
-        rays = self.rays(T_world_sensor)
+        rays = np.matmul(self._homogeneous_directions, _ray_matrix(T_world_sensor), out=self._ray_buffer)
         t_hit, labels = scene.cast(rays)
         if self.noise.active:
             t_hit = self._add_noise(t_hit, rng or np.random.default_rng(0))
@@ -120,18 +132,24 @@ class Sensor(ABC):
         hit = np.flatnonzero(valid)
         hit_rays = rays[hit]
         points = (hit_rays[:, :3] + t_hit[hit, None] * hit_rays[:, 3:]).astype(np.float64)
-        image = np.where(valid, t_hit, np.float32(np.nan)).reshape(self.image_shape)
-        label_image = np.where(valid, labels, NO_HIT).reshape(self.image_shape)
-        missed = ~valid & ~(t_hit < self.min_range)
 
         def miss_directions():  # world-frame offsets to max range, computed only if asked for
+            missed = ~valid & ~(t_hit < self.min_range)
             return self.max_range * (self.directions[missed].astype(np.float64) @ T_world_sensor[:3, :3].T)
 
-        return Frame(points, labels[hit], T_world_sensor[:3, 3].astype(np.float64), image, label_image,
-                     miss_directions)
+        return Frame(points, labels[hit], T_world_sensor[:3, 3].astype(np.float64), t_hit, labels, valid,
+                     self.image_shape, miss_directions)
 
     def _add_noise(self, t_hit: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         lengths = np.linalg.norm(self.directions, axis=1)
         t = t_hit + rng.normal(0.0, self.noise.range_std, size=t_hit.shape).astype(np.float32) / lengths
         dropped = rng.random(t_hit.shape) < self.noise.dropout
         return np.where(dropped, np.inf, t).astype(np.float32)
+
+
+def _ray_matrix(T_world_sensor: np.ndarray) -> np.ndarray:
+    """(4, 6) float32 M with [1, d] @ M = [origin, R d]: M = [[origin, 0], [0, R^T]]."""
+    M = np.zeros((4, 6), dtype=np.float32)
+    M[0, :3] = T_world_sensor[:3, 3]
+    M[1:, 3:] = T_world_sensor[:3, :3].T
+    return M
