@@ -130,15 +130,14 @@ class Sensor(ABC):
             t_hit = self._add_noise(t_hit, rng or np.random.default_rng(0))
         valid = (t_hit >= self.min_range) & (t_hit <= self.max_range)
         hit = np.flatnonzero(valid)
-        hit_rays = rays[hit]
-        points = (hit_rays[:, :3] + t_hit[hit, None] * hit_rays[:, 3:]).astype(np.float64)
+        origin = T_world_sensor[:3, 3].astype(np.float64)
+        points = origin + (t_hit[hit, None] * self.directions[hit]) @ T_world_sensor[:3, :3].T
 
         def miss_directions():  # world-frame offsets to max range, computed only if asked for
             missed = ~valid & ~(t_hit < self.min_range)
             return self.max_range * (self.directions[missed].astype(np.float64) @ T_world_sensor[:3, :3].T)
 
-        return Frame(points, labels[hit], T_world_sensor[:3, 3].astype(np.float64), t_hit, labels, valid,
-                     self.image_shape, miss_directions)
+        return Frame(points, labels[hit], origin, t_hit, labels, valid, self.image_shape, miss_directions)
 
     def _add_noise(self, t_hit: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         lengths = np.linalg.norm(self.directions, axis=1)
