@@ -35,36 +35,25 @@ def look_at(eye, target, up=WORLD_UP) -> np.ndarray:
     """Pose of an optical-frame camera at ``eye`` whose z axis points at ``target``.
 
     eye, target : (3,) world frame. Returns T_world_camera (4, 4); the camera's y axis points as far down
-    (against ``up``) as the view direction allows. Looking straight along ``up`` picks world x as image right.
+    (against ``up``) as the view direction allows. Looking straight along ``up`` picks a horizontal image right.
     """
-    eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
-    forward = target - eye
-    norm = np.linalg.norm(forward)
+    eye, target = np.asarray(eye, dtype=np.float64), np.asarray(target, dtype=np.float64)
+    norm = np.linalg.norm(target - eye)
     if not np.isfinite(norm) or norm < 1e-12:
         raise PredNBVError(f"look_at needs eye != target, got eye={eye.tolist()} target={target.tolist()}")
-    z = forward / norm
-    x = np.cross(z, up)
-    if np.linalg.norm(x) < 1e-9:
-        x = np.cross(z, [0.0, 1.0, 0.0]) if abs(z[1]) < 0.9 else np.cross(z, [1.0, 0.0, 0.0])
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    T = np.eye(4)
-    T[:3, :3] = np.column_stack([x, y, z])
-    T[:3, 3] = eye
-    return T
+    return look_at_many(eye[None], target, up)[0]
 
 
-def look_at_many(eyes: np.ndarray, target) -> np.ndarray:
-    """Vectorised :func:`look_at` for (K, 3) eyes all aimed at one ``target``. Returns (K, 4, 4).
-
-    Eyes straight above or below the target fall back to world x as image right.
-    """
-    eyes = np.asarray(eyes, dtype=np.float64)
+def look_at_many(eyes: np.ndarray, target, up=WORLD_UP) -> np.ndarray:
+    """Vectorised :func:`look_at` for (K, 3) eyes all aimed at one ``target``. Returns (K, 4, 4)."""
+    eyes, up = np.asarray(eyes, dtype=np.float64), np.asarray(up, dtype=np.float64)
     z = np.asarray(target, dtype=np.float64) - eyes
     z /= np.linalg.norm(z, axis=1, keepdims=True)
-    x = np.cross(z, WORLD_UP)
+    x = np.cross(z, up)
     degenerate = np.linalg.norm(x, axis=1) < 1e-9
-    x[degenerate] = np.cross(z[degenerate], [0.0, 1.0, 0.0])
+    if degenerate.any():  # looking along up: any axis not parallel to the view gives a valid image right
+        other = np.where(np.abs(z[degenerate, 1:2]) < 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+        x[degenerate] = np.cross(z[degenerate], other)
     x /= np.linalg.norm(x, axis=1, keepdims=True)
     y = np.cross(z, x)
     T = np.tile(np.eye(4), (len(eyes), 1, 1))

@@ -8,7 +8,6 @@ import numpy as np
 
 from prednbv.errors import InvalidSceneConfig
 from prednbv.geometry import look_at_many
-from prednbv.observation import voxel_filter
 from prednbv.scene.scene import Scene
 from prednbv.sensors.base import Sensor
 
@@ -67,5 +66,3 @@ def _voxel_filter_per_label(points, labels, voxel_size) -> np.ndarray:
     _, first = np.unique(keys, axis=0, return_index=True)
     return np.sort(first)
 
-
-__all__ = ["ScanResult", "orbit_poses", "scan", "voxel_filter"]
