@@ -19,6 +19,11 @@ from prednbv.planning.paths import Path, PathPlanner
 
 STAGES = ("capture", "map_update", "prediction", "scoring", "path_planning")
 
+KNOWN_ONLY_FACTOR = 1.1
+"""Paths near the target fly only observed-free space: within this many d_max of the target cloud's centroid
+(between the cloud, at most d_max, and the inner candidate ring at 1.2 d_max). A wider zone made the paper20
+airplanes' unpredicted far sides unreachable through unknown space; a box around the cloud let a path graze them."""
+
 
 @dataclass
 class PlannerState:
@@ -57,14 +62,16 @@ class PlannerState:
     def path_planner(self, points: np.ndarray) -> PathPlanner:
         """A :class:`PathPlanner` for this decision: occupied voxels plus (P, 3) target ``points`` as obstacles.
 
-        Inside the bounding box of ``points`` grown by the safety radius only observed-free space is flown, since
-        an unseen part of the target can only be there.
+        Within :data:`KNOWN_ONLY_FACTOR` × d_max of the points' centroid (d_max: their farthest point from it) only
+        observed-free space is flown, since an unseen part of the target can only be near the seen one; the
+        candidate rings (1.2 and 1.5 d_max) lie outside that ball, so unknown space stays traversable out there.
         """
-        box = None
+        ball = None
         if len(points):
-            box = np.stack([points.min(axis=0) - self.safety_radius, points.max(axis=0) + self.safety_radius])
+            center = points.mean(axis=0)
+            ball = (center, KNOWN_ONLY_FACTOR * float(np.linalg.norm(points - center, axis=1).max()))
         return PathPlanner(self.occupancy, points, self.bounds, self.safety_radius, self.unknown_traversable,
-                           seed=int(self.rng.integers(2**31)), keep_free=self.position, known_only_box=box)
+                           seed=int(self.rng.integers(2**31)), keep_free=self.position, known_only_ball=ball)
 
 
 class ViewDecision(NamedTuple):
@@ -76,9 +83,10 @@ class ViewDecision(NamedTuple):
     path : the :class:`~prednbv.planning.paths.Path` to fly there, or None.
     candidates : (K, 4, 4) every candidate pose considered.
     gains : (K,) float information gain of each candidate.
-    reachable : (K,) bool whether a collision-free path to each candidate was found.
-    costs : (K,) float path length (or straight distance) per candidate, inf where unreachable.
-    paths : K paths (None where unreachable).
+    reachable : (K,) bool whether a collision-free path to each candidate was found (planners plan only the
+        candidates that can win, :func:`plan_winners`: the others count as not reachable).
+    costs : (K,) float path length (or straight distance) per candidate, inf where no path was found.
+    paths : K paths (None where no path was found).
     prediction : (P, 3) the cloud the views were scored against (None for planners without one).
     reason : why ``index`` is None ('' otherwise).
     timings : seconds per stage spent in ``select`` ({'prediction', 'scoring', 'path_planning'}).
@@ -121,6 +129,52 @@ class Planner(ABC):
         from prednbv.planning.candidates import ring_candidates
 
         return ring_candidates(state.observed.points, bounds=state.bounds).poses
+
+
+def eligible(gains: np.ndarray, considered: np.ndarray, rule: str, fraction: float) -> np.ndarray:
+    """(K,) bool views among the ``considered`` ones that keep enough of their best gain: ``gains >= fraction ·
+    best`` (rule 'paper') or ``gains > fraction · (best + 1)`` (rule 'release', the authors' code)."""
+    if not considered.any():
+        return considered
+    best = gains[considered].max()
+    keep = gains >= fraction * best if rule == "paper" else gains > fraction * (best + 1)
+    return keep & considered
+
+
+class Winners(NamedTuple):
+    """What :func:`plan_winners` found.
+
+    paths : K paths, None where unreachable or not planned (a candidate that cannot win is not planned).
+    keep : (K,) bool the reachable open candidates with enough of the best reachable gain.
+    best : the best gain among the open candidates not found unreachable (when ``keep`` is not empty, the best
+        reachable gain), or None when every open candidate is unreachable.
+    """
+
+    paths: list
+    keep: np.ndarray
+    best: float | None
+
+
+def plan_winners(path_planner: PathPlanner, start: np.ndarray, goals: np.ndarray, gains: np.ndarray,
+                 open_: np.ndarray, rule: str = "paper", fraction: float = 1.0, time_limit: float = 0.6) -> Winners:
+    """Paths only to the candidates that can win "among the reachable ``open_`` goals, those with enough of the
+    best reachable gain" (:func:`eligible`): the same set as planning every goal, for a fraction of the planning.
+
+    Plans the eligible goals of the best gains not yet known unreachable, and again with the best lowered while
+    the best ones turn out unreachable. ``fraction`` 1 keeps only the ties of the best gain (the frontier rule).
+    """
+    paths: list = [None] * len(goals)
+    planned = np.zeros(len(goals), dtype=bool)
+    while True:
+        found = np.array([p is not None for p in paths], dtype=bool)
+        possible = open_ & (found | ~planned)
+        keep = eligible(gains, possible, rule, fraction)
+        todo = keep & ~planned
+        if not todo.any():
+            return Winners(paths, keep, float(gains[possible].max()) if possible.any() else None)
+        for k, path in zip(np.flatnonzero(todo), path_planner.plan_many(start, goals[todo], time_limit)):
+            paths[k] = path
+        planned |= todo
 
 
 def no_decision(reason: str, candidates: np.ndarray, gains=None, prediction=None, timings=None) -> ViewDecision:

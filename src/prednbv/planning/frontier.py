@@ -15,7 +15,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from prednbv.errors import ConfigError
-from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision
+from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates
 from prednbv.planning.scorer import ViewScorer, in_image, to_camera
 from prednbv.sensors.camera import DepthCamera
@@ -77,14 +77,14 @@ class FrontierPlanner(Planner):
             return None
         gains = self.gains(state, poses, frontier, weights)
         t1 = time.perf_counter()
-        paths = state.path_planner(state.observed.points).plan_many(state.position, poses[:, :3, 3],
-                                                                     state.plan_time)
+        winners = plan_winners(state.path_planner(state.observed.points), state.position, poses[:, :3, 3], gains,
+                               np.ones(len(poses), dtype=bool), time_limit=state.plan_time)
         timings = {"scoring": t1 - t0, "path_planning": time.perf_counter() - t1}
+        paths = winners.paths
         reachable = np.array([p is not None for p in paths])
         costs = np.array([np.inf if p is None else p.length for p in paths])
-        if not reachable.any():
+        if not winners.keep.any():
             return no_decision(f"all {len(poses)} candidates unreachable", poses, gains, timings=timings)
-        order = np.lexsort((costs, -np.where(reachable, gains, -np.inf)))
-        k = int(order[0])
+        k = int(np.flatnonzero(winners.keep)[np.argmin(costs[winners.keep])])
         return ViewDecision(k, poses[k], float(gains[k]), paths[k], poses, gains, reachable, costs, tuple(paths),
                             None, "", timings)

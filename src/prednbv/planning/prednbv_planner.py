@@ -15,7 +15,7 @@ import numpy as np
 
 from prednbv.completion.base import Completer, IdentityCompleter
 from prednbv.errors import ConfigError
-from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision
+from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
 from prednbv.planning.scorer import GAINS, HPR_RADII, HPR_SETS, VISIBILITIES, ViewScorer
 from prednbv.sensors.camera import DepthCamera
@@ -89,15 +89,6 @@ class PredNBVOptions:
         return self.tau if self.tau is not None else (0.95 if self.threshold == "paper" else 0.90)
 
 
-def eligible(gains: np.ndarray, considered: np.ndarray, rule: str, fraction: float) -> np.ndarray:
-    """(K,) bool views that keep enough of the best gain among the ``considered`` ones."""
-    if not considered.any():
-        return considered
-    best = gains[considered].max()
-    keep = gains >= fraction * best if rule == "paper" else gains > fraction * (best + 1)
-    return keep & considered
-
-
 class PredNBVPlanner(Planner):
     """Pred-NBV with any :class:`~prednbv.completion.base.Completer`.
 
@@ -140,24 +131,25 @@ class PredNBVPlanner(Planner):
         t2 = time.perf_counter()
         obstacles = np.concatenate([state.observed.points, prediction]) if o.prediction_obstacles \
             else state.observed.points
-        paths = state.path_planner(obstacles).plan_many(state.position, poses[:, :3, 3], state.plan_time)
+        open_ = self._not_revisited(poses, state)
+        winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], gains, open_,
+                               o.threshold, o.fraction, state.plan_time)
         timings.update(prediction=t1 - t0, scoring=t2 - t1, path_planning=time.perf_counter() - t2)
-        return self.decide(state, poses, gains, paths, prediction, timings)
+        return self.decide(state, poses, gains, winners, open_, prediction, timings)
 
-    def decide(self, state, poses, gains, paths, prediction, timings) -> ViewDecision:
-        """The shortest reachable view among those keeping enough of the best gain."""
+    def decide(self, state, poses, gains, winners, open_, prediction, timings) -> ViewDecision:
+        """The shortest reachable view among the :func:`~prednbv.planning.base.plan_winners` ones."""
+        paths, keep = winners.paths, winners.keep
         reachable = np.array([p is not None for p in paths])
         straight = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1)
         length = np.array([np.inf if p is None else p.length for p in paths])
         costs = np.where(reachable, straight if self.options.cost == "straight" else length, np.inf)
-        considered = reachable & self._not_revisited(poses, state)
-        if not considered.any():
-            why = "unreachable" if not reachable.any() else "unreachable or within revisit_radius of a visited pose"
-            return no_decision(f"all {len(poses)} candidates {why}", poses, gains, prediction, timings)
-        keep = eligible(gains, considered, self.options.threshold, self.options.fraction)
         if not keep.any():
-            return no_decision(f"no candidate passes the release threshold (max gain {gains[considered].max():g})",
-                               poses, gains, prediction, timings)
+            if winners.best is not None:
+                return no_decision(f"no candidate passes the release threshold (max gain {winners.best:g})",
+                                   poses, gains, prediction, timings)
+            why = "unreachable" if open_.all() else "unreachable or within revisit_radius of a visited pose"
+            return no_decision(f"all {len(poses)} candidates {why}", poses, gains, prediction, timings)
         k = int(np.flatnonzero(keep)[np.argmin(costs[keep])])
         return ViewDecision(k, poses[k], float(gains[k]), paths[k], poses, gains, reachable, costs, tuple(paths),
                             prediction, "", timings)
