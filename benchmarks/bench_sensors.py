@@ -1,6 +1,7 @@
 """Sensor capture against Open3D's raw ``cast_rays`` on the same rays, interleaved in one process.
 
-ratio = raw time / capture time (1.0 = no overhead; the target is >= 0.8). Run: .venv/bin/python benchmarks/bench_sensors.py
+ratio = raw time / capture time (1.0 = no overhead; the target is >= 0.8).
+Run: .venv/bin/python benchmarks/bench_sensors.py
 """
 
 import platform

@@ -60,7 +60,7 @@ def test_unknown_space_near_the_target_is_not_flown():
     path = planner.plan(start, goal, time_limit=1.0)
     assert path is not None and path.length > 8.0
     t = np.linspace(0, 1, 50)[:, None]
-    samples = np.concatenate([a + t * (b - a) for a, b in zip(path.waypoints[:-1], path.waypoints[1:])])
+    samples = np.concatenate([a + t * (b - a) for a, b in zip(path.waypoints[:-1], path.waypoints[1:], strict=True)])
     assert np.linalg.norm(samples - ball[0], axis=1).min() > 2.0
     assert planner.plan(start, np.array([1.0, 0, 1])) is None
     # once a ray has cleared the line through the ball, the straight segment is flown

@@ -172,7 +172,8 @@ def plan_winners(path_planner: PathPlanner, start: np.ndarray, goals: np.ndarray
         todo = keep & ~planned
         if not todo.any():
             return Winners(paths, keep, float(gains[possible].max()) if possible.any() else None)
-        for k, path in zip(np.flatnonzero(todo), path_planner.plan_many(start, goals[todo], time_limit)):
+        planned_paths = path_planner.plan_many(start, goals[todo], time_limit)
+        for k, path in zip(np.flatnonzero(todo), planned_paths, strict=True):
             paths[k] = path
         planned |= todo
 

@@ -90,7 +90,7 @@ class Scene:
         return self._cache[key]
 
     def segment_collides(self, start, end, clearance: float = 0.0) -> bool:
-        """True if the straight segment ``start -> end`` passes within ``clearance`` of any mesh surface or inside one."""
+        """True if the straight segment ``start -> end`` passes within ``clearance`` of any mesh surface."""
         return bool(segments_collide(self, np.asarray([start]), np.asarray([end]), clearance)[0])
 
 
