@@ -1,9 +1,10 @@
-"""One whole Pred-NBV decision: 36 ring candidates scored against a 16 384-point prediction plus paths to all.
+"""One whole Pred-NBV decision: 36 ring candidates scored against a 16 384-point prediction plus their paths.
 
 The prediction is given (samples of the procedural airplane's surface, as PoinTr outputs; an oracle-style
 planner so the completer's time is not counted), the state is an episode's first step (one 640×480 capture
-in the OctoMap and the observed cloud). Paths: straight segments checked for all candidates at once, RRT-Connect
-only for blocked ones within the state's plan_time. Median of RUNS decisions per setting, in one process.
+in the OctoMap and the observed cloud). Paths go only to the candidates that can win (``plan_winners``: the views
+with at least τ of the best reachable gain): straight segments checked for them at once, RRT-Connect only for
+blocked ones. Median of RUNS decisions per setting, in one process.
 
 Run: OMP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_decision.py
 """
@@ -29,7 +30,7 @@ def main():
     state = EpisodeRunner(scene, OraclePlanner(prediction), DepthCamera(640, 480), EpisodeConfig(seed=0)).reset()
     print(f"episode reset (first capture + map insert): {time.perf_counter() - t0:.2f} s; "
           f"{len(state.observed)} observed points\n")
-    print("| visibility | decision median (s) | scoring (s) | paths (s) | reachable | RRT-Connect paths |")
+    print("| visibility | decision median (s) | scoring (s) | paths (s) | paths found / candidates | RRT-Connect paths |")
     print("|---|---|---|---|---|---|")
     for name, options in (("exact HPR (paper default)", PredNBVOptions()),
                           ("z-buffer (option)", PredNBVOptions(visibility="zbuffer"))):

@@ -48,7 +48,9 @@ class EpisodeConfig:
     """Whether paths may cross space never observed (MoveIt's default). The paper plans "through the observed
     space" (False), but with a 90° camera the space observed from one view is a cone that holds none of the
     neighbouring ring candidates, so most episodes would never leave the start view. Paths always keep the
-    safety radius from observed and predicted target points and from occupied voxels."""
+    safety radius from observed and predicted target points and from occupied voxels, and near the target
+    (within 1.1 d_max of its cloud, :data:`prednbv.planning.base.KNOWN_ONLY_FACTOR`) fly observed-free space
+    only, even when this is True."""
     max_free_range: float | None = None
     """Rays that hit nothing clear free space up to this range; None: 3 × the target's bounding radius."""
     plan_time: float = 0.6
