@@ -21,8 +21,8 @@ STAGES = ("capture", "map_update", "prediction", "scoring", "path_planning")
 
 KNOWN_ONLY_FACTOR = 1.1
 """Paths near the target fly only observed-free space: within this many d_max of the target cloud's centroid
-(between the cloud, at most d_max, and the inner candidate ring at 1.2 d_max). A wider zone made the paper20
-airplanes' unpredicted far sides unreachable through unknown space; a box around the cloud let a path graze them."""
+(between the cloud, at most d_max, and the inner candidate ring at 1.2 d_max). The cloud's bounding box grown by
+the safety radius, used before, let a paper20 path graze an airplane's unpredicted far side."""
 
 
 @dataclass
