@@ -31,6 +31,12 @@ def tiny_spec():
 
 
 @pytest.fixture
+def shapenet_tree():
+    """The :func:`write_shapenet_tree` function."""
+    return write_shapenet_tree
+
+
+@pytest.fixture
 def pcn_tree():
     """The :func:`write_pcn_tree` function."""
     return write_pcn_tree
@@ -56,3 +62,19 @@ def write_pcn_tree(root, complete_points=16384, partial_sizes=(700, 3000), binar
             path.parent.mkdir(parents=True, exist_ok=True)
             write_pcd(path, rng.uniform(-0.5, 0.5, (complete_points, 3)), binary=binary_complete)
     return root
+
+
+def write_shapenet_tree(root, n=3):
+    """A hand-written ShapeNet-55 tree: ``n`` off-centre 8192-point ``.npy`` clouds, all in train.txt, the first
+    in test.txt. Returns (split folder, cloud folder)."""
+    rng = np.random.default_rng(0)
+    pc = root / "shapenet_pc"
+    pc.mkdir()
+    names = [f"0269115{i}-model{i}x.npy" for i in range(n)]
+    for name in names:
+        np.save(pc / name, (rng.normal(size=(8192, 3)) * 3 + 5).astype(np.float32))  # off-centre, scaled
+    split = root / "ShapeNet-55"
+    split.mkdir()
+    (split / "train.txt").write_text("\n".join(names) + "\n")
+    (split / "test.txt").write_text(names[0] + "\n")
+    return split, pc

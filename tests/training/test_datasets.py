@@ -94,22 +94,8 @@ def test_transforms():
     assert set(counts) == {(-1, 1, -1), (-1, 1, 1), (1, 1, -1), (1, 1, 1)}
 
 
-def _shapenet_tree(tmp_path, n=3):
-    rng = np.random.default_rng(0)
-    pc = tmp_path / "shapenet_pc"
-    pc.mkdir()
-    names = [f"0269115{i}-model{i}x.npy" for i in range(n)]
-    for name in names:
-        np.save(pc / name, (rng.normal(size=(8192, 3)) * 3 + 5).astype(np.float32))  # off-centre, scaled
-    split = tmp_path / "ShapeNet-55"
-    split.mkdir()
-    (split / "train.txt").write_text("\n".join(names) + "\n")
-    (split / "test.txt").write_text(names[0] + "\n")
-    return split, pc
-
-
-def test_shapenet_parsing_and_pc_norm(tmp_path):
-    split, pc = _shapenet_tree(tmp_path)
+def test_shapenet_parsing_and_pc_norm(tmp_path, shapenet_tree):
+    split, pc = shapenet_tree(tmp_path)
     data = ShapeNet55Dataset(split, pc, "train")
     tid, mid, gt = data[1]
     assert (tid, mid) == ("02691151", "model1x") and gt.shape == (8192, 3)
@@ -130,8 +116,8 @@ def test_seprate_point_cloud_counts_and_nearest_removed():
     assert padded.shape == (1, 8192, 3) and int((padded[0].abs().sum(dim=1) == 0).sum()) == 4096
 
 
-def test_shapenet_partials_and_errors(tmp_path):
-    split, pc = _shapenet_tree(tmp_path)
+def test_shapenet_partials_and_errors(tmp_path, shapenet_tree):
+    split, pc = shapenet_tree(tmp_path)
     _, _, (partial, gt) = ShapeNet55Dataset(split, pc, "test", partial="hard")[0]
     assert partial.shape == (2048, 3) and gt.shape == (8192, 3)
     (split / "test.txt").write_text("02691156-missing.npy\n")

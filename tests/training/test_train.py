@@ -37,6 +37,18 @@ def test_two_step_run_finishes_and_reloads(cfg):
     assert sorted(_losses(result.out_dir)) == [1, 2]
 
 
+def test_two_step_run_on_the_shapenet55_layout(tmp_path, shapenet_tree):
+    split, pc = shapenet_tree(tmp_path)
+    cfg = preset("tiny", dataset="shapenet55", data_root=str(split), shapenet_pc_path=str(pc), val_split="test",
+                 val_every=2, out_dir=str(tmp_path / "run"))
+    result = train(cfg)
+    assert result.step == 2 and torch.isfinite(torch.tensor(result.last_loss))
+    _, fine = load_pointr(result.out_dir / "ckpt-last.pth")(torch.rand(1, 2048, 3))
+    assert fine.shape == (1, 256 + 2048, 3)
+    with open(result.out_dir / "val_log.csv") as fh:
+        assert [r["step"] for r in csv.DictReader(fh)] == ["2"]
+
+
 def test_resume_continues_exactly(cfg, tmp_path):
     straight = train(preset("tiny", **{**cfg.to_dict(), "steps": 3, "out_dir": str(tmp_path / "a")}))
     first = preset("tiny", **{**cfg.to_dict(), "steps": 1, "out_dir": str(tmp_path / "b")})
