@@ -48,22 +48,22 @@ def test_bad_planner_settings():
         PathPlanner(None, _wall(), BOUNDS[::-1], safety_radius=0.3)
 
 
-def test_unknown_space_near_the_target_is_not_flown():
-    # an empty map (all unknown) and a known-only ball of radius 2 about (0, 0, 1): the straight line from
-    # (-4, 0, 1) to (4, 0, 1) crosses it, so the path goes round it, and a goal inside it is unreachable
+def test_unknown_space_in_the_inspection_box_is_not_flown():
+    # an empty map (all unknown) and an inspection box |x|, |y| <= 1, z <= 3: the straight line from (-4, 0, 1)
+    # to (4, 0, 1) crosses it, so the path goes round it (over or beside it), and a goal inside it is unreachable
     from prednbv.planning.occupancy import OccupancyMap
 
     occupancy = OccupancyMap(0.25)
-    ball = (np.array([0.0, 0, 1]), 2.0)
+    box = np.array([[-1.0, -1, 0], [1, 1, 3]])
     start, goal = np.array([-4.0, 0, 1]), np.array([4.0, 0, 1])
-    planner = PathPlanner(occupancy, np.zeros((0, 3)), BOUNDS, 0.3, seed=1, known_only_ball=ball)
+    planner = PathPlanner(occupancy, np.zeros((0, 3)), BOUNDS, 0.3, seed=1, known_only_box=box)
     path = planner.plan(start, goal, time_limit=1.0)
     assert path is not None and path.length > 8.0
     t = np.linspace(0, 1, 50)[:, None]
     samples = np.concatenate([a + t * (b - a) for a, b in zip(path.waypoints[:-1], path.waypoints[1:], strict=True)])
-    assert np.linalg.norm(samples - ball[0], axis=1).min() > 2.0
-    assert planner.plan(start, np.array([1.0, 0, 1])) is None
-    # once a ray has cleared the line through the ball, the straight segment is flown
+    assert not np.all((samples >= box[0]) & (samples <= box[1]), axis=1).any()
+    assert planner.plan(start, np.array([0.5, 0, 1])) is None
+    # once a ray has cleared the line through the box, the straight segment is flown
     occupancy.insert_misses(goal[None], start)
-    cleared = PathPlanner(occupancy, np.zeros((0, 3)), BOUNDS, 0.3, seed=1, known_only_ball=ball)
+    cleared = PathPlanner(occupancy, np.zeros((0, 3)), BOUNDS, 0.3, seed=1, known_only_box=box)
     assert len(cleared.plan(start, goal).waypoints) == 2

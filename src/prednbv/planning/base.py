@@ -19,12 +19,6 @@ from prednbv.planning.paths import Path, PathPlanner
 
 STAGES = ("capture", "map_update", "prediction", "scoring", "path_planning")
 
-KNOWN_ONLY_FACTOR = 1.1
-"""Paths near the target fly only observed-free space: within this many d_max of the target cloud's centroid
-(between the cloud, at most d_max, and the inner candidate ring at 1.2 d_max). The cloud's bounding box grown by
-the safety radius, used before, let a paper20 path graze an airplane's unpredicted far side."""
-
-
 @dataclass
 class PlannerState:
     """Everything a planner may know when it picks the next view.
@@ -40,6 +34,10 @@ class PlannerState:
     safety_radius : metres paths keep from occupied voxels and from target points.
     unknown_traversable : whether paths may cross voxels never observed.
     plan_time : seconds of path planning allowed for all candidates of one decision.
+    inspection_box : (2, 3) [min, max] world-frame box the target lies in, as an inspection operator would draw
+        it (the flight box is grown from it); within it, grown by the safety radius, paths fly observed-free space
+        only, since an unseen part of the target can be anywhere there. None: unknown space is flown everywhere
+        when ``unknown_traversable``.
     """
 
     observed: ObservedCloud
@@ -53,6 +51,7 @@ class PlannerState:
     safety_radius: float
     unknown_traversable: bool = True
     plan_time: float = 0.6
+    inspection_box: np.ndarray | None = None
 
     @property
     def position(self) -> np.ndarray:
@@ -60,18 +59,13 @@ class PlannerState:
         return self.pose[:3, 3]
 
     def path_planner(self, points: np.ndarray) -> PathPlanner:
-        """A :class:`PathPlanner` for this decision: occupied voxels plus (P, 3) target ``points`` as obstacles.
-
-        Within :data:`KNOWN_ONLY_FACTOR` × d_max of the points' centroid (d_max: their farthest point from it) only
-        observed-free space is flown, since an unseen part of the target can only be near the seen one; the
-        candidate rings (1.2 and 1.5 d_max) lie outside that ball, so unknown space stays traversable out there.
-        """
-        ball = None
-        if len(points):
-            center = points.mean(axis=0)
-            ball = (center, KNOWN_ONLY_FACTOR * float(np.linalg.norm(points - center, axis=1).max()))
+        """A :class:`PathPlanner` for this decision: occupied voxels plus (P, 3) target ``points`` as obstacles,
+        observed-free space only inside the inspection box grown by the safety radius."""
+        box = None
+        if self.inspection_box is not None:
+            box = np.asarray(self.inspection_box, dtype=np.float64) + [[-self.safety_radius], [self.safety_radius]]
         return PathPlanner(self.occupancy, points, self.bounds, self.safety_radius, self.unknown_traversable,
-                           seed=int(self.rng.integers(2**31)), keep_free=self.position, known_only_ball=ball)
+                           seed=int(self.rng.integers(2**31)), keep_free=self.position, known_only_box=box)
 
 
 class ViewDecision(NamedTuple):

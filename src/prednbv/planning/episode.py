@@ -48,9 +48,12 @@ class EpisodeConfig:
     """Whether paths may cross space never observed (MoveIt's default). The paper plans "through the observed
     space" (False), but with a 90° camera the space observed from one view is a cone that holds none of the
     neighbouring ring candidates, so most episodes would never leave the start view. Paths always keep the
-    safety radius from observed and predicted target points and from occupied voxels, and near the target
-    (within 1.1 d_max of its cloud, :data:`prednbv.planning.base.KNOWN_ONLY_FACTOR`) fly observed-free space
-    only, even when this is True."""
+    safety radius from observed and predicted target points and from occupied voxels, and inside the
+    inspection box (below) fly observed-free space only, even when this is True."""
+    inspection_box: bool = True
+    """Give planners the target's bounding box as the inspection volume (an operator draws one around the object;
+    the flight box is grown from it too): inside it, grown by the safety radius, paths fly only space observed
+    free. False: unknown space is flown everywhere, and a path may cut through an unseen part of the target."""
     max_free_range: float | None = None
     """Rays that hit nothing clear free space up to this range; None: 3 × the target's bounding radius."""
     plan_time: float = 0.6
@@ -187,7 +190,8 @@ class EpisodeRunner:
         occupancy = OccupancyMap(c.map_resolution, c.max_free_range)
         self.state = PlannerState(ObservedCloud(c.voxel_size), occupancy, np.eye(4), np.zeros((0, 3)), 0,
                                   self.flight_bounds(), self.sensor, np.random.default_rng(planner_seed.spawn(1)[0]),
-                                  c.safety_radius, c.unknown_traversable, c.plan_time)
+                                  c.safety_radius, c.unknown_traversable, c.plan_time,
+                                  self.scene.target.bounds.copy() if c.inspection_box else None)
         self.record_ = EpisodeRecord(self.planner.name, self.scene.name, c.seed, config=c.to_json())
         self.done, self.stop_reason, self._decision = False, "", None
         self._wall0 = time.perf_counter()

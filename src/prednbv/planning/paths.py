@@ -105,14 +105,14 @@ class PathPlanner:
         keeps an episode the same under any machine load; ``time_limit`` arguments are only a safety net.
     keep_free : (3,) a position known to be free (the robot is there); obstacle points nearer to it than the
         safety radius are dropped (a prediction may overlap the robot) so the start is always valid.
-    known_only_ball : (centre (3,), radius) world-frame ball where only observed-free space may be flown even
-        when ``unknown_traversable`` (around the target as far as it is known: an unseen part of it can only be
-        there). None: no such ball.
+    known_only_box : (2, 3) [min, max] world-frame box where only observed-free space may be flown even when
+        ``unknown_traversable`` (the inspection volume around the target: an unseen part of it can only be
+        there). None: no such box.
     """
 
     def __init__(self, occupancy, points: np.ndarray, bounds: np.ndarray, safety_radius: float,
                  unknown_traversable: bool = True, seed: int = 0, keep_free: np.ndarray | None = None,
-                 rrt_iterations: int = 3000, known_only_ball: tuple[np.ndarray, float] | None = None):
+                 rrt_iterations: int = 3000, known_only_box: np.ndarray | None = None):
         if not (np.isfinite(safety_radius) and safety_radius > 0):
             raise ConfigError(f"safety_radius must be positive metres, got {safety_radius}")
         bounds = np.asarray(bounds, dtype=np.float64)
@@ -122,8 +122,7 @@ class PathPlanner:
             raise ConfigError(f"rrt_iterations must be a positive whole number, got {rrt_iterations}")
         self.occupancy, self.bounds, self.seed = occupancy, bounds, int(seed)
         self.rrt_iterations = int(rrt_iterations)
-        self.known_only_ball = None if known_only_ball is None else (
-            np.asarray(known_only_ball[0], dtype=np.float64).reshape(3), float(known_only_ball[1]))
+        self.known_only_box = None if known_only_box is None else np.asarray(known_only_box, dtype=np.float64)
         self.safety_radius, self.unknown_traversable = float(safety_radius), bool(unknown_traversable)
         voxels = occupancy.occupied_centers() if occupancy is not None else np.zeros((0, 3))
         points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
@@ -152,10 +151,10 @@ class PathPlanner:
         """(N,) bool: positions where only observed-free space is valid."""
         if not self.unknown_traversable or self.occupancy is None:
             return np.full(len(positions), not self.unknown_traversable)
-        if self.known_only_ball is None:
+        if self.known_only_box is None:
             return np.zeros(len(positions), dtype=bool)
-        center, radius = self.known_only_ball
-        return np.linalg.norm(positions - center, axis=1) <= radius
+        lo, hi = self.known_only_box
+        return np.all((positions >= lo) & (positions <= hi), axis=1)
 
     def _valid_state(self, state) -> bool:
         x, y, z = state[0], state[1], state[2]
