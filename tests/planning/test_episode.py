@@ -56,6 +56,17 @@ def test_all_candidates_unreachable_ends_the_episode(scene):
     assert runner.done and "unreachable" in runner.stop_reason
 
 
+def test_inspection_box_is_the_target_box_grown_by_the_safety_radius(scene):
+    from dataclasses import replace
+
+    state = EpisodeRunner(scene, make_planner("random"), CAMERA, CONFIG).reset()
+    np.testing.assert_allclose(state.inspection_box, [[-1.0, -0.5, 0], [1, 0.5, 1]])
+    box = state.path_planner(np.zeros((0, 3))).known_only_box
+    np.testing.assert_allclose(box, state.inspection_box + [[-state.safety_radius], [state.safety_radius]])
+    off = EpisodeRunner(scene, make_planner("random"), CAMERA, replace(CONFIG, inspection_box=False)).reset()
+    assert off.inspection_box is None and off.path_planner(np.zeros((0, 3))).known_only_box is None
+
+
 def test_runner_step_to_candidate(scene):
     runner = EpisodeRunner(scene, make_planner("random"), CAMERA, CONFIG)
     runner.reset()
