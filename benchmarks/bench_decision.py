@@ -30,7 +30,7 @@ def main():
     state = EpisodeRunner(scene, OraclePlanner(prediction), DepthCamera(640, 480), EpisodeConfig(seed=0)).reset()
     print(f"episode reset (first capture + map insert): {time.perf_counter() - t0:.2f} s; "
           f"{len(state.observed)} observed points\n")
-    print("| visibility | decision median (s) | scoring (s) | paths (s) | paths found / candidates | RRT-Connect paths |")
+    print("| visibility | decision median (s) | scoring (s) | paths (s) | paths found / candidates | RRT paths |")
     print("|---|---|---|---|---|---|")
     for name, options in (("exact HPR (paper default)", PredNBVOptions()),
                           ("z-buffer (option)", PredNBVOptions(visibility="zbuffer"))):
@@ -45,6 +45,20 @@ def main():
         rrt = sum(1 for p in decision.paths if p is not None and len(p.waypoints) > 2)
         print(f"| {name} | {total:.3f} | {scoring:.3f} | {paths:.3f} | {int(decision.reachable.sum())}/"
               f"{len(decision.reachable)} | {rrt} |")
+    every_candidate(state, prediction, decision)
+
+
+def every_candidate(state, prediction, decision):
+    """Side by side: paths to all 36 candidates (what a decision planned before plan_winners)."""
+    obstacles = np.concatenate([state.observed.points, prediction])
+    runs = []
+    for _ in range(RUNS):
+        t = time.perf_counter()
+        paths = state.path_planner(obstacles).plan_many(state.position, decision.candidates[:, :3, 3],
+                                                        state.plan_time)
+        runs.append(time.perf_counter() - t)
+    found = sum(p is not None for p in paths)
+    print(f"\npaths to every candidate instead (median of {RUNS}): {np.median(runs):.3f} s, {found}/{len(paths)} found")
 
 
 if __name__ == "__main__":
