@@ -63,9 +63,8 @@ def unobserved_mask(prediction: np.ndarray, observed: np.ndarray, radius: float)
 def to_camera(points: np.ndarray, poses: np.ndarray) -> np.ndarray:
     """(K, N, 3) camera-frame coordinates of (N, 3) world points for (K, 4, 4) T_world_camera poses."""
     R, t = poses[:, :3, :3], poses[:, :3, 3]
-    d = points[None] - t[:, None, :]
-    # camera_i = sum_j R_ji d_j, written elementwise: far faster than a BLAS call on (K*N, 3) @ (3, 3).
-    return d[..., 0:1] * R[:, None, 0, :] + d[..., 1:2] * R[:, None, 1, :] + d[..., 2:3] * R[:, None, 2, :]
+    # camera = R^T (p - t) = p R - t R per candidate (row vectors): one batched matmul, then the offset
+    return np.matmul(points[None], R) - np.einsum("kj,kji->ki", t, R)[:, None, :]
 
 
 def in_image(camera: DepthCamera, points_camera: np.ndarray) -> np.ndarray:
@@ -108,11 +107,13 @@ def hpr_visible(points_camera: np.ndarray, radius: float) -> np.ndarray:
     return visible
 
 
-def point_spacing(points: np.ndarray) -> float:
-    """Median distance from each of (N, 3) points to its nearest other point (metres)."""
+def point_spacing(points: np.ndarray, queries: int = 4096) -> float:
+    """Median distance from (N, 3) points to their nearest other point (metres), over at most ``queries`` of them
+    (every ceil(N / queries)-th point)."""
     if len(points) < 2:
         return 1.0
-    distance, _ = cKDTree(points).query(points, k=2)
+    step = -(-len(points) // queries)
+    distance, _ = cKDTree(points).query(points[::step], k=2)
     return float(max(np.median(distance[:, 1]), 1e-12))
 
 
@@ -125,26 +126,24 @@ def zbuffer_visible(camera: DepthCamera, points_camera: np.ndarray, inside: np.n
     its cell plus ``tolerance · spacing``.
     """
     K = camera.intrinsics
-    k, n = np.nonzero(inside)
+    k = np.nonzero(inside)[0]
     visible = np.zeros(inside.shape, dtype=bool)
     if len(k) == 0:
         return visible
-    p = points_camera[k, n]
+    p = points_camera[inside]  # row-major, as k
     z = p[:, 2]
     count = np.maximum(np.bincount(k, minlength=len(inside)), 1)
     mean = np.bincount(k, weights=z, minlength=len(inside)) / count
-    cell_px = np.maximum(splat * spacing * K[0, 0] / np.maximum(mean, 1e-9), 1.0)[k]
-    u = np.floor((K[0, 0] * p[:, 0] / z + K[0, 2]) / cell_px).astype(np.int64)
-    v = np.floor((K[1, 1] * p[:, 1] / z + K[1, 2]) / cell_px).astype(np.int64)
-    key = (k * (camera.height + 1) + v) * (camera.width + 1) + u
-    order = np.argsort(key, kind="stable")
-    ks = key[order]
-    starts = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
-    nearest = np.minimum.reduceat(z[order], starts)
-    nearest = np.repeat(nearest, np.diff(np.r_[starts, len(ks)]))
-    seen = np.empty(len(k), dtype=bool)
-    seen[order] = z[order] <= nearest + tolerance * spacing
-    visible[k, n] = seen
+    cell = np.maximum(splat * spacing * K[0, 0] / np.maximum(mean, 1e-9), 1.0)
+    cols = np.floor(camera.width / cell).astype(np.int64) + 1
+    rows = np.floor(camera.height / cell).astype(np.int64) + 1
+    first = np.concatenate([[0], np.cumsum(cols * rows)[:-1]])  # each candidate's cells, one after another
+    u = np.floor((K[0, 0] * p[:, 0] / z + K[0, 2]) / cell[k]).astype(np.int64)
+    v = np.floor((K[1, 1] * p[:, 1] / z + K[1, 2]) / cell[k]).astype(np.int64)
+    key = first[k] + v * cols[k] + u
+    nearest = np.full(int((cols * rows).sum()), np.inf)
+    np.minimum.at(nearest, key, z)
+    visible[inside] = z <= nearest[key] + tolerance * spacing
     return visible
 
 
