@@ -8,7 +8,9 @@
 # which on a busy machine is several times faster than 1 process x 2 threads. Each stage ran on a wall-time
 # budget; BASE_STEPS and CURRICULUM_STEPS are the step counts they reached, so this script repeats the run by steps
 # (the first ~75 base steps ran as 1 process x 2 threads before the switch; the data order then changed with the
-# number of processes, so a rerun matches the shipped run in recipe and length, not bit for bit).
+# number of processes, so a rerun matches the shipped run in recipe and length, not bit for bit). The curriculum
+# stage ran in three sittings (730 steps, then resumed twice with --resume and a larger --steps; stopped by SIGTERM
+# at 3131, which writes a final complete checkpoint).
 # Checkpoints go to runs/ every 10 steps (ckpt-last.pth, atomic), so `--resume` continues an interrupted stage.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,9 +24,9 @@ DATA=${DATA:-data/procedural}
 BASE_OUT=${BASE_OUT:-runs/pointr_small}
 C_OUT=${C_OUT:-runs/pointr_c_small}
 BASE_STEPS=${BASE_STEPS:-879}
-CURRICULUM_STEPS=${CURRICULUM_STEPS:-730}
+CURRICULUM_STEPS=${CURRICULUM_STEPS:-3131}
 EVAL_OUT=${EVAL_OUT:-runs/evaluation}
-EVAL_PER_CLASS=${EVAL_PER_CLASS:-6}
+EVAL_PER_CLASS=${EVAL_PER_CLASS:-12}
 SHIP=${SHIP:-src/prednbv/checkpoints/pointr_c_small.pth}
 
 data() {  # 8 classes x 250 objects (200 train / 25 val / 25 test), 8 camera (160x120) + 8 LiDAR partials each
@@ -36,8 +38,9 @@ base() {  # PoinTr (pointr_c_small variant, C=96), unperturbed, canonical frame,
 }
 
 curriculum() {  # PoinTr-C: fine-tune from PoinTr through the paper's 8 stages (60 steps each, then the last holds)
+               # (--set time_limit_minutes=170: the preset stops each sitting after 30 min)
   $NICE $TORCHRUN train --config pointr_c_small_procedural --data "$DATA" --out "$C_OUT" --steps "$CURRICULUM_STEPS" \
-    --init "$BASE_OUT/ckpt-last.pth" --resume
+    --init "$BASE_OUT/ckpt-last.pth" --resume --set time_limit_minutes=170
 }
 
 eval() {  # Table I on the held-out test objects, depth camera and LiDAR, without and with perturbation;

@@ -35,7 +35,7 @@ stages:
 - - 360.0
   - 0.5
 stage_steps: 60
-steps: 1000
+steps: 4500
 batch_size: 8
 lr: 0.0002
 weight_decay: 0.0005
@@ -53,7 +53,7 @@ val_batch: 8
 ckpt_every: 10
 log_every: 1
 out_dir: runs/pointr_c_small
-time_limit_minutes: 30
+time_limit_minutes: 170
 seed: 0
 num_threads: 1
 progress: true

@@ -10,10 +10,10 @@ input:
   sampling: upsample
   normalisation: centroid and max radius of the input cloud (unit sphere)
 training:
-  steps: 730
+  steps: 3131
   curriculum: true
   source: runs/pointr_c_small/ckpt-last.pth
   val_metrics_perturbed:
-    F-Score: 0.15789429703727365
-    CDL1: 64.17055707424879
-    CDL2: 21.258293782011606
+    F-Score: 0.20048625394701958
+    CDL1: 38.55969081632793
+    CDL2: 6.569962948560715
