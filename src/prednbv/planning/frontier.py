@@ -66,7 +66,7 @@ class FrontierPlanner(Planner):
         cam = to_camera(cloud, poses)
         inside = in_image(camera, cam)
         is_frontier = np.arange(len(cloud)) >= len(state.observed.points)
-        seen = scorer.visible(cloud, cam, inside & is_frontier) & inside & is_frontier
+        seen = scorer.visible(cloud, cam, inside & is_frontier, inside=inside) & inside & is_frontier
         return seen[:, is_frontier].astype(np.float64) @ weights
 
     def select(self, state: PlannerState) -> ViewDecision | None:

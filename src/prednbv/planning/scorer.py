@@ -207,20 +207,22 @@ class ViewScorer:
         inside = in_image(self.camera, cam)
         wanted = inside & unobserved[used]
         diameter = float(np.linalg.norm(np.ptp(prediction, axis=0)))
-        counted[:, used] = self.visible(points, cam, wanted, poses[:, :3, 3], diameter) & wanted
+        counted[:, used] = self.visible(points, cam, wanted, poses[:, :3, 3], diameter, inside) & wanted
         return Scores(self.gains_of(cam, counted[:, used]), counted, unobserved)
 
     def visible(self, prediction: np.ndarray, cam: np.ndarray, wanted: np.ndarray,
-                eyes: np.ndarray | None = None, diameter: float | None = None) -> np.ndarray:
+                eyes: np.ndarray | None = None, diameter: float | None = None,
+                inside: np.ndarray | None = None) -> np.ndarray:
         """(K, N) bool visibility of (N, 3) ``prediction`` points from each candidate, ``cam`` (K, N, 3) being
         their camera-frame coordinates (computed only for candidates with a ``wanted`` (K, N) point).
 
         eyes : (K, 3) the candidates' positions, world frame; when given, each hull is built on
         ``prediction - eye`` (rotation-free, as Open3D does, so the visible sets agree to the last bit).
         diameter : metres, for ``hpr_radius='release'`` (None: that of ``prediction``).
+        inside : (K, N) bool ``in_image(self.camera, cam)`` when the caller has it (None: computed here).
         """
         if self.visibility == "zbuffer":
-            inside = in_image(self.camera, cam) & wanted.any(axis=1, keepdims=True)
+            inside = (in_image(self.camera, cam) if inside is None else inside) & wanted.any(axis=1, keepdims=True)
             return zbuffer_visible(self.camera, cam, inside, point_spacing(prediction), self.zbuffer_splat,
                                    self.zbuffer_tolerance)
         drawn, owner = self.hpr_subset(prediction)
