@@ -99,6 +99,13 @@ class ViewDecision(NamedTuple):
     reason: str = ""
     timings: dict = {}
 
+    @classmethod
+    def none(cls, reason: str, candidates: np.ndarray, gains=None, prediction=None, timings=None) -> ViewDecision:
+        """The one "no view" answer: no candidate can be flown to, and ``reason`` says why."""
+        k = len(candidates)
+        return cls(None, None, None, None, candidates, np.zeros(k) if gains is None else np.asarray(gains),
+                   np.zeros(k, dtype=bool), np.full(k, np.inf), (None,) * k, prediction, reason, timings or {})
+
 
 class Planner(ABC):
     """A next-best-view planner.
@@ -123,6 +130,26 @@ class Planner(ABC):
         from prednbv.planning.candidates import ring_candidates
 
         return ring_candidates(state.observed.points, bounds=state.bounds).poses
+
+    @staticmethod
+    def choose(poses: np.ndarray, gains: np.ndarray, paths, keep: np.ndarray, reason: str, *, costs=None,
+               prediction=None, timings=None) -> ViewDecision:
+        """The common ending of a decision: the cheapest of the ``keep`` views.
+
+        poses : (K, 4, 4) candidates. gains : (K,) their gains. paths : K paths, None where none was found.
+        keep : (K,) bool the views allowed to win (only reachable ones count).
+        reason : why there is no view, should none be kept.
+        costs : (K,) cost per candidate (default: path length); unreachable ones cost inf.
+        """
+        reachable = np.array([p is not None for p in paths], dtype=bool)
+        lengths = np.array([np.inf if p is None else p.length for p in paths])
+        costs = np.where(reachable, lengths if costs is None else np.asarray(costs, np.float64), np.inf)
+        keep = np.asarray(keep, dtype=bool) & reachable
+        if not keep.any():
+            return ViewDecision.none(reason, poses, gains, prediction, timings)
+        k = int(np.flatnonzero(keep)[np.argmin(costs[keep])])
+        return ViewDecision(k, poses[k], float(gains[k]), paths[k], poses, np.asarray(gains, np.float64), reachable,
+                            costs, tuple(paths), prediction, "", timings or {})
 
 
 def eligible(gains: np.ndarray, considered: np.ndarray, rule: str, fraction: float) -> np.ndarray:
@@ -170,10 +197,3 @@ def plan_winners(path_planner: PathPlanner, start: np.ndarray, goals: np.ndarray
         for k, path in zip(np.flatnonzero(todo), planned_paths, strict=True):
             paths[k] = path
         planned |= todo
-
-
-def no_decision(reason: str, candidates: np.ndarray, gains=None, prediction=None, timings=None) -> ViewDecision:
-    """A :class:`ViewDecision` with no reachable view, recording ``reason``."""
-    k = len(candidates)
-    return ViewDecision(None, None, None, None, candidates, np.zeros(k) if gains is None else gains,
-                        np.zeros(k, dtype=bool), np.full(k, np.inf), (None,) * k, prediction, reason, timings or {})

@@ -15,7 +15,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from prednbv.errors import ConfigError
-from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision, plan_winners
+from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates
 from prednbv.planning.scorer import ViewScorer, in_image, to_camera
 from prednbv.sensors.camera import DepthCamera
@@ -69,22 +69,16 @@ class FrontierPlanner(Planner):
         seen = scorer.visible(cloud, cam, inside & is_frontier, inside=inside) & inside & is_frontier
         return seen[:, is_frontier].astype(np.float64) @ weights
 
-    def select(self, state: PlannerState) -> ViewDecision | None:
+    def select(self, state: PlannerState) -> ViewDecision:
         t0 = time.perf_counter()
         poses = self.candidates(state)
         frontier, weights = self.frontiers(state)
         if len(frontier) == 0:
-            return None
+            return ViewDecision.none("no frontier voxels left near the target", poses)
         gains = self.gains(state, poses, frontier, weights)
         t1 = time.perf_counter()
         winners = plan_winners(state.path_planner(state.observed.points), state.position, poses[:, :3, 3], gains,
                                np.ones(len(poses), dtype=bool), time_limit=state.plan_time)
         timings = {"scoring": t1 - t0, "path_planning": time.perf_counter() - t1}
-        paths = winners.paths
-        reachable = np.array([p is not None for p in paths])
-        costs = np.array([np.inf if p is None else p.length for p in paths])
-        if not winners.keep.any():
-            return no_decision(f"all {len(poses)} candidates unreachable", poses, gains, timings=timings)
-        k = int(np.flatnonzero(winners.keep)[np.argmin(costs[winners.keep])])
-        return ViewDecision(k, poses[k], float(gains[k]), paths[k], poses, gains, reachable, costs, tuple(paths),
-                            None, "", timings)
+        return self.choose(poses, gains, winners.paths, winners.keep, f"all {len(poses)} candidates unreachable",
+                           timings=timings)

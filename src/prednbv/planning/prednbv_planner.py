@@ -15,7 +15,7 @@ import numpy as np
 
 from prednbv.completion.base import Completer, IdentityCompleter
 from prednbv.errors import ConfigError
-from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision, plan_winners
+from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
 from prednbv.planning.scorer import GAINS, HPR_RADII, HPR_SETS, VISIBILITIES, ViewScorer
 from prednbv.sensors.camera import DepthCamera
@@ -138,21 +138,17 @@ class PredNBVPlanner(Planner):
         return self.decide(state, poses, gains, winners, open_, prediction, timings)
 
     def decide(self, state, poses, gains, winners, open_, prediction, timings) -> ViewDecision:
-        """The shortest reachable view among the :func:`~prednbv.planning.base.plan_winners` ones."""
-        paths, keep = winners.paths, winners.keep
-        reachable = np.array([p is not None for p in paths])
+        """The cheapest reachable view among the :func:`~prednbv.planning.base.plan_winners` ones (path length,
+        or straight-line distance under the release cost)."""
         straight = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1)
-        length = np.array([np.inf if p is None else p.length for p in paths])
-        costs = np.where(reachable, straight if self.options.cost == "straight" else length, np.inf)
-        if not keep.any():
-            if winners.best is not None:
-                return no_decision(f"no candidate passes the release threshold (max gain {winners.best:g})",
-                                   poses, gains, prediction, timings)
+        if winners.best is not None and not winners.keep.any():
+            reason = f"no candidate passes the release threshold (max gain {winners.best:g})"
+        else:
             why = "unreachable" if open_.all() else "unreachable or within revisit_radius of a visited pose"
-            return no_decision(f"all {len(poses)} candidates {why}", poses, gains, prediction, timings)
-        k = int(np.flatnonzero(keep)[np.argmin(costs[keep])])
-        return ViewDecision(k, poses[k], float(gains[k]), paths[k], poses, gains, reachable, costs, tuple(paths),
-                            prediction, "", timings)
+            reason = f"all {len(poses)} candidates {why}"
+        return self.choose(poses, gains, winners.paths, winners.keep, reason,
+                           costs=straight if self.options.cost == "straight" else None,
+                           prediction=prediction, timings=timings)
 
     def _not_revisited(self, poses: np.ndarray, state: PlannerState) -> np.ndarray:
         if len(state.visited) == 0:

@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from prednbv.planning.base import Planner, PlannerState, ViewDecision, no_decision
+from prednbv.planning.base import Planner, PlannerState, ViewDecision
 from prednbv.planning.candidates import ring_candidates
 
 
@@ -28,11 +28,9 @@ class RandomPlanner(Planner):
         poses = self.candidates(state)
         paths = state.path_planner(state.observed.points).plan_many(state.position, poses[:, :3, 3],
                                                                      state.plan_time)
-        reachable = np.array([p is not None for p in paths])
-        timings = {"path_planning": time.perf_counter() - t0}
-        if not reachable.any():
-            return no_decision(f"all {len(poses)} candidates unreachable", poses, timings=timings)
-        k = int(self.rng.choice(np.flatnonzero(reachable)))
-        costs = np.array([np.inf if p is None else p.length for p in paths])
-        return ViewDecision(k, poses[k], 0.0, paths[k], poses, np.zeros(len(poses)), reachable, costs,
-                            tuple(paths), None, "", timings)
+        reachable = np.flatnonzero([p is not None for p in paths])
+        keep = np.zeros(len(poses), dtype=bool)
+        if len(reachable):
+            keep[self.rng.choice(reachable)] = True
+        return self.choose(poses, np.zeros(len(poses)), paths, keep, f"all {len(poses)} candidates unreachable",
+                           timings={"path_planning": time.perf_counter() - t0})
