@@ -644,6 +644,11 @@ register_variant("pointr_pcn", trans_dim=384, num_query=224, num_pred=14336, knn
 register_variant("pointr_shapenet55", trans_dim=384, num_query=96, num_pred=6144, knn_layer=1)
 # CPU variant: the same classes and depths, narrower transformer (C=192, 32 per head), 64 queries, fold_step 8.
 register_variant("pointr_small", trans_dim=192, num_query=64, num_pred=4096, knn_layer=1)
+# The shipped CPU model (PoinTr-C): C = 96 (16 per head), 64 queries folded 8x8 -> 4096 fine points; 8.2 M
+# parameters, 16 MB in fp16 (pointr_small has 15.2 M: 30 MB in fp16).
+register_variant("pointr_c_small", trans_dim=96, num_query=64, num_pred=4096, knn_layer=1)
+# Tests: C = 24 (4 per head), 16 queries folded 4x4 -> 256 fine points.
+register_variant("pointr_tiny", trans_dim=24, num_query=16, num_pred=256, knn_layer=1)
 
 _OFFICIAL_KEYS = ("NAME", "num_pred", "num_query", "knn_layer", "trans_dim")
 

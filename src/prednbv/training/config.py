@@ -7,7 +7,10 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
+import types
+import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 from typing import Any
@@ -16,30 +19,14 @@ from prednbv.errors import ConfigError
 from prednbv.training.curriculum import FRAMES, PAPER_STAGES
 
 
-def _register_variants() -> None:
-    """Register the training variants with :func:`prednbv.completion.pointr.register_variant`.
-
-    ``pointr_tiny`` (tests): C = 24 (4 per head), 16 queries folded 4x4 -> 256 fine points.
-    ``pointr_c_small`` (the shipped CPU model): C = 96 (16 per head), 64 queries folded 8x8 -> 4096 fine points;
-    8.2 M parameters, 16 MB in fp16 (``pointr_small``, C = 192, has 15.2 M: 30 MB in fp16).
-    Same blocks and depths as every variant; a checkpoint stores its own model keys, so loading needs no name.
-    """
-    from prednbv.completion.pointr import VARIANTS, register_variant
-
-    if "pointr_tiny" not in VARIANTS:
-        register_variant("pointr_tiny", trans_dim=24, num_query=16, num_pred=256, knn_layer=1)
-    if "pointr_c_small" not in VARIANTS:
-        register_variant("pointr_c_small", trans_dim=96, num_query=64, num_pred=4096, knn_layer=1)
-
-
 @dataclass(frozen=True)
 class TrainConfig:
     """Everything a training run needs; a checkpoint stores it so a run can be resumed and reproduced."""
 
     # --- model ----------------------------------------------------------------------------------------------------
     model: str = "pointr_small"
-    """Registered PoinTr variant (``pointr_small``, ``pointr_pcn``, ``pointr_shapenet55``, ``pointr_tiny``) or
-    the path of an official YAML config."""
+    """Registered PoinTr variant (``pointr_small``, ``pointr_c_small``, ``pointr_pcn``, ``pointr_shapenet55``,
+    ``pointr_tiny``) or the path of an official YAML config."""
     init_checkpoint: str = ""
     """Start from these weights (fine-tuning, e.g. PoinTr -> PoinTr-C); the optimizer and step start afresh."""
 
@@ -176,15 +163,56 @@ PRESETS: dict[str, TrainConfig] = {
 """Named presets. ``tiny`` is for tests (a 2-step run on tiny data); the ``*_procedural`` ones are the shipped run
 (``scripts/train_pointr_c.sh``); ``pointr_pcn`` is the official PCN recipe (300 epochs at batch 48)."""
 
-_TUPLE_FIELDS = {"partial_dirs", "classes", "mirror_axes", "stages"}
+def _typed(name: str, value: Any) -> Any:
+    """``value`` as field ``name``'s type (lists become tuples, numeric strings floats), or ConfigError."""
+    hint = _HINTS[name]
+    ok, result = _convert(value, hint)
+    if not ok:
+        raise ConfigError(f"training config field {name} must be {_describe(hint)}, got {value!r}")
+    return result
 
 
-def _coerce(name: str, value: Any) -> Any:
-    if name in _TUPLE_FIELDS and value is not None:
-        return tuple(tuple(v) if isinstance(v, list) else v for v in value)
-    if name == "stage_steps" and isinstance(value, list):
-        return tuple(value)
-    return value
+def _convert(value: Any, hint: Any) -> tuple[bool, Any]:
+    """(whether ``value`` fits the type ``hint``, the value converted to it)."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        for arg in args:
+            ok, result = _convert(value, arg)
+            if ok:
+                return True, result
+        return False, None
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            return False, None
+        items = args[:1] * len(value) if len(args) == 2 and args[1] is Ellipsis else args
+        if len(items) != len(value):
+            return False, None
+        converted = [_convert(v, a) for v, a in zip(value, items, strict=True)]
+        return all(ok for ok, _ in converted), tuple(v for _, v in converted)
+    if hint is float:
+        return _to_float(value)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool), value
+    if hint is type(None):
+        return value is None, None
+    return isinstance(value, hint), value
+
+
+def _to_float(value: Any) -> tuple[bool, Any]:
+    """Numbers and numeric strings (YAML 1.1 reads ``1e-4``, without a dot, as a string) that are finite."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        return False, None
+    try:
+        number = float(value)
+    except ValueError:
+        return False, None
+    return math.isfinite(number), number
+
+
+def _describe(hint: Any) -> str:
+    names = {float: "a finite number", int: "a whole number", bool: "true or false", str: "a string"}
+    text = names.get(hint) or str(hint).replace("NoneType", "None")
+    return f"a list matching {text}" if typing.get_origin(hint) is tuple else text
 
 
 def preset(name: str, **overrides: Any) -> TrainConfig:
@@ -208,7 +236,7 @@ def override(config: TrainConfig, overrides: Mapping[str, Any]) -> TrainConfig:
         raise ConfigError(f"unknown training config field(s) {unknown}; fields are: {', '.join(sorted(known))}")
     if "model" in overrides:
         _check_model(overrides["model"])
-    return replace(config, **{k: _coerce(k, v) for k, v in overrides.items()})
+    return replace(config, **{k: _typed(k, v) for k, v in overrides.items()})
 
 
 def _check_model(model: str) -> None:
@@ -240,6 +268,6 @@ def load_config(spec: str, overrides: Mapping[str, Any] | None = None) -> TrainC
     return override(override(config, data), overrides)
 
 
-_register_variants()
+_HINTS = typing.get_type_hints(TrainConfig)
 
 __all__ = ["TrainConfig", "PRESETS", "preset", "override", "load_config"]
