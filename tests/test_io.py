@@ -79,3 +79,39 @@ def test_truncated_binary_pcd(tmp_path, points):
     (tmp_path / "t.pcd").write_bytes(data[:-50])
     with pytest.raises(InputFileError, match="truncated"):
         read_points(tmp_path / "t.pcd")
+
+
+def test_atomic_write_leaves_the_old_file_when_the_writer_fails(tmp_path):
+    from prednbv.io import atomic_write, atomic_write_text
+
+    target = atomic_write_text(tmp_path / "a.json", "old")
+
+    def broken(tmp):
+        tmp.write_text("half")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        atomic_write(target, broken)
+    assert target.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["a.json"]
+    atomic_write_text(target, "new")
+    assert target.read_text() == "new" and (target.stat().st_mode & 0o777) != 0o600  # not mkstemp's mode
+
+
+def test_output_checks_refuse_files_and_unwritable_places_and_create_nothing(tmp_path):
+    from prednbv.errors import OutputError
+    from prednbv.io import check_output_dir, check_output_file
+
+    (tmp_path / "file").write_text("x")
+    assert check_output_dir(tmp_path / "new" / "run") == tmp_path / "new" / "run"
+    assert check_output_file(tmp_path / "new" / "out.ply", (".ply",)) == tmp_path / "new" / "out.ply"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+    with pytest.raises(OutputError, match="is an existing file, not a folder"):
+        check_output_dir(tmp_path / "file")
+    with pytest.raises(OutputError, match="is a file, so no folder can be made there"):
+        check_output_dir(tmp_path / "file" / "run")
+    with pytest.raises(OutputError, match="cannot write in /proc"):
+        check_output_dir("/proc/prednbv-run")
+    with pytest.raises(OutputError, match="is an existing folder"):
+        check_output_file(tmp_path)
+    with pytest.raises(OutputError, match=r"must end in \.ply or \.pcd, got '\.xyz'"):
+        check_output_file(tmp_path / "out.xyz", (".ply", ".pcd"))

@@ -21,6 +21,14 @@ class InvalidPointCloud(PredNBVError):
     """A point cloud is empty, has NaN/inf, or is not (N, 3)."""
 
 
+class OutputError(PredNBVError):
+    """An output path cannot be written: an existing file where a folder is wanted, a read-only place, ..."""
+
+
+class InvalidPose(PredNBVError):
+    """A pose is not a finite rigid transform (4, 4): rotation orthonormal with determinant +1, last row 0 0 0 1."""
+
+
 class InvalidSensorConfig(PredNBVError):
     """A sensor configuration is impossible (e.g. min_range >= max_range, zero resolution)."""
 
@@ -43,3 +51,8 @@ class DatasetError(PredNBVError):
 
 class PlanningError(PredNBVError):
     """Planning cannot go on: the sensor never sees the target, a prediction is degenerate, ..."""
+
+
+class RecordError(PredNBVError):
+    """An episode record (``result.json``, a benchmark episode file) that is truncated, of another schema or
+    otherwise not what prednbv writes."""

@@ -1,18 +1,24 @@
-"""Point-cloud files: PCD (ascii, binary, binary_compressed), PLY, NPY and plain text.
+"""Files: point clouds (PCD ascii/binary/binary_compressed, PLY, NPY, plain text), atomic writes, output checks.
 
 Every reader returns ``(N, 3) float64`` points and raises :class:`~prednbv.errors.InputFileError` for a file that
 is missing, unreadable or in an unknown format, and :class:`~prednbv.errors.InvalidPointCloud` for one that holds
-no points or non-finite values.
+no points or non-finite values. :func:`atomic_write` makes a file appear whole or not at all;
+:func:`check_output_dir` and :func:`check_output_file` let a command refuse an output it cannot write before it
+does any work (:class:`~prednbv.errors.OutputError`).
 """
 
 from __future__ import annotations
 
 import os
+import sys
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-from prednbv.errors import InputFileError, InvalidPointCloud
+from prednbv.errors import InputFileError, InvalidPointCloud, OutputError
 
 POINT_FORMATS = (".ply", ".pcd", ".npy", ".xyz", ".txt")
 
@@ -40,6 +46,110 @@ def read_points(path) -> np.ndarray:
     return validate_points(readers[suffix](path), what=str(path))
 
 
+def atomic_write(path, write) -> Path:
+    """Call ``write(tmp_path)`` on a hidden file beside ``path``, then rename it onto ``path``: the file appears
+    whole or not at all (a crash or Ctrl-C leaves the old file, never half a new one). Creates parent folders.
+
+    The temporary name is unique (two writers never share it) and keeps ``path``'s suffix, so writers that pick a
+    format by suffix work; the data is synced before the rename and the file gets the usual permissions (0666 less
+    the umask).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        write(tmp)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def atomic_write_text(path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; see :func:`atomic_write`."""
+    return atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def check_output_dir(path, what: str = "--out") -> Path:
+    """Raise OutputError unless ``path`` is a folder that can be written, or one that can be created.
+
+    Creates nothing: a command calls it before any work, so it fails in a second rather than after an hour.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"{what} {display(path)} is an existing file, not a folder; pass a folder path")
+    _check_writable(path, what)
+    return path
+
+
+def check_output_file(path, suffixes=(), what: str = "output") -> Path:
+    """Raise OutputError unless ``path`` can be written as a file, ending in one of ``suffixes`` if given.
+
+    Creates nothing (see :func:`check_output_dir`).
+    """
+    path = Path(path)
+    suffixes = tuple(suffixes)
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise OutputError(f"{what} {display(path)} must end in {' or '.join(suffixes)}, got {path.suffix!r}")
+    if path.is_dir():
+        raise OutputError(f"{what} {display(path)} is an existing folder; pass a file path")
+    _check_writable(path.parent, what)
+    return path
+
+
+def _check_writable(folder: Path, what: str) -> None:
+    """The nearest existing ancestor of ``folder`` must be a folder in which a file can be created."""
+    existing = folder.absolute()
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise OutputError(f"{what} {display(folder)}: {display(existing)} is a file, so no folder can be made "
+                          "there; pass a path under a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".write-test-", dir=existing)
+    except OSError as exc:
+        raise OutputError(f"{what} {display(folder)}: cannot write in {display(existing)} ({exc.strerror}); "
+                          "pass a folder you can write to") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def display(text) -> str:
+    """``text`` (a path or a message) printable on any terminal: bytes of a name that are not UTF-8 show as \\xNN."""
+    return str(text).encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextmanager
+def native_output_silenced() -> Iterator[None]:
+    """Send what native libraries print on file descriptors 1 and 2 while inside (Open3D's visualizer log, Mesa's
+    ``XDG_RUNTIME_DIR`` complaint) to /dev/null; Python's own buffered output is flushed first."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        for fd, copy in zip((1, 2), saved, strict=True):
+            os.dup2(copy, fd)
+            os.close(copy)
+
+
 def write_points(path, points, binary: bool = True) -> Path:
     """Write (N, 3) points to .ply, .pcd or .npy, creating parent folders. Returns the path.
 
@@ -51,11 +161,7 @@ def write_points(path, points, binary: bool = True) -> Path:
     writers = {".pcd": lambda p, x: write_pcd(p, x, binary=binary), ".ply": _write_ply, ".npy": _write_npy}
     if suffix not in writers:
         raise InputFileError(f"{path}: cannot write {suffix!r}; use .ply, .pcd or .npy")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{suffix}")
-    writers[suffix](tmp, points)
-    os.replace(tmp, path)
-    return path
+    return atomic_write(path, lambda tmp: writers[suffix](tmp, points))
 
 
 # --- PCD -------------------------------------------------------------------------------------------------------

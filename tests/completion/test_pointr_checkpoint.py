@@ -126,3 +126,14 @@ def test_numpy_scalars_in_metrics_load_safely(tmp_path, trained):
     torch.save({"base_model": trained[0].state_dict(), "metrics": {"CDL1": np.float64(8.38)}}, tmp_path / "n.pth")
     assert float(read_checkpoint(tmp_path / "n.pth")["metrics"]["CDL1"]) == 8.38
     load_pointr(tmp_path / "n.pth", TINY)
+
+
+def test_devices_this_machine_lacks_are_named_before_the_checkpoint_is_read(tmp_path):
+    from prednbv.completion.checkpoint import check_device
+
+    assert check_device("cpu") == torch.device("cpu")
+    with pytest.raises(ConfigError, match="not a torch device"):
+        check_device("banana")
+    count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+    with pytest.raises(ConfigError, match="no CUDA device" if count == 0 else "CUDA device"):
+        load_pointr(tmp_path / "missing.pth", map_location=f"cuda:{count}")

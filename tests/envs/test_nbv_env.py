@@ -45,13 +45,11 @@ def test_one_seed_one_rollout():
 
 
 def test_rewards_add_up_to_the_coverage_gained_and_the_budget_truncates():
-    steps, info = rollout(1, steps=2, scene_seed=3)
+    steps, info = rollout(1, steps=2, scene_seed=3)  # two views cannot cover the rocket: the budget ends it
     rewards = [s[1] for s in steps]
-    assert sum(rewards) == pytest.approx(steps[-1][4] - steps[0][4])
-    assert len(steps) - 1 <= 2
-    assert steps[-1][2] or steps[-1][3]
-    if not steps[-1][2]:
-        assert len(steps) - 1 == 2 and info["views"] == 3
+    assert sum(rewards) == pytest.approx(steps[-1][4] - steps[0][4]) and sum(rewards) > 0
+    assert [s[2:4] for s in steps] == [(False, False), (False, False), (False, True)]  # truncated, not terminated
+    assert info["views"] == 3  # the reset capture and two steps
 
 
 def test_registered_with_a_view_budget():

@@ -6,8 +6,8 @@ import pytest
 import torch
 
 from prednbv.cli import main
-from prednbv.completion import load_pointr
-from prednbv.completion.checkpoint import read_checkpoint
+from prednbv.completion import build_pointr, load_pointr
+from prednbv.completion.checkpoint import read_checkpoint, save_pointr_checkpoint
 from prednbv.errors import ConfigError
 from prednbv.training.config import load_config, preset
 from prednbv.training.train import bn_momentum, lr_factor, param_groups, train
@@ -74,11 +74,17 @@ def test_curriculum_run_validates_perturbed(cfg):
     assert (result.out_dir / "ckpt-best.pth").is_file()
 
 
-def test_fine_tune_from_a_checkpoint(cfg, tmp_path):
-    base = train(cfg)
-    tuned = train(preset("tiny", **{**cfg.to_dict(), "steps": 1, "out_dir": str(tmp_path / "ft"),
-                                    "init_checkpoint": str(base.out_dir / "ckpt-last.pth")}))
+def test_fine_tune_starts_from_the_init_checkpoint(cfg, tmp_path):
+    init = build_pointr("pointr_tiny", seed=123)  # not the run's own seed: ignoring the file gives other weights
+    save_pointr_checkpoint(tmp_path / "init.pth", init)
+    tuned = train(preset("tiny", **{**cfg.to_dict(), "steps": 1, "lr": 1e-12, "out_dir": str(tmp_path / "ft"),
+                                    "init_checkpoint": str(tmp_path / "init.pth")}))
     assert tuned.step == 1
+    weights = dict(load_pointr(tuned.out_dir / "ckpt-last.pth").named_parameters())
+    fresh = dict(build_pointr("pointr_tiny", seed=cfg.seed).named_parameters())
+    for name, value in init.named_parameters():  # one step at lr 1e-12 moves no weight measurably
+        torch.testing.assert_close(weights[name], value, atol=1e-7, rtol=0)
+    assert not all(torch.allclose(fresh[name], value) for name, value in init.named_parameters())
 
 
 def test_official_schedules():

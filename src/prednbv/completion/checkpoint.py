@@ -14,7 +14,6 @@ from __future__ import annotations
 import os
 import pickle
 import re
-import tempfile
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -26,8 +25,10 @@ from torch import nn
 
 from prednbv.completion.pointr import PoinTr, build_pointr, checkpoint_filter_fn
 from prednbv.errors import CheckpointError, ConfigError
+from prednbv.io import atomic_write
 
-__all__ = ["load_pointr", "save_pointr_checkpoint", "read_checkpoint", "match_state_dict"]
+__all__ = ["check_device", "load_pointr", "save_pointr_checkpoint", "read_checkpoint", "match_state_dict",
+           "unwrap_model"]
 
 _MAX_LISTED = 12
 
@@ -56,6 +57,8 @@ def read_checkpoint(path: str | os.PathLike, map_location: Any = "cpu", trust_pi
         Missing file, not a torch file, needs arbitrary code (and ``trust_pickle`` is False), not a dict.
     """
     path = Path(path)
+    if isinstance(map_location, (str, torch.device)):
+        check_device(map_location)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r} does not exist or is not a file")
     if not _looks_like_torch_file(path):
@@ -190,13 +193,27 @@ def load_pointr(checkpoint: str | os.PathLike, config: Any = None, map_location:
     return model.eval()
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def check_device(device: str | torch.device) -> torch.device:
+    """``device`` as a torch.device, or ConfigError if it is malformed or this machine lacks it (``cuda`` without
+    a CUDA GPU, ``cuda:3`` on a machine with two)."""
+    try:
+        dev = torch.device(device)
+    except (RuntimeError, TypeError) as exc:
+        raise ConfigError(f"device {device!r} is not a torch device ({exc}); use cpu, cuda or cuda:N") from None
+    if dev.type == "cuda":
+        count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if count == 0:
+            raise ConfigError(f"device {device!r}: torch sees no CUDA device on this machine (no GPU, no driver, "
+                              "or a CPU-only torch build); use cpu")
+        if dev.index is not None and dev.index >= count:
+            raise ConfigError(f"device {device!r}: this machine has {count} CUDA device(s), cuda:0 to "
+                              f"cuda:{count - 1}")
+    elif dev.type == "mps" and not torch.backends.mps.is_available():
+        raise ConfigError(f"device {device!r}: the MPS backend is not available here; use cpu")
+    return dev
 
 
-def _unwrap(model: nn.Module) -> nn.Module:
+def unwrap_model(model: nn.Module) -> nn.Module:
     """The module inside DataParallel/DistributedDataParallel wrappers."""
     while isinstance(model, (nn.DataParallel, nn.parallel.DistributedDataParallel)):
         model = model.module
@@ -234,7 +251,7 @@ def save_pointr_checkpoint(path: str | os.PathLike, model: nn.Module, optimizer:
     -------
     Path of the written file.
     """
-    net = _unwrap(model)
+    net = unwrap_model(model)
     state = net.state_dict()
     if fp16:
         state = {k: (v.half() if v.is_floating_point() else v) for k, v in state.items()}
@@ -252,18 +269,4 @@ def save_pointr_checkpoint(path: str | os.PathLike, model: nn.Module, optimizer:
     if clash:
         raise ValueError(f"extra checkpoint entries may not replace {clash}")
     payload.update(extra or {})
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            torch.save(payload, fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file normal permissions
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return atomic_write(path, lambda tmp: torch.save(payload, tmp))

@@ -28,6 +28,7 @@ import torch
 from torch import nn
 from torch.utils.data import DataLoader, DistributedSampler
 
+from prednbv.completion.checkpoint import unwrap_model
 from prednbv.errors import CheckpointError, ConfigError
 from prednbv.training import curriculum as cur
 from prednbv.training.config import TrainConfig
@@ -181,10 +182,6 @@ def validate(model: nn.Module, dataset, cfg: TrainConfig, perturbed: bool, devic
 # ------------------------------------------------------------------------------------------------------------------
 
 
-def _unwrap(model: nn.Module) -> nn.Module:
-    return model.module if isinstance(model, nn.parallel.DistributedDataParallel) else model
-
-
 def save_training_checkpoint(path: Path, model: nn.Module, optimizer, scheduler, step: int, epoch: int,
                              metrics: dict, best_metrics: dict, cfg: TrainConfig) -> Path:
     """The official checkpoint dict plus what an exact resume needs, written to a temp file and renamed.
@@ -209,7 +206,7 @@ def restore(path: Path, model: nn.Module, optimizer, scheduler) -> tuple[int, di
     missing = [k for k in ("optimizer", "scheduler", "step") if k not in ckpt]
     if missing:
         raise CheckpointError(f"{path}: cannot resume, the checkpoint lacks {missing} (not written by prednbv train)")
-    _unwrap(model).load_state_dict(checkpoint_filter_fn(ckpt), strict=True)
+    unwrap_model(model).load_state_dict(checkpoint_filter_fn(ckpt), strict=True)
     optimizer.load_state_dict(ckpt["optimizer"])
     scheduler.load_state_dict(ckpt["scheduler"])
     if "torch_rng" in ckpt:
@@ -443,7 +440,7 @@ def _validation(model, val_set, cfg: TrainConfig, dist: _Dist, step: int, epoch:
     """Rank 0 validates (unperturbed, and perturbed for curriculum runs), logs, and keeps ``ckpt-best.pth``."""
     metrics: dict = {}
     if dist.rank == 0:
-        net = _unwrap(model)
+        net = unwrap_model(model)
         for perturbed in ((False, True) if cfg.curriculum else (False,)):
             values = validate(net, val_set, cfg, perturbed, dist.device)
             val_log.write({"step": step, "perturbed": int(perturbed), **values})
