@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import numbers
 from typing import NamedTuple
 
 import numpy as np
 
 from prednbv.errors import InvalidSceneConfig
 from prednbv.geometry import look_at_many
-from prednbv.scene.scene import Scene
+from prednbv.observation import voxel_keys
+from prednbv.scene.scene import TARGET, Scene
 from prednbv.sensors.base import Sensor
 
 
@@ -27,6 +29,30 @@ class ScanResult(NamedTuple):
     poses: np.ndarray
 
 
+MAX_VIEWS = 3600
+"""Most views on one orbit: 0.1 degrees apart, closer than any sensor here resolves; more only cost time."""
+
+_CHUNK = 8
+"""Views captured before their points are merged into the voxel-filtered result (bounds the memory)."""
+
+
+def check_views(views, what: str = "views") -> int:
+    """``views`` as an int in 1..MAX_VIEWS, or InvalidSceneConfig."""
+    if isinstance(views, bool) or not isinstance(views, numbers.Real) or not float(views).is_integer() or not (
+            1 <= views <= MAX_VIEWS):
+        raise InvalidSceneConfig(f"{what} must be a whole number from 1 to {MAX_VIEWS} ({MAX_VIEWS} views are "
+                                 f"{360 / MAX_VIEWS:g} degrees apart on the orbit; more add only time), got {views}")
+    return int(views)
+
+
+def check_voxel_size(voxel_size, what: str = "voxel size") -> float:
+    """``voxel_size`` as a positive finite float (metres), or InvalidSceneConfig."""
+    if isinstance(voxel_size, bool) or not isinstance(voxel_size, numbers.Real) or not (
+            np.isfinite(voxel_size) and voxel_size > 0):
+        raise InvalidSceneConfig(f"{what} must be a positive number of metres, got {voxel_size!r}")
+    return float(voxel_size)
+
+
 def orbit_poses(scene: Scene, views: int, rng: np.random.Generator, distance_factor: float = 1.6,
                 elevation_deg: float = 20.0) -> np.ndarray:
     """``views`` poses evenly spaced on a circle around the target, aimed at its centre.
@@ -34,8 +60,7 @@ def orbit_poses(scene: Scene, views: int, rng: np.random.Generator, distance_fac
     The circle has radius ``distance_factor`` × the target's bounding radius and sits ``elevation_deg`` above the
     target centre as seen from it; the first azimuth is drawn from ``rng``. Returns (views, 4, 4) T_world_sensor.
     """
-    if int(views) != views or views < 1:
-        raise InvalidSceneConfig(f"need at least 1 view, got {views}")
+    views = check_views(views)
     radius = distance_factor * scene.target_radius
     azimuth = rng.uniform(0, 2 * np.pi) + np.arange(views) * 2 * np.pi / views
     elevation = np.radians(elevation_deg)
@@ -47,22 +72,35 @@ def orbit_poses(scene: Scene, views: int, rng: np.random.Generator, distance_fac
 
 
 def scan(scene: Scene, sensor: Sensor, poses: np.ndarray, voxel_size: float,
-         rng: np.random.Generator | None = None) -> ScanResult:
-    """Capture ``scene`` from every pose in (V, 4, 4) ``poses`` and voxel-filter what was seen."""
-    frames = [sensor.capture(scene, T, rng) for T in poses]
-    points = np.concatenate([f.points for f in frames])
-    labels = np.concatenate([f.labels for f in frames])
+         rng: np.random.Generator | None = None, progress: bool = False) -> ScanResult:
+    """Capture ``scene`` from every pose in (V, 4, 4) ``poses`` and voxel-filter what was seen.
+
+    Points are merged every few views, so memory follows the voxels seen, not the views. progress : show a tqdm
+    bar on stderr.
+    """
+    from tqdm import tqdm
+
+    voxel_size = check_voxel_size(voxel_size)
+    points, labels = np.zeros((0, 3)), np.zeros(0, dtype=np.int32)
+    batch = []
+    for k, T_world_sensor in enumerate(tqdm(poses, desc="views", unit="view", disable=not progress)):
+        batch.append(sensor.capture(scene, T_world_sensor, rng))
+        if len(batch) == _CHUNK or k == len(poses) - 1:
+            points, labels = _merge(points, labels, batch, voxel_size)
+            batch = []
+    return ScanResult(points[labels == TARGET], points, labels, np.asarray(poses))
+
+
+def _merge(points, labels, frames, voxel_size):
+    """One point per (label, voxel) of ``points`` followed by the frames' points: the first seen, by label.
+
+    The result is the same however the views are batched: earlier points come first and win their voxel.
+    """
+    points = np.concatenate([points, *(f.points for f in frames)])
+    labels = np.concatenate([labels, *(f.labels for f in frames)])
     order = np.argsort(labels, kind="stable")
-    keep = _voxel_filter_per_label(points[order], labels[order], voxel_size)
-    scene_points, scene_labels = points[order][keep], labels[order][keep]
-    return ScanResult(scene_points[scene_labels == 0], scene_points, scene_labels, np.asarray(poses))
-
-
-def _voxel_filter_per_label(points, labels, voxel_size) -> np.ndarray:
-    """Indices keeping one point per (label, voxel)."""
-    if len(points) == 0:
-        return np.zeros(0, dtype=np.int64)
-    keys = np.column_stack([labels, np.floor(points / voxel_size).astype(np.int64)])
+    points, labels = points[order], labels[order]
+    keys = np.column_stack([labels, voxel_keys(points, voxel_size)])
     _, first = np.unique(keys, axis=0, return_index=True)
-    return np.sort(first)
-
+    keep = np.sort(first)
+    return points[keep], labels[keep]

@@ -1,26 +1,32 @@
 """Reports from a hand-made episode record: files written, polylines and positions as the steps say."""
 
+import dataclasses
 import json
 
 import numpy as np
+import pytest
 import trimesh
 
-from prednbv import reports
+from prednbv.analysis import reports
+from prednbv.errors import OutputError
 from prednbv.geometry import look_at
+from prednbv.planning.episode import EpisodeRecord, StepRecord
 from prednbv.scene.scene import Scene
 
 
-def hand_record():
+def hand_record(**changes):
     eyes = [(10.0, 0, 2), (0, 10.0, 2), (-10.0, 0, 2)]
-    poses = [look_at(np.array(e), np.zeros(3)).tolist() for e in eyes]
-    paths = [[], [eyes[0], (10, 10, 2), eyes[1]], [eyes[1], eyes[2]]]
+    poses = [look_at(np.array(e), np.zeros(3)) for e in eyes]
+    paths = [np.zeros((0, 3)), np.array([eyes[0], (10, 10, 2), eyes[1]]), np.array([eyes[1], eyes[2]])]
     wall = dict(capture=0.01, map_update=0.02, prediction=0.0, scoring=0.03, path_planning=0.04)
-    steps = [dict(pose=p, waypoints=[list(w) for w in path], points_seen=n, coverage=c, distance=d, gain=g, max_gain=g,
-                  timings=wall) for p, path, n, c, d, g in zip(poses, paths, (100, 180, 200), (0.4, 0.7, 0.75),
-                                                            (0.0, 20.0, 20.0 + np.hypot(10, 10)), (None, 80, 30),
-                                                            strict=True)]
-    return dict(planner="prednbv", scene="box", seed=0, points_seen=200, coverage=0.75, distance=steps[-1]["distance"],
-                views=3, collisions=0, wall_s=0.3, stop_reason="ratio", steps=steps)
+    steps = [StepRecord(k, p, path, 0.0, d, n, 0, c, None, g, g, 0, 0, 0, wall, 0.1)
+             for k, (p, path, n, c, d, g) in enumerate(zip(poses, paths, (100, 180, 200), (0.4, 0.7, 0.75),
+                                                           (0.0, 20.0, 20.0 + np.hypot(10, 10)), (None, 80, 30),
+                                                           strict=True))]
+    record = EpisodeRecord("prednbv", "box", 0, points_seen=200, coverage=0.75, distance=steps[-1].distance, views=3,
+                           collisions=0, wall_s=0.3, stop_reason="ratio", steps=steps,
+                           experiment={"scene": {"mesh": "box.obj"}})
+    return dataclasses.replace(record, **changes)
 
 
 def test_flight_path_and_views_from_steps():
@@ -32,7 +38,7 @@ def test_flight_path_and_views_from_steps():
 
 
 def test_arrays_of_a_record_take_precedence():
-    rec = hand_record() | dict(trajectory=[[0, 0, 0], [1, 1, 1]], last_candidates=np.tile(np.eye(4), (36, 1, 1)))
+    rec = hand_record(trajectory=np.array([[0, 0, 0], [1, 1, 1.0]]), last_candidates=np.zeros((36, 3)))
     np.testing.assert_array_equal(reports.flight_path(rec), [[0, 0, 0], [1, 1, 1]])
     names = [layer.name for layer in reports.episode_layers(rec)]
     assert names == ["last candidates", "candidate ring 1", "candidate ring 2", "candidate ring 3", "flight path",
@@ -49,8 +55,8 @@ def test_candidate_rings_are_closed_per_ring():
 
 def test_write_report(tmp_path):
     scene = Scene(trimesh.creation.box(extents=(2, 2, 2)), name="box")
-    rec = hand_record() | dict(observed_points=np.zeros((4, 3)), last_prediction=np.ones((6, 3)))
-    files = reports.write_report(tmp_path / "out", rec, scene, extra=dict(mesh="box.obj"))
+    rec = hand_record(observed_points=np.zeros((4, 3)), last_prediction=np.ones((6, 3)))
+    files = reports.write_report(tmp_path / "out", rec, scene)
     assert json.loads(files.result.read_text())["observed_points"] == [[0.0, 0.0, 0.0]] * 4
     assert [p.name for p in files.plots] == ["points_seen.png", "distance.png", "coverage_vs_distance.png"]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in files.plots)
@@ -60,10 +66,23 @@ def test_write_report(tmp_path):
                  "path_planning"):
         assert name in page
     assert "<th>stop_reason</th><td>ratio</td>" in page and "<th>mesh</th><td>box.obj</td>" in page
-    assert json.loads(files.result.read_text())["mesh"] == "box.obj"
+    assert EpisodeRecord.load(files.result).last_prediction.shape == (6, 3)
+
+
+def test_a_run_folder_is_replaced_whole_and_foreign_folders_are_refused(tmp_path):
+    out = tmp_path / "out"
+    reports.write_report(out, hand_record())
+    reports.write_report(out, hand_record(planner="frontier"))
+    assert sorted(p.name for p in out.iterdir()) == sorted(reports.RUN_FILES)
+    assert json.loads((out / "result.json").read_text())["planner"] == "frontier"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no staging folder left
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(OutputError, match="holds notes.txt, not only a previous run's files"):
+        reports.write_report(out, hand_record())
+    assert (out / "notes.txt").read_text() == "mine"
 
 
 def test_comparison_plot(tmp_path):
-    other = hand_record() | dict(planner="frontier")
+    other = hand_record(planner="frontier")
     path = reports.plot_comparison(tmp_path / "cmp.png", [hand_record(), other])
     assert path.read_bytes()[:4] == b"\x89PNG"

@@ -18,10 +18,13 @@ def test_run_writes_result_report_and_plots(tmp_path, capsys):
     out = tmp_path / "out"
     assert cli.main(["run", "--object", "rocket", "--planner", "random", *TINY, "--seed", "1", "--out", str(out)]) == 0
     result = json.loads((out / "result.json").read_text())
-    for key in ("planner", "mesh", "seed", "points_seen", "coverage", "distance", "views", "collisions", "wall_s",
-                "stop_reason", "completer"):
+    for key in ("schema", "planner", "experiment", "seed", "points_seen", "coverage", "distance", "views",
+                "collisions", "wall_s", "stop_reason", "completer", "object_name", "object_class", "observed_points"):
         assert key in result
     assert result["planner"] == "random" and result["seed"] == 1 and result["collisions"] == 0
+    assert result["experiment"]["scene"] == dict(object_class="rocket", mesh=None, size=10.0, up="z", obstacles=0,
+                                                 seed=1, name=None, category=None)
+    assert result["experiment"]["sensor"]["camera"] == [32, 24] and result["object_name"] == "rocket-1"
     assert 1 <= len(result["steps"]) == result["views"] <= 3
     assert STEP_FIELDS <= set(result["steps"][0])
     assert set(result["steps"][-1]["timings"]) == {"capture", "map_update", "prediction", "scoring", "path_planning"}
@@ -33,13 +36,16 @@ def test_run_writes_result_report_and_plots(tmp_path, capsys):
 
 
 def test_planner_options_reach_the_planner():
-    from prednbv.commands.run import Job, episode_setup, parse_planner_options
+    from prednbv.experiments import Experiment, PlannerConfig, SceneConfig, SensorConfig
+    from prednbv.experiments.arguments import parse_planner_options
+    from prednbv.experiments.runner import build
 
     options = parse_planner_options(["revisit_radius=5", "gain=pixels"], release=False)
     assert options == (("revisit_radius", 5), ("gain", "pixels"))
-    setup = episode_setup(Job("oracle", "rocket", size=10.0, camera=(8, 6), planner_options=options))
-    assert setup.planner.options.revisit_radius == 5 and setup.planner.options.gain == "pixels"
-    release = episode_setup(Job("observed", "rocket", size=10.0, planner_options=(("release", True),)))
+    scene = SceneConfig(object_class="rocket", size=10.0)
+    setup = build(Experiment(scene, PlannerConfig("oracle", options), SensorConfig((8, 6))))
+    assert setup.planner.options.revisit_radius == 5.0 and setup.planner.options.gain == "pixels"
+    release = build(Experiment(scene, PlannerConfig("observed", (("release", True),))))
     assert release.planner.options.cost == "straight" and release.planner.options.threshold == "release"
 
 
@@ -51,7 +57,7 @@ def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
                      "--checkpoint", str(tmp_path / "none.pth"), "--out", str(out)]) == 2
     assert "none.pth: no such checkpoint" in capsys.readouterr().err
     assert cli.main(["run", "--mesh", str(mesh), "--planner", "observed", *TINY, "--out", str(out)]) == 0
-    assert json.loads((out / "result.json").read_text())["mesh"] == str(mesh)
+    assert json.loads((out / "result.json").read_text())["experiment"]["scene"]["mesh"] == str(mesh)
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -65,6 +71,16 @@ def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
     (["--object", "rocket", "--option", "speed=3"], "unknown planner option(s) speed"),
     (["--object", "rocket", "--option", "tau"], "--option must be KEY=VALUE"),
     (["--object", "rocket", "--option", "tau=2"], "tau must be in (0, 1]"),
+    (["--object", "rocket", "--option", "tau=abc"], "PredNBVOptions.tau must be float or none, got 'abc'"),
+    (["--object", "rocket", "--option", "tau=true"], "PredNBVOptions.tau must be float or none, got True"),
+    (["--object", "rocket", "--option", "tau=[1]"], "PredNBVOptions.tau must be float or none, got [1]"),
+    (["--object", "rocket", "--option", "hpr_exponent=abc"], "PredNBVOptions.hpr_exponent must be float"),
+    (["--object", "rocket", "--option", 'revisit_radius="5"'], "revisit_radius must be float or none, got '5'"),
+    (["--object", "rocket", "--option", "hpr_points=1000.5"], "hpr_points must be int or none, got 1000.5"),
+    (["--object", "rocket", "--option", "prediction_obstacles=maybe"],
+     "PredNBVOptions.prediction_obstacles must be bool, got 'maybe'"),
+    (["--object", "rocket", "--planner", "frontier", "--option", "tau=0.5"], "planner frontier takes no options"),
+    (["--object", "rocket", "--seed", "-1"], "--seed must be >= 0, got -1"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
     assert cli.main(["run", *argv, "--out", str(tmp_path / "o")]) == 2
@@ -98,13 +114,20 @@ def test_benchmark_tiny_suite_resumes(tmp_path, capsys):
     table = (out / "table2.md").read_text()
     assert "| rocket | rocket-0 |" in table and "| **all** | mean of 2 |" in table
     assert "Points seen Pred-NBV with the true surface" in (out / "table2_oracle.md").read_text()
-    assert (out / "table2.csv").read_text().startswith("object_class,model,ours,baseline,improvement")
+    assert (out / "table2.csv").read_text().startswith("object_class,object_name,ours,baseline,improvement")
     assert (out / "curves" / "tower-1.png").is_file() and "views to 90%" in (out / "planners.md").read_text()
     stamps = [p.stat().st_mtime_ns for p in episodes]
     capsys.readouterr()
     assert cli.main(argv) == 0  # resumes: nothing left to run, the tables are rebuilt from the saved episodes
     assert [p.stat().st_mtime_ns for p in episodes] == stamps
     assert "6/6 episodes done" in capsys.readouterr().out
+    assert cli.main([*argv, "--max-steps", "1"]) == 2  # other settings: refused, not silently reused
+    assert "max_steps: 2 saved, 1 asked for" in capsys.readouterr().err
+    assert cli.main([*argv, "--camera", "16x12"]) == 2
+    assert "camera: [32, 24] saved, [16, 12] asked for" in capsys.readouterr().err
+    episodes[0].write_text(episodes[0].read_text()[:100])  # truncated (killed while writing): run again
+    assert cli.main(argv) == 0
+    assert "running that episode again" in capsys.readouterr().err and episodes[0].stat().st_mtime_ns != stamps[0]
 
 
 def test_benchmark_parallel_jobs_and_bad_suite(tmp_path, capsys):
@@ -130,7 +153,7 @@ def test_benchmark_on_a_mesh_folder(tmp_path):
     assert cli.main(["benchmark", "--meshes", str(tmp_path / "meshes"), "--planners", "random", "--camera", "32x24",
                      "--max-steps", "1", "--size", "10", "--out", str(out)]) == 0
     record = json.loads((out / "episodes" / "boxes_b1" / "random-s0.json").read_text())
-    assert record["object_class"] == "boxes" and record["model"] == "boxes_b1"
+    assert record["object_class"] == "boxes" and record["object_name"] == "boxes_b1"
     assert "| random | 1 |" in (out / "planners.md").read_text()
 
 
@@ -139,7 +162,7 @@ def test_default_completer_loads_a_checkpoint_and_its_yaml(tmp_path):
     import yaml
 
     import prednbv.training.config  # noqa: F401  (registers the pointr_tiny variant)
-    from prednbv.commands._completer import default_completer
+    from prednbv.completion.shipped import default_completer
     from prednbv.completion import build_pointr, save_pointr_checkpoint
 
     model = build_pointr("pointr_tiny", seed=0)
@@ -153,7 +176,7 @@ def test_default_completer_loads_a_checkpoint_and_its_yaml(tmp_path):
 
 
 def test_default_completer_falls_back_with_one_warning(tmp_path, monkeypatch):
-    from prednbv.commands import _completer
+    from prednbv.completion import shipped as _completer
     from prednbv.completion.base import IdentityCompleter
 
     monkeypatch.setattr(_completer, "DEFAULT_CHECKPOINT", tmp_path / "absent.pth")

@@ -1,26 +1,27 @@
 """Reports people look at after an episode: PNG plots (matplotlib, Agg) and one self-contained interactive HTML page.
 
-Everything is drawn from an episode record — an ``EpisodeRecord`` (with its arrays: observed points, last
-prediction, last candidates, trajectory) or its JSON dictionary (``result.json``; the 3-D view then shows what the
-steps hold: the poses and flown paths).
+Everything is drawn from a typed :class:`~prednbv.planning.episode.EpisodeRecord` (with its arrays: observed points,
+last prediction, last candidates, trajectory; a record read back from ``result.json`` has them too).
 
->>> files = write_report("runs/plane", record, scene)      # result.json, report.html, *.png
+>>> files = write_report("runs/plane", record, scene)      # result.json, report.html, *.png, written as one unit
 """
 
 from __future__ import annotations
 
 import html
-import json
+import os
+import shutil
+import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
-from prednbv import viz
-from prednbv.benchmarking import as_dict, episode_curves
-
-STAGES = ("capture", "map_update", "prediction", "scoring", "path_planning")
-"""Stages of one NBV step whose wall time the episode loop records."""
+from prednbv.analysis import viz
+from prednbv.analysis.tables import episode_curves
+from prednbv.errors import OutputError
+from prednbv.io import check_output_dir
+from prednbv.planning.base import STAGES
 
 PLANNER_COLORS = {"prednbv": "#d62728", "frontier": "#1f77b4", "oracle": "#2ca02c", "observed": "#ff7f0e",
                   "random": "#7f7f7f"}
@@ -34,28 +35,50 @@ class ReportFiles(NamedTuple):
     plots: tuple[Path, ...]
 
 
-def write_report(out_dir, record, scene=None, title: str | None = None, extra: dict | None = None) -> ReportFiles:
-    """Write ``result.json``, ``report.html`` and the PNG plots of one episode into ``out_dir``.
+RUN_FILES = ("result.json", "report.html", "points_seen.png", "distance.png", "coverage_vs_distance.png")
+"""What :func:`write_report` writes; a folder holding anything else is not replaced."""
 
-    record : an ``EpisodeRecord`` or its JSON dict. scene : the ``Scene`` it ran in (for the meshes), optional.
-    extra : more fields for ``result.json`` and the summary table (e.g. the mesh file, the completer).
+
+def write_report(out_dir, record, scene=None, title: str | None = None) -> ReportFiles:
+    """Write ``result.json`` (the record with its arrays), ``report.html`` and the PNG plots of one episode into
+    ``out_dir`` as one unit: they are written into a hidden folder beside it that then replaces ``out_dir``, so an
+    interrupted run leaves the previous run's files whole, never a mix.
+
+    record : an :class:`~prednbv.planning.episode.EpisodeRecord`. scene : the Scene it ran in (for the meshes).
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    data = {**as_dict(record), **(extra or {})}
-    result = out / "result.json"
-    result.write_text(json.dumps(data, indent=1, default=_jsonable))
-    plots = write_plots(out, data)
-    page = write_html_report(out / "report.html", record, scene, title, extra)
-    return ReportFiles(result, page, plots)
+    check_run_folder(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        record.save(staging / "result.json", arrays=True)
+        write_plots(staging, record)
+        write_html_report(staging / "report.html", record, scene, title)
+        _replace_folder(staging, out)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return ReportFiles(out / "result.json", out / "report.html", tuple(out / name for name in RUN_FILES[2:]))
 
 
-def _jsonable(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"cannot write {type(value).__name__} to JSON")
+def check_run_folder(out: Path) -> None:
+    """OutputError unless ``out`` can take a run's files: a writable new folder, or one holding only
+    :data:`RUN_FILES` (a previous run's). Checked before any work, so a run never fails after flying."""
+    out = check_output_dir(out)
+    others = sorted(p.name for p in out.iterdir() if p.name not in RUN_FILES) if out.is_dir() else []
+    if others:
+        raise OutputError(f"--out {out} holds {', '.join(others[:3])}{' ...' if len(others) > 3 else ''}, not only "
+                          "a previous run's files; choose a new or empty folder")
+
+
+def _replace_folder(new: Path, out: Path) -> None:
+    """Rename ``new`` onto ``out`` (a previous run's folder is moved aside first and removed after)."""
+    old = None
+    if out.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
+        os.replace(out, old / "run")
+    os.replace(new, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 # ------------------------------------------------------------------------------------------------------ PNG plots
@@ -64,7 +87,7 @@ def _jsonable(value):
 def write_plots(out_dir, record) -> tuple[Path, ...]:
     """Points seen vs step, distance vs step and coverage vs distance as PNGs in ``out_dir``."""
     c = episode_curves(record)
-    label = as_dict(record).get("planner", "")
+    label = record.planner
     out = Path(out_dir)
     return (_line_png(out / "points_seen.png", c.views, c.points_seen, "view", "points seen (voxels)", label),
             _line_png(out / "distance.png", c.views, c.distance, "view", "distance flown [m]", label),
@@ -107,7 +130,7 @@ def plot_comparison(path, records, x: str = "distance", y: str = "coverage", tit
     fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
     for rec in records:
         c = episode_curves(rec)._asdict()
-        name = as_dict(rec).get("planner", "")
+        name = rec.planner
         _draw(ax, c[x], c[y], name, PLANNER_COLORS.get(name), step=x == "distance")
     ax.set(xlabel=_AXIS[x], ylabel=_AXIS[y], title=title)
     ax.grid(alpha=0.3)
@@ -135,11 +158,11 @@ def episode_layers(record, scene=None) -> list:
     arrays = (("observed points", "observed_points", "#1f77b4", 2.0),
               ("last prediction", "last_prediction", "#ff7f0e", 1.5))
     for name, key, color, size in arrays:
-        points = _array(record, key)
+        points = getattr(record, key)
         if points is not None and len(points):
             layers.append(viz.points_layer(name, points.reshape(-1, 3), color, size))
-    candidates = _positions(_array(record, "last_candidates"))
-    if candidates is not None and len(candidates):
+    candidates = np.asarray(record.last_candidates, np.float64).reshape(-1, 3)
+    if len(candidates):
         layers.append(viz.points_layer("last candidates", candidates, "#9467bd", 4.0))
         layers += [viz.line_layer(f"candidate ring {k + 1}", ring, "#9467bd", 1.5)
                    for k, ring in enumerate(candidate_rings(candidates))]
@@ -161,50 +184,33 @@ def candidate_rings(positions: np.ndarray, per_ring: int = 12) -> list[np.ndarra
     return [np.concatenate([ring, ring[:1]]) for ring in rings]
 
 
-def _array(record, key):
-    value = getattr(record, key, None) if not isinstance(record, dict) else record.get(key)
-    return None if value is None else np.asarray(value, dtype=np.float64)
-
-
-def _positions(poses):
-    """(K, 3) positions from (K, 4, 4) poses or (K, 3) points."""
-    if poses is None or poses.size == 0:
-        return None
-    return poses[:, :3, 3] if poses.ndim == 3 else poses.reshape(-1, 3)
-
-
 def flight_path(record) -> np.ndarray:
     """(P, 3) world-frame polyline of the flight: the record's trajectory, else its steps' paths in order."""
-    trajectory = _array(record, "trajectory")
-    if trajectory is not None and len(trajectory):
-        return _positions(trajectory)
-    parts = [np.asarray(s["waypoints"], np.float64).reshape(-1, 3) for s in as_dict(record)["steps"]
-             if s.get("waypoints")]
+    if len(record.trajectory):
+        return np.asarray(record.trajectory, np.float64).reshape(-1, 3)
+    parts = [s.waypoints for s in record.steps if len(s.waypoints)]
     return np.concatenate(parts) if parts else view_positions(record)
 
 
 def view_positions(record) -> np.ndarray:
     """(K, 3) camera positions of the captures, from each step's pose."""
-    poses = [np.asarray(s["pose"], np.float64) for s in as_dict(record)["steps"] if s.get("pose") is not None]
-    if not poses:
-        return np.zeros((0, 3))
-    return np.stack([p.reshape(4, 4)[:3, 3] if p.size == 16 else p.reshape(-1)[:3] for p in poses])
+    return np.array([s.position for s in record.steps], dtype=np.float64).reshape(-1, 3)
 
 
 def step_figure(record):
     """A plotly figure of the per-step figures: points seen, coverage vs distance, gain, wall time by stage."""
     from plotly.subplots import make_subplots
 
-    c, steps = episode_curves(record), as_dict(record)["steps"]
+    c, steps = episode_curves(record), record.steps
     fig = make_subplots(rows=2, cols=2, subplot_titles=("points seen per view", "coverage vs distance flown",
                                                         "chosen gain / best gain", "wall time per view by stage"))
     fig.add_scatter(x=c.views, y=c.points_seen, mode="lines+markers", name="points seen", row=1, col=1)
     fig.add_scatter(x=c.distance, y=c.coverage, mode="lines+markers", line_shape="hv", name="coverage",
                     row=1, col=2)
     for key in ("gain", "max_gain"):
-        fig.add_scatter(x=c.views, y=[s.get(key) for s in steps], mode="lines+markers", name=key, row=2, col=1)
+        fig.add_scatter(x=c.views, y=[getattr(s, key) for s in steps], mode="lines+markers", name=key, row=2, col=1)
     for stage in STAGES:
-        fig.add_bar(x=c.views, y=[(s.get("timings") or {}).get(stage, 0.0) for s in steps], name=f"{stage} [s]",
+        fig.add_bar(x=c.views, y=[s.timings.get(stage, 0.0) for s in steps], name=f"{stage} [s]",
                     row=2, col=2)
     fig.update_layout(barmode="stack", height=700, margin=dict(l=40, r=20, t=60, b=40))
     fig.update_xaxes(title_text="view", row=1, col=1)
@@ -214,15 +220,16 @@ def step_figure(record):
     return fig
 
 
-SUMMARY_FIELDS = ("planner", "scene", "mesh", "completer", "seed", "points_seen", "coverage", "distance", "views",
-                  "collisions", "wall_s", "stop_reason")
+SUMMARY_FIELDS = ("planner", "scene", "object_class", "completer", "seed", "points_seen", "coverage", "distance",
+                  "views", "collisions", "wall_s", "stop_reason")
 
 
 def summary_html(record) -> str:
-    """An HTML table of the episode's headline figures."""
-    data = as_dict(record)
-    cells = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(_cell(data.get(k)))}</td></tr>"
-                    for k in SUMMARY_FIELDS if k in data)
+    """An HTML table of the episode's headline figures (and the mesh file it ran on, if any)."""
+    rows = [(k, getattr(record, k)) for k in SUMMARY_FIELDS]
+    mesh = (record.experiment.get("scene") or {}).get("mesh")
+    rows += [("mesh", mesh)] if mesh else []
+    cells = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(_cell(v))}</td></tr>" for k, v in rows)
     return f"<table class='summary'>{cells}</table>"
 
 
@@ -230,18 +237,17 @@ def _cell(value) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def write_html_report(path, record, scene=None, title: str | None = None, extra: dict | None = None) -> Path:
+def write_html_report(path, record, scene=None, title: str | None = None) -> Path:
     """One self-contained HTML page (plotly.js inlined): a summary table, the 3-D view, the per-step figures."""
-    data = {**as_dict(record), **(extra or {})}
-    title = title or f"{data.get('planner', '')} on {data.get('scene', '')}"
+    title = title or f"{record.planner} on {record.scene}"
     view = viz.figure(episode_layers(record, scene), title="3-D view").to_html(full_html=False,
                                                                               include_plotlyjs=True)
     steps = step_figure(record).to_html(full_html=False, include_plotlyjs=False)
     page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>body{{font-family:sans-serif;margin:1em}} table.summary td,table.summary th"
             f"{{padding:2px 10px;text-align:left}}</style></head><body><h1>{html.escape(title)}</h1>"
-            f"{summary_html(data)}{view}{steps}</body></html>")
+            f"{summary_html(record)}{view}{steps}</body></html>")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(page)
+    path.write_text(page, encoding="utf-8")
     return path

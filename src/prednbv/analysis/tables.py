@@ -1,23 +1,23 @@
 """Aggregating NBV episodes into the paper's Table II and the usual NBV-comparison figures.
 
-Every function here is pure: it takes episode results as plain dictionaries (``EpisodeRecord.to_json()`` or
-the JSON files ``prednbv run`` / ``prednbv benchmark`` write) and returns numbers or rows.
+Every function here is pure: it takes typed :class:`~prednbv.planning.episode.EpisodeRecord` objects (read back
+from the files ``prednbv run`` / ``prednbv benchmark`` write with ``EpisodeRecord.load``) and returns numbers or
+rows.
 
-- **Table II** (paper §V): points seen by Pred-NBV and by a baseline per model, the improvement
-  ``100 · (ours − baseline) / baseline`` per model, per-class means and the mean over models (the paper's
-  "+25.46 %" is the mean of the per-model improvements).
+- **Table II** (paper §V): points seen by Pred-NBV and by a baseline per object, the improvement
+  ``100 · (ours − baseline) / baseline`` per object, per-class means and the mean over objects (the paper's
+  "+25.46 %" is the mean of the per-object improvements).
 - **Coverage curves**: coverage after each capture, against the number of views and against the distance
   flown; coverage only changes when a view is captured, so the curve is a step function and its area is exact.
   The area under the curve is normalised by the range of the axis, so it is the mean coverage over that range
-  (1 is "everything seen from the very start"). Curves of one model are compared over a common range: the
-  longest episode of any planner on that model, each shorter curve holding its final value.
+  (1 is "everything seen from the very start"). Curves of one object are compared over a common range: the
+  longest episode of any planner on that object, each shorter curve holding its final value.
 - **Thresholds**: views and distance needed to first reach 80 / 90 / 95 % coverage (NaN if never reached).
 """
 
 from __future__ import annotations
 
 import csv
-import json
 import math
 from collections import defaultdict
 from pathlib import Path
@@ -50,7 +50,7 @@ class EpisodeSummary(NamedTuple):
     views_to / distance_to : {level: views or metres to first reach that coverage, NaN if never}.
     """
 
-    model: str
+    object_name: str
     object_class: str
     planner: str
     seed: int
@@ -66,32 +66,21 @@ class EpisodeSummary(NamedTuple):
 
 
 class Table2Row(NamedTuple):
-    """One row of Table II: points seen by ``ours`` and by ``baseline`` on one model (mean over seeds)."""
+    """One row of Table II: points seen by ``ours`` and by ``baseline`` on one object (mean over seeds)."""
 
     object_class: str
-    model: str
+    object_name: str
     ours: float
     baseline: float
     improvement: float
 
 
-def as_dict(record) -> dict:
-    """A record as a plain dict, from a dict, a JSON string, a JSON file's path, or an object with to_json()."""
-    if isinstance(record, dict):
-        return record
-    if hasattr(record, "to_json"):
-        return as_dict(record.to_json())
-    if isinstance(record, Path) or (isinstance(record, str) and not record.lstrip().startswith("{")):
-        return json.loads(Path(record).read_text())
-    return json.loads(record)
-
-
 def episode_curves(record) -> Curves:
-    """The per-capture curves of one episode record (its ``steps``, the start view first)."""
-    steps = as_dict(record)["steps"]
-    coverage = np.array([s["coverage"] for s in steps], dtype=np.float64)
-    seen = np.array([s["points_seen"] for s in steps], dtype=np.float64)
-    distance = np.array([s["distance"] for s in steps], dtype=np.float64)
+    """The per-capture curves of one :class:`~prednbv.planning.episode.EpisodeRecord` (the start view first)."""
+    steps = record.steps
+    coverage = np.array([s.coverage for s in steps], dtype=np.float64)
+    seen = np.array([s.points_seen for s in steps], dtype=np.float64)
+    distance = np.array([s.distance for s in steps], dtype=np.float64)
     return Curves(np.arange(1, len(steps) + 1, dtype=np.float64), distance, coverage, seen)
 
 
@@ -137,49 +126,42 @@ def improvement_pct(ours: float, baseline: float) -> float:
 
 
 def summarize(records, levels=LEVELS) -> list[EpisodeSummary]:
-    """One :class:`EpisodeSummary` per record; AUCs span the longest episode on the same model."""
-    records = [as_dict(r) for r in records]
+    """One :class:`EpisodeSummary` per record; AUCs span the longest episode on the same object instance."""
     curves = [episode_curves(r) for r in records]
     span = defaultdict(lambda: (0.0, 0))
     for r, c in zip(records, curves, strict=True):
-        d, v = span[model_name(r)]
-        span[model_name(r)] = (max(d, float(c.distance[-1])), max(v, len(c.views)))
-    return [_summary(r, c, *span[model_name(r)], levels) for r, c in zip(records, curves, strict=True)]
+        d, v = span[r.object_name]
+        span[r.object_name] = (max(d, float(c.distance[-1])), max(v, len(c.views)))
+    return [_summary(r, c, *span[r.object_name], levels) for r, c in zip(records, curves, strict=True)]
 
 
-def _summary(record: dict, c: Curves, max_distance: float, max_views: int, levels) -> EpisodeSummary:
+def _summary(record, c: Curves, max_distance: float, max_views: int, levels) -> EpisodeSummary:
     return EpisodeSummary(
-        model=model_name(record), object_class=record.get("object_class", ""), planner=record["planner"],
-        seed=int(record.get("seed", 0)), points_seen=float(record["points_seen"]),
-        coverage=float(record["coverage"]), distance=float(record["distance"]), views=float(record["views"]),
-        collisions=float(record.get("collisions", 0)), auc_views=views_auc(c.coverage, max_views),
+        object_name=record.object_name, object_class=record.object_class, planner=record.planner, seed=record.seed,
+        points_seen=float(record.points_seen), coverage=float(record.coverage), distance=float(record.distance),
+        views=float(record.views), collisions=float(record.collisions), auc_views=views_auc(c.coverage, max_views),
         auc_distance=step_auc(c.distance, c.coverage, max_distance),
         views_to={lv: first_reach(c.views, c.coverage, lv) for lv in levels},
         distance_to={lv: first_reach(c.distance, c.coverage, lv) for lv in levels})
 
 
-def model_name(record: dict) -> str:
-    """The model an episode ran on: ``model`` if the benchmark set it, else the scene name."""
-    return str(record.get("model") or record.get("scene") or record.get("scene_name") or "scene")
-
-
 def table2(summaries, ours: str = "prednbv", baseline: str = "frontier") -> list[Table2Row]:
-    """Table II rows, one per model both planners ran on, in first-seen order; means over seeds."""
+    """Table II rows, one per object both planners ran on, in first-seen order; means over seeds."""
     seen = defaultdict(lambda: defaultdict(list))
     classes = {}
     for s in summaries:
-        seen[s.model][s.planner].append(s.points_seen)
-        classes.setdefault(s.model, s.object_class)
+        seen[s.object_name][s.planner].append(s.points_seen)
+        classes.setdefault(s.object_name, s.object_class)
     rows = []
-    for model, by_planner in seen.items():
+    for name, by_planner in seen.items():
         if ours in by_planner and baseline in by_planner:
             a, b = float(np.mean(by_planner[ours])), float(np.mean(by_planner[baseline]))
-            rows.append(Table2Row(classes[model], model, a, b, improvement_pct(a, b)))
+            rows.append(Table2Row(classes[name], name, a, b, improvement_pct(a, b)))
     return rows
 
 
 def class_means(rows) -> list[Table2Row]:
-    """Per-class means of each Table II column (of the per-model improvements, too), then 'all'."""
+    """Per-class means of each Table II column (of the per-object improvements, too), then 'all'."""
     groups = defaultdict(list)
     for row in rows:
         groups[row.object_class].append(row)
@@ -195,7 +177,7 @@ def _mean_row(name: str, rows) -> Table2Row:
 class PlannerRow(NamedTuple):
     """Means over all episodes of one planner.
 
-    oracle_coverage : mean over models of this planner's coverage / the oracle's (NaN without an oracle).
+    oracle_coverage : mean over objects of this planner's coverage / the oracle's (NaN without an oracle).
     views_to / distance_to : means over the episodes that reached each level; ``reached`` counts them.
     """
 
@@ -219,21 +201,21 @@ def planner_table(summaries, oracle: str = "oracle") -> list[PlannerRow]:
     by_planner = defaultdict(list)
     for s in summaries:
         by_planner[s.planner].append(s)
-    oracle_cov = _per_model(by_planner.get(oracle, []), "coverage")
+    oracle_cov = _per_object(by_planner.get(oracle, []), "coverage")
     return [_planner_row(name, group, oracle_cov) for name, group in by_planner.items()]
 
 
-def _per_model(group, field: str) -> dict:
+def _per_object(group, field: str) -> dict:
     values = defaultdict(list)
     for s in group:
-        values[s.model].append(getattr(s, field))
+        values[s.object_name].append(getattr(s, field))
     return {m: float(np.mean(v)) for m, v in values.items()}
 
 
 def _planner_row(name: str, group, oracle_cov: dict) -> PlannerRow:
     fields = ("points_seen", "coverage", "distance", "views", "collisions", "auc_views", "auc_distance")
     mean = {f: float(np.mean([getattr(s, f) for s in group])) for f in fields}
-    own = _per_model(group, "coverage")
+    own = _per_object(group, "coverage")
     ratios = [own[m] / oracle_cov[m] for m in own if oracle_cov.get(m)]
     levels = group[0].views_to.keys()
     return PlannerRow(name, len(group), oracle_coverage=float(np.mean(ratios)) if ratios else math.nan,
@@ -260,13 +242,13 @@ def _fmt(value, digits: int = 0) -> str:
 
 
 def table2_markdown(rows, means=None, ours: str = "Pred-NBV", baseline: str = "Baseline") -> str:
-    """Table II as a Markdown table: class, model, points seen by each planner, improvement %."""
-    lines = [f"| Class | Model | Points seen {ours} | Points seen {baseline} | Improvement |",
+    """Table II as a Markdown table: class, object, points seen by each planner, improvement %."""
+    lines = [f"| Class | Object | Points seen {ours} | Points seen {baseline} | Improvement |",
              "|---|---|---:|---:|---:|"]
-    lines += [f"| {r.object_class} | {r.model} | {_fmt(r.ours)} | {_fmt(r.baseline)} | "
+    lines += [f"| {r.object_class} | {r.object_name} | {_fmt(r.ours)} | {_fmt(r.baseline)} | "
               f"{_fmt(r.improvement, 2)} % |" for r in rows]
     for r in means or ():
-        lines.append(f"| **{r.object_class}** | {r.model} | {_fmt(r.ours)} | {_fmt(r.baseline)} | "
+        lines.append(f"| **{r.object_class}** | {r.object_name} | {_fmt(r.ours)} | {_fmt(r.baseline)} | "
                      f"**{_fmt(r.improvement, 2)} %** |")
     return "\n".join(lines) + "\n"
 

@@ -38,7 +38,7 @@ def run(args) -> int:
 
 def _write_view(path: Path, observed, predicted, title: str) -> Path:
     """Input in grey-blue, prediction in orange, one self-contained plotly HTML file."""
-    from prednbv.viz import points_layer, write_html
+    from prednbv.analysis.viz import points_layer, write_html
 
     layers = [points_layer("prediction", predicted, color="#ff7f0e", size=1.5),
               points_layer("input", observed, color="#1f77b4", size=2.5)]

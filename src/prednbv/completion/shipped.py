@@ -1,4 +1,4 @@
-"""The completer the ``prednbv`` planner uses from the command line: the shipped PoinTr-C checkpoint if present.
+"""The completer the ``prednbv`` planner uses by default: the shipped PoinTr-C checkpoint if present.
 
 ``--checkpoint FILE`` overrides it; without either, the planner falls back to the observed cloud (no prediction)
 and says so in one line on stderr.

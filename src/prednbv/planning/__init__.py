@@ -2,21 +2,47 @@
 
 Planners (all behind :class:`prednbv.planning.base.Planner`), by name for :func:`make_planner`:
 ``prednbv`` (Pred-NBV with a completer), ``observed`` (Pred-NBV scoring against the observed cloud),
-``oracle`` (Pred-NBV given the true surface), ``frontier`` (Aleotti et al. 2014 as the paper modified it) and
+``oracle`` (Pred-NBV given the true surface), ``frontier`` (frontier voxels weighted toward the target, our
+stronger baseline), ``basic_nbv`` (the paper's baseline: Aleotti et al. 2014 as the authors configured and
+modified it), ``offline`` (the true mesh before take-off: a greedy set cover of views flown as one short tour) and
 ``random``. Importing this package loads OctoMap and OMPL but never torch.
 """
 
 from __future__ import annotations
 
-PLANNERS = ("prednbv", "observed", "oracle", "frontier", "random")
+PLANNERS = ("prednbv", "basic_nbv", "frontier", "oracle", "observed", "random")
+"""Every planner by name, in the one order tables, help texts and defaults use."""
+
+PREDNBV_FAMILY = ("prednbv", "observed", "oracle")
+"""Planners built on Pred-NBV's scoring, configured by :class:`~prednbv.planning.prednbv_planner.PredNBVOptions`."""
+
+
+def options_class(name: str):
+    """The options dataclass planner ``name`` is configured by (None: it takes no options)."""
+    if name in PREDNBV_FAMILY:
+        from prednbv.planning.prednbv_planner import PredNBVOptions
+
+        return PredNBVOptions
+    if name == "basic_nbv":
+        from prednbv.planning.basic_nbv import BasicNBVOptions
+
+        return BasicNBVOptions
+    if name == "offline":
+        from prednbv.planning.offline import OfflineOptions
+
+        return OfflineOptions
+    return None
 
 
 def make_planner(name: str, *, completer=None, scene=None, options=None, surface_samples: int = 20000):
     """Build a planner by name.
 
     completer : a :class:`prednbv.completion.base.Completer` (``prednbv`` only).
-    scene : the :class:`~prednbv.scene.scene.Scene` whose true surface the ``oracle`` is given.
-    options : a :class:`~prednbv.planning.prednbv_planner.PredNBVOptions` for the Pred-NBV family.
+    scene : the :class:`~prednbv.scene.scene.Scene` whose true surface the ``oracle`` and ``offline`` are given.
+    options : the planner's options dataclass (:func:`options_class`): a
+        :class:`~prednbv.planning.prednbv_planner.PredNBVOptions` for the Pred-NBV family, a
+        :class:`~prednbv.planning.basic_nbv.BasicNBVOptions` for ``basic_nbv``, an
+        :class:`~prednbv.planning.offline.OfflineOptions` for ``offline``.
     """
     from prednbv.errors import ConfigError
 
@@ -30,6 +56,16 @@ def make_planner(name: str, *, completer=None, scene=None, options=None, surface
         from prednbv.planning.frontier import FrontierPlanner
 
         return FrontierPlanner()
+    if name == "basic_nbv":
+        from prednbv.planning.basic_nbv import BasicNBVPlanner
+
+        return BasicNBVPlanner(options)
+    if name == "offline":
+        from prednbv.planning.offline import OfflinePlanner
+
+        if scene is None:
+            raise ConfigError("the offline planner needs the scene whose true mesh it is given")
+        return OfflinePlanner(scene, options, surface_samples=surface_samples)
     from prednbv.planning.prednbv_planner import ObservedCompleter, PredNBVPlanner
 
     if name == "observed":

@@ -7,12 +7,15 @@ segment is checked against the true meshes and collisions are counted.
 
 from __future__ import annotations
 
+import json
+import numbers
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import MISSING, asdict, dataclass, field, fields
+from pathlib import Path
 
 import numpy as np
 
-from prednbv.errors import ConfigError, PlanningError
+from prednbv.errors import ConfigError, PlanningError, RecordError
 from prednbv.geometry import look_at
 from prednbv.observation import ObservedCloud, coverage
 from prednbv.planning.base import STAGES, Planner, PlannerState, ViewDecision
@@ -65,10 +68,13 @@ class EpisodeConfig:
     start_pose: np.ndarray | None = None
     """Explicit (4, 4) T_world_sensor start; overrides ``start``."""
     seed: int = 0
+    """The episode's one seed (sensor noise, start pose, planner choices), a whole number >= 0."""
 
     def __post_init__(self):
-        if int(self.max_steps) != self.max_steps or self.max_steps < 0:
-            raise ConfigError(f"max_steps must be a whole number >= 0, got {self.max_steps}")
+        for name in ("max_steps", "seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+                raise ConfigError(f"{name} must be a whole number >= 0, got {value!r}")
         if not 0 < self.stop_ratio <= 1:
             raise ConfigError(f"stop_ratio must be in (0, 1], got {self.stop_ratio}")
         for name in ("voxel_size", "coverage_radius", "map_resolution", "safety_radius", "collision_clearance",
@@ -100,6 +106,11 @@ class EpisodeConfig:
         d["start_pose"] = None if self.start_pose is None else np.asarray(self.start_pose).tolist()
         return d
 
+    @classmethod
+    def from_json(cls, data: dict) -> EpisodeConfig:
+        """The config :meth:`to_json` wrote (unknown fields are a ConfigError)."""
+        return cls(**_known_fields(cls, data, "EpisodeConfig"))
+
 
 @dataclass
 class StepRecord:
@@ -125,18 +136,41 @@ class StepRecord:
     def to_json(self) -> dict:
         d = asdict(self)
         d["pose"], d["waypoints"] = self.pose.tolist(), self.waypoints.tolist()
-        d["position"] = self.pose[:3, 3].tolist()
         for key in ("gain", "max_gain"):
             d[key] = None if d[key] is None else float(d[key])
         return d
 
+    @classmethod
+    def from_json(cls, data: dict) -> StepRecord:
+        d = _known_fields(cls, data, "step record")
+        d["pose"] = np.asarray(d["pose"], np.float64).reshape(4, 4)
+        d["waypoints"] = np.asarray(d["waypoints"], np.float64).reshape(-1, 3)
+        return cls(**d)
+
+    @property
+    def position(self) -> np.ndarray:
+        """(3,) where the view was taken, world frame."""
+        return self.pose[:3, 3]
+
+
+RECORD_SCHEMA = 2
+"""Version of the episode-record JSON :meth:`EpisodeRecord.to_json` writes (``"schema"``)."""
+
+ARRAY_FIELDS = ("observed_points", "last_prediction", "last_candidates", "trajectory")
+
 
 @dataclass
 class EpisodeRecord:
-    """A whole episode: totals, per-step records and the arrays reports draw."""
+    """A whole episode: totals, per-step records, what it ran with and the arrays reports draw.
+
+    The one owner of the episode schema: :meth:`to_json` / :meth:`from_json` (versioned by
+    :data:`RECORD_SCHEMA`) are what ``prednbv run``, the benchmark, the reports and the Gymnasium env read and write.
+    """
 
     planner: str
+    """The planner's label in tables (its name, or a preset's name)."""
     scene: str
+    """The scene's name."""
     seed: int
     points_seen: int = 0
     coverage: float = 0.0
@@ -147,6 +181,15 @@ class EpisodeRecord:
     stop_reason: str = ""
     steps: list[StepRecord] = field(default_factory=list)
     config: dict = field(default_factory=dict)
+    """The resolved :class:`EpisodeConfig` (``to_json``)."""
+    object_name: str = ""
+    """The name of the object instance in tables (default: the scene's name)."""
+    object_class: str = ""
+    """The class the object instance counts under in tables ('mesh' for a user's mesh)."""
+    completer: str = ""
+    """What predicted for the planner ('PoinTr-C (pointr_c_small.pth)', 'true surface', 'none', ...)."""
+    experiment: dict = field(default_factory=dict)
+    """The :class:`prednbv.experiments.Experiment` that produced it (``to_json``), when run through one."""
     observed_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     """(V, 3) the observed target cloud at the end, world frame."""
     last_prediction: np.ndarray | None = None
@@ -156,11 +199,64 @@ class EpisodeRecord:
     trajectory: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     """(T, 3) every flown waypoint in order, world frame."""
 
-    def to_json(self) -> dict:
-        """JSON-serialisable totals, config and ``steps`` (arrays left out)."""
-        keys = ("planner", "scene", "seed", "points_seen", "coverage", "distance", "views", "collisions",
-                "wall_s", "stop_reason", "config")
-        return {**{k: getattr(self, k) for k in keys}, "steps": [s.to_json() for s in self.steps]}
+    def __post_init__(self):
+        self.object_name = self.object_name or self.scene
+
+    def to_json(self, arrays: bool = False) -> dict:
+        """JSON-serialisable record: ``schema``, totals, config and ``steps``; the point arrays too if ``arrays``."""
+        d = {"schema": RECORD_SCHEMA, **{f.name: getattr(self, f.name) for f in fields(self)
+                                         if f.name not in ARRAY_FIELDS and f.name != "steps"}}
+        d["steps"] = [s.to_json() for s in self.steps]
+        if arrays:
+            d.update({k: None if getattr(self, k) is None else np.asarray(getattr(self, k)).tolist()
+                      for k in ARRAY_FIELDS})
+        return d
+
+    @classmethod
+    def from_json(cls, data: dict) -> EpisodeRecord:
+        """The record :meth:`to_json` wrote; RecordError for another schema or missing fields."""
+        if not isinstance(data, dict) or data.get("schema") != RECORD_SCHEMA:
+            found = data.get("schema") if isinstance(data, dict) else type(data).__name__
+            raise RecordError(f"not an episode record of schema {RECORD_SCHEMA} (found schema {found!r}); "
+                              "rerun the episode with this prednbv")
+        d = _known_fields(cls, {k: v for k, v in data.items() if k != "schema"}, "episode record")
+        d["steps"] = [StepRecord.from_json(s) for s in d.get("steps", [])]
+        for key in ARRAY_FIELDS:
+            if d.get(key) is not None:
+                d[key] = np.asarray(d[key], np.float64).reshape(-1, 3)
+        return cls(**d)
+
+    def save(self, path, arrays: bool = False) -> None:
+        """Write :meth:`to_json` to ``path`` atomically (a reader never sees half a file)."""
+        from prednbv.io import atomic_write_text
+
+        atomic_write_text(path, json.dumps(self.to_json(arrays), indent=1))
+
+    @classmethod
+    def load(cls, path) -> EpisodeRecord:
+        """Read a record :meth:`save` wrote; RecordError naming the file if it is truncated or not a record."""
+        path = Path(path)
+        try:
+            return cls.from_json(json.loads(path.read_text()))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise RecordError(f"{path}: unreadable episode record ({exc}); delete it to rerun that episode") from None
+        except RecordError as exc:
+            raise RecordError(f"{path}: {exc}") from None
+
+
+def _known_fields(cls, data: dict, what: str) -> dict:
+    """``data`` restricted to the dataclass fields of ``cls``; RecordError naming unknown or missing ones."""
+    if not isinstance(data, dict):
+        raise RecordError(f"a {what} must be a JSON object, got {type(data).__name__}")
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise RecordError(f"unknown {what} field(s) {', '.join(unknown)}")
+    required = {f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING}
+    missing = sorted(required - set(data))
+    if missing:
+        raise RecordError(f"{what} lacks field(s) {', '.join(missing)}")
+    return dict(data)
 
 
 class EpisodeRunner:

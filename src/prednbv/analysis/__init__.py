@@ -1,0 +1,5 @@
+"""The end of the data flow: typed episode records in; tables, curves, reports and figures out.
+
+``tables`` (Table II, coverage curves, AUCs, thresholds), ``reports`` (one episode: result.json, report.html,
+PNGs), ``benchmark_report`` (a benchmark's tables and curves) and ``viz`` (interactive HTML and PNG snapshots).
+"""

@@ -1,0 +1,103 @@
+"""Command-line arguments shared by ``run``, ``benchmark`` and ``demo``, parsed into typed configs.
+
+Every bad value becomes a one-line :class:`~prednbv.errors.PredNBVError` naming the flag and what it accepts.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from prednbv.errors import ConfigError
+from prednbv.experiments.config import DEFAULT_CAMERA, Experiment, PlannerConfig, SceneConfig, SensorConfig
+from prednbv.planning.episode import EpisodeConfig
+
+
+def add_scene_arguments(parser) -> None:
+    parser.add_argument("--size", type=float, help="rescale the object so its largest side is SIZE metres")
+    parser.add_argument("--up", choices=("x", "y", "z"), default="z", help="which axis of the mesh file is up")
+    parser.add_argument("--obstacles", default="0", metavar="N|airport",
+                        help="number of random obstacles around the object, or 'airport' (hangar + tower)")
+
+
+def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = True) -> None:
+    parser.add_argument("--checkpoint", type=Path,
+                        help="PoinTr checkpoint for the prednbv planner (default: the shipped PoinTr-C)")
+    parser.add_argument("--max-steps", type=int, default=max_steps,
+                        help=f"views after the first (default {max_steps if max_steps is not None else 'the suite'})")
+    if camera:
+        parser.add_argument("--camera", default="{}x{}".format(*DEFAULT_CAMERA), metavar="WxH",
+                            help="depth-camera resolution, 90° FOV (default {}x{})".format(*DEFAULT_CAMERA))
+    parser.add_argument("--release", action="store_true",
+                        help="Pred-NBV family: every setting of the authors' released code (PredNBVOptions.release)")
+    parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                        help="Pred-NBV family: set one PredNBVOptions field, e.g. revisit_radius=5 (repeatable)")
+
+
+def experiment_from_args(args) -> Experiment:
+    """The :class:`Experiment` of ``prednbv run``'s arguments."""
+    check_whole("--seed", args.seed)
+    check_whole("--max-steps", args.max_steps)
+    scene = SceneConfig(object_class=args.object, mesh=None if args.mesh is None else str(args.mesh),
+                        size=check_size(args.size), up=args.up, obstacles=parse_obstacles(args.obstacles),
+                        seed=args.seed)
+    planner = PlannerConfig(args.planner, parse_planner_options(args.option, args.release),
+                            None if args.checkpoint is None else str(args.checkpoint))
+    return Experiment(scene, planner, SensorConfig(parse_camera(args.camera)),
+                      EpisodeConfig(max_steps=args.max_steps, seed=args.seed))
+
+
+def check_whole(flag: str, value, low: int = 0) -> int:
+    if value is not None and value < low:
+        raise ConfigError(f"{flag} must be >= {low}, got {value}")
+    return value
+
+
+def check_size(size):
+    """None, or a positive finite number of metres."""
+    import math
+
+    if size is not None and not (math.isfinite(size) and size > 0):
+        from prednbv.errors import InvalidSceneConfig
+
+        raise InvalidSceneConfig(f"--size must be a positive, finite number of metres, got {size}")
+    return size
+
+
+def parse_camera(text: str) -> tuple[int, int]:
+    """'160x120' -> (160, 120); ConfigError otherwise."""
+    match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", str(text))
+    if not match or min(int(match[1]), int(match[2])) < 1:
+        raise ConfigError(f"--camera must be WIDTHxHEIGHT in pixels, e.g. 160x120, got {text!r}")
+    return int(match[1]), int(match[2])
+
+
+def parse_obstacles(text) -> int | str:
+    """'3' -> 3, 'airport' -> 'airport'; InvalidSceneConfig otherwise."""
+    from prednbv.errors import InvalidSceneConfig
+    from prednbv.scene.build import OBSTACLE_PRESETS
+
+    if str(text) in OBSTACLE_PRESETS:
+        return str(text)
+    if not str(text).isdigit():
+        raise InvalidSceneConfig(f"--obstacles must be a number >= 0 or one of {', '.join(OBSTACLE_PRESETS)}, "
+                                 f"got {text!r}")
+    return int(text)
+
+
+def parse_planner_options(items, release: bool = False) -> tuple[tuple[str, object], ...]:
+    """['revisit_radius=5', 'gain=pixels'] -> (('revisit_radius', 5), ('gain', 'pixels')); values are read as
+    YAML scalars (numbers, none, true/false, words) and type-checked when the planner's options are built."""
+    import yaml
+
+    pairs = [("release", True)] if release else []
+    for item in items:
+        key, sep, value = str(item).partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--option must be KEY=VALUE, e.g. revisit_radius=5, got {item!r}")
+        try:
+            parsed = yaml.safe_load(value) if value.strip() else None
+        except yaml.YAMLError:
+            parsed = value
+        pairs.append((key.strip(), parsed))
+    return tuple(pairs)

@@ -1,0 +1,149 @@
+"""A benchmark: many experiments, each saved as its own episode file, run by local processes or Ray tasks.
+
+Each finished episode is ``OUT/episodes/<object>/<planner>-s<seed>.json`` (:meth:`EpisodeRecord.save`, atomic),
+so a rerun skips what is done; an episode saved with other settings (planner options, camera, view budget, ...)
+is refused rather than silently reused, and an unreadable one (a run killed while writing) is run again.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import NamedTuple
+
+from prednbv.errors import ConfigError, PredNBVError, RecordError
+from prednbv.experiments.config import Experiment, json_equal
+from prednbv.planning.episode import EpisodeRecord
+
+EXECUTORS = ("processes", "ray")
+
+
+class Outcome(NamedTuple):
+    """What running the benchmark's episodes gave: the saved records in experiment order, and failures."""
+
+    records: list[EpisodeRecord]
+    errors: list[str]
+    total: int
+
+
+def episode_path(out: Path, experiment: Experiment) -> Path:
+    return Path(out) / "episodes" / experiment.scene.label / f"{experiment.planner.name}-s{experiment.seed}.json"
+
+
+def run_one(experiment: Experiment) -> tuple[dict | None, str]:
+    """Worker (a local process or a Ray task, anywhere on a cluster): run one episode and return its record as
+    JSON, or None and a one-line error. The driver saves it, so workers need no shared file system."""
+    from prednbv.experiments.runner import run_experiment
+
+    try:
+        return run_experiment(experiment, warn=lambda message: None).to_json(), ""
+    except PredNBVError as exc:
+        return None, f"{experiment.scene.label} {experiment.planner.name} s{experiment.seed}: {exc}"
+
+
+def _save(out: Path, experiment: Experiment, result: tuple[dict | None, str]) -> str:
+    record, error = result
+    path = episode_path(out, experiment)
+    if record is None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.with_suffix(".error.txt").write_text(error + "\n")
+        return error
+    EpisodeRecord.from_json(record).save(path)
+    path.with_suffix(".error.txt").unlink(missing_ok=True)
+    return ""
+
+
+def is_done(out: Path, experiment: Experiment, warn=None) -> bool:
+    """Whether ``experiment``'s episode is saved under ``out``; ConfigError if it was saved with other settings.
+    An unreadable file is reported through ``warn`` and counts as not done (it will be run again)."""
+    path = episode_path(out, experiment)
+    if not path.is_file():
+        return False
+    try:
+        saved = EpisodeRecord.load(path)
+    except RecordError as exc:
+        (warn or _stderr)(f"warning: {exc}: running that episode again")
+        return False
+    wanted = experiment.to_json()
+    if not json_equal(saved.experiment, wanted):
+        raise ConfigError(f"{path} was run with other settings ({_difference(saved.experiment, wanted)}); "
+                          "use another --out for other settings")
+    return True
+
+
+def _difference(saved: dict, wanted: dict, prefix: str = "") -> str:
+    """The first field where two experiment dicts differ, as 'field: saved -> wanted'."""
+    for key in sorted(set(saved) | set(wanted)):
+        a, b = saved.get(key), wanted.get(key)
+        if isinstance(a, dict) and isinstance(b, dict):
+            if not json_equal(a, b):
+                return _difference(a, b, f"{prefix}{key}.")
+        elif not json_equal({"v": a}, {"v": b}):
+            return f"{prefix}{key}: {a!r} saved, {b!r} asked for"
+    return "none"
+
+
+def run_benchmark(experiments: list[Experiment], out, executor: str = "processes", jobs: int = 1,
+                  address: str | None = None, warn=None) -> Outcome:
+    """Run every experiment whose episode is not saved under ``out`` (with a progress bar), then load them all.
+
+    executor : 'processes' (``jobs`` local processes; 1 runs in this process) or 'ray' (Ray tasks on the cluster
+        at ``address``, or a local Ray instance when None).
+    """
+    from tqdm import tqdm
+
+    if executor not in EXECUTORS:
+        raise ConfigError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+    if isinstance(jobs, bool) or int(jobs) != jobs or jobs < 1:
+        raise ConfigError(f"--jobs must be a whole number >= 1, got {jobs!r}")
+    out = Path(out)
+    todo = [e for e in experiments if not is_done(out, e, warn)]
+    bar = tqdm(total=len(experiments), initial=len(experiments) - len(todo), desc="episodes", unit="ep",
+               file=sys.stderr, dynamic_ncols=True)
+    errors = []
+    for experiment, result in (_ray_map(todo, address) if executor == "ray" else _process_map(todo, jobs)):
+        errors.append(_save(out, experiment, result))
+        bar.update()
+    bar.close()
+    paths = [episode_path(out, e) for e in experiments]
+    return Outcome([EpisodeRecord.load(p) for p in paths if p.is_file()], [e for e in errors if e], len(experiments))
+
+
+def _init_worker() -> None:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    os.environ.setdefault("EGL_PLATFORM", "surfaceless")
+
+
+def _process_map(todo: list[Experiment], jobs: int):
+    """Yield (experiment, result of :func:`run_one`) as each finishes, ``jobs`` processes at a time."""
+    if jobs == 1 or len(todo) <= 1:
+        yield from ((e, run_one(e)) for e in todo)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(min(jobs, len(todo)), mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_init_worker) as pool:
+        futures = {pool.submit(run_one, e): e for e in todo}
+        yield from ((futures[f], f.result()) for f in as_completed(futures))
+
+
+def _ray_map(todo: list[Experiment], address: str | None):
+    """Yield (experiment, result of :func:`run_one`) as each Ray task finishes (one CPU per task)."""
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError("--executor ray needs Ray: pip install 'prednbv[ray]'") from None
+    if not ray.is_initialized():
+        ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": {"OMP_NUM_THREADS": "1", "EGL_PLATFORM": "surfaceless"}})
+    task = ray.remote(num_cpus=1)(run_one)
+    pending = {task.remote(e): e for e in todo}
+    while pending:
+        done, _ = ray.wait(list(pending), num_returns=1)
+        yield pending.pop(done[0]), ray.get(done[0])
+
+
+def _stderr(message: str) -> None:
+    print(message, file=sys.stderr)

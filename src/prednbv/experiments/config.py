@@ -1,0 +1,222 @@
+"""Typed experiment configs: what one NBV episode runs with (scene, sensor, planner and its options, episode).
+
+An :class:`Experiment` holds everything a worker process (or a Ray task) needs to rebuild the episode, is JSON
+round-trippable (results record it, and a benchmark refuses to resume episodes run with another one), and is
+built by :mod:`prednbv.experiments.presets` or by hand:
+
+>>> exp = Experiment(SceneConfig(object_class="rocket", size=10.0), PlannerConfig("frontier"))
+"""
+
+from __future__ import annotations
+
+import numbers
+import types
+import typing
+from dataclasses import asdict, dataclass, field, fields, replace
+
+import numpy as np
+
+from prednbv.errors import ConfigError, InvalidSceneConfig
+from prednbv.planning.episode import EpisodeConfig
+
+DEFAULT_CAMERA = (320, 240)
+"""Depth-camera resolution of run, benchmark and demo (90° FOV): fine enough that one view samples every voxel it
+sees, and an episode takes seconds on 2 cores."""
+
+
+def _whole(name: str, value, low: int = 0) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        raise ConfigError(f"{name} must be a whole number >= {low}, got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """The world of an episode: one target (a procedural class or a mesh file) and its obstacles."""
+
+    object_class: str | None = None
+    """A procedural class (:data:`prednbv.objects.CLASSES`); exactly one of it and ``mesh``."""
+    mesh: str | None = None
+    """A mesh file (OBJ, PLY, STL, OFF, GLB/GLTF) or a ShapeNetCore model folder."""
+    size: float | None = None
+    """Rescale the target so its largest side is this many metres (None: as generated / as in the file)."""
+    up: str = "z"
+    """Which axis of the mesh file is up ('x', 'y' or 'z')."""
+    obstacles: int | str = 0
+    """Number of random obstacles around the target, or a preset name ('airport': hangar + control tower)."""
+    seed: int = 0
+    """Seed of the object instance and the obstacle layout."""
+    name: str | None = None
+    """The object instance's name in tables (None: ``<class>-<seed>`` or the mesh file's stem)."""
+    category: str | None = None
+    """The class it counts under in tables (None: ``object_class``, or 'mesh')."""
+
+    def __post_init__(self):
+        from prednbv.scene.build import OBSTACLE_PRESETS
+
+        if (self.object_class is None) == (self.mesh is None):
+            raise InvalidSceneConfig("give exactly one of an object class and a mesh file")
+        if self.up not in ("x", "y", "z"):
+            raise InvalidSceneConfig(f"up must be 'x', 'y' or 'z', got {self.up!r}")
+        if isinstance(self.obstacles, str) and self.obstacles not in OBSTACLE_PRESETS:
+            raise InvalidSceneConfig(f"obstacles must be a number >= 0 or one of {', '.join(OBSTACLE_PRESETS)}, "
+                                     f"got {self.obstacles!r}")
+        if not isinstance(self.obstacles, str):
+            _whole("obstacles", self.obstacles)
+        _whole("scene seed", self.seed)
+
+    @property
+    def label(self) -> str:
+        """The name tables use."""
+        if self.name:
+            return self.name
+        if self.object_class is not None:
+            return f"{self.object_class}-{self.seed}"
+        from pathlib import Path
+
+        return Path(self.mesh).stem
+
+    @property
+    def group(self) -> str:
+        """The class tables group it under."""
+        return self.category or self.object_class or "mesh"
+
+    def build(self):
+        """The :class:`~prednbv.scene.scene.Scene`."""
+        from prednbv.scene.build import make_scene
+
+        return make_scene(object_class=self.object_class, mesh=self.mesh, size=self.size, up=self.up,
+                          obstacles=self.obstacles, seed=self.seed, name=self.label)
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """The robot's depth camera (a pinhole, z-depth, optical frame)."""
+
+    camera: tuple[int, int] = DEFAULT_CAMERA
+    """Resolution (width, height) in pixels."""
+    fov: float = 90.0
+    """Horizontal field of view in degrees."""
+
+    def __post_init__(self):
+        if len(self.camera) != 2:
+            raise ConfigError(f"camera must be (width, height) in pixels, got {self.camera!r}")
+        object.__setattr__(self, "camera", tuple(_whole("camera width and height", v, 1) for v in self.camera))
+        if not (np.isfinite(self.fov) and 0 < self.fov < 180):
+            raise ConfigError(f"fov must be in (0, 180) degrees, got {self.fov!r}")
+
+    def build(self):
+        from prednbv.sensors import DepthCamera
+
+        return DepthCamera(*self.camera, fov_deg=self.fov)
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Which planner, its options and its completer."""
+
+    name: str = "prednbv"
+    """One of :data:`prednbv.planning.PLANNERS`."""
+    options: tuple[tuple[str, object], ...] = ()
+    """Fields of the planner's options dataclass (:func:`prednbv.planning.options_class`) as (name, value) pairs;
+    a leading ('release', True) starts from the authors' release settings."""
+    checkpoint: str | None = None
+    """A PoinTr checkpoint for the ``prednbv`` planner (None: the shipped PoinTr-C)."""
+
+    def __post_init__(self):
+        from prednbv.planning import PLANNERS
+
+        if self.name not in PLANNERS:
+            raise ConfigError(f"unknown planner {self.name!r}; choose one of {', '.join(PLANNERS)}")
+        object.__setattr__(self, "options", tuple((str(k), v) for k, v in self.options))
+        self.built_options()
+
+    def built_options(self):
+        """The options dataclass instance (None for planners without options); ConfigError for a bad field."""
+        from prednbv.planning import options_class
+
+        return build_options(options_class(self.name), self.options, self.name)
+
+
+def build_options(cls, pairs, planner: str = "planner"):
+    """``cls`` (an options dataclass) built from (name, value) ``pairs``, each value type-checked against the
+    field's annotation; ``('release', True)`` starts from ``cls.release()``. None when ``cls`` is None."""
+    values = dict(pairs)
+    release = values.pop("release", False)
+    if cls is None:
+        if values or release:
+            raise ConfigError(f"planner {planner} takes no options, got {', '.join(dict(pairs))}")
+        return None
+    hints = typing.get_type_hints(cls)
+    known = [f.name for f in fields(cls)]
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise ConfigError(f"unknown planner option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    base = cls.release() if release is True else cls()
+    return replace(base, **{k: _typed(cls.__name__, k, v, hints[k]) for k, v in values.items()})
+
+
+def _typed(owner: str, name: str, value, hint):
+    """``value`` if it fits the annotation ``hint`` (ints pass for floats); ConfigError otherwise."""
+    allowed = typing.get_args(hint) if typing.get_origin(hint) in (typing.Union, types.UnionType) else (hint,)
+    for kind in allowed:
+        if kind is type(None) and value is None:
+            return None
+        if kind is bool and isinstance(value, bool):
+            return value
+        if kind is int and isinstance(value, numbers.Integral) and not isinstance(value, bool):
+            return int(value)
+        if kind is float and isinstance(value, numbers.Real) and not isinstance(value, bool):
+            return float(value)
+        if kind is str and isinstance(value, str):
+            return value
+    names = " or ".join("none" if k is type(None) else k.__name__ for k in allowed)
+    raise ConfigError(f"{owner}.{name} must be {names}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One NBV episode, fully described."""
+
+    scene: SceneConfig
+    """The world."""
+    planner: PlannerConfig = PlannerConfig()
+    """Who picks the views."""
+    sensor: SensorConfig = SensorConfig()
+    """What captures them."""
+    episode: EpisodeConfig = field(default_factory=EpisodeConfig)
+    """How the episode runs (view budget, stop rule, map resolution, seed, ...)."""
+
+    @property
+    def seed(self) -> int:
+        return self.episode.seed
+
+    def to_json(self) -> dict:
+        return {"scene": asdict(self.scene), "planner": {**asdict(self.planner), "options": dict(self.planner.options)},
+                "sensor": {**asdict(self.sensor), "camera": list(self.sensor.camera)},
+                "episode": self.episode.to_json()}
+
+    @classmethod
+    def from_json(cls, data: dict) -> Experiment:
+        planner = dict(data["planner"])
+        planner["options"] = tuple(planner.get("options", {}).items())
+        return cls(SceneConfig(**data["scene"]), PlannerConfig(**planner),
+                   SensorConfig(**{**data["sensor"], "camera": tuple(data["sensor"]["camera"])}),
+                   EpisodeConfig.from_json(data["episode"]))
+
+    def with_episode(self, **changes) -> Experiment:
+        """A copy whose :class:`EpisodeConfig` has ``changes``."""
+        return replace(self, episode=replace(self.episode, **changes))
+
+
+def json_equal(a: dict, b: dict) -> bool:
+    """Whether two ``to_json`` dicts describe the same experiment (floats compared exactly, arrays by value)."""
+    return _canon(a) == _canon(b)
+
+
+def _canon(value):
+    if isinstance(value, dict):
+        return {k: _canon(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_canon(v) for v in value]
+    return value

@@ -1,0 +1,52 @@
+"""Running experiments: build the scene, sensor and planner of an :class:`~prednbv.experiments.config.Experiment`,
+fly the episode, and return its typed :class:`~prednbv.planning.episode.EpisodeRecord`."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from prednbv.experiments.config import Experiment
+from prednbv.planning.episode import EpisodeRecord, run_episode
+
+COMPLETERS = {"observed": "observed cloud", "oracle": "true surface", "offline": "true surface"}
+"""What each planner predicts with, when it is not a completer (``prednbv``'s is the loaded checkpoint)."""
+
+
+class EpisodeSetup(NamedTuple):
+    """What one episode runs with: a Scene, a Planner, a Sensor, the EpisodeConfig and the completer's name."""
+
+    scene: object
+    planner: object
+    sensor: object
+    config: object
+    completer: str
+
+
+def build(experiment: Experiment, warn=None) -> EpisodeSetup:
+    """The scene, planner, sensor and episode config of ``experiment``; ``warn`` gets one-line warnings."""
+    from prednbv.planning import make_planner
+
+    scene = experiment.scene.build()
+    completer, description = None, COMPLETERS.get(experiment.planner.name, "none")
+    if experiment.planner.name == "prednbv":
+        from prednbv.completion.shipped import default_completer
+
+        completer, description = default_completer(experiment.planner.checkpoint, warn=warn)
+    planner = make_planner(experiment.planner.name, completer=completer, scene=scene,
+                           options=experiment.planner.built_options(),
+                           surface_samples=experiment.episode.surface_samples)
+    return EpisodeSetup(scene, planner, experiment.sensor.build(), experiment.episode, description)
+
+
+def fly(experiment: Experiment, setup: EpisodeSetup) -> EpisodeRecord:
+    """Run the episode of ``setup`` (built from ``experiment``); the record carries the object's name and class,
+    the completer and the experiment."""
+    record = run_episode(setup.scene, setup.planner, setup.sensor, setup.config)
+    record.object_name, record.object_class = experiment.scene.label, experiment.scene.group
+    record.completer, record.experiment = setup.completer, experiment.to_json()
+    return record
+
+
+def run_experiment(experiment: Experiment, warn=None) -> EpisodeRecord:
+    """Build and fly ``experiment``'s episode (:func:`build`, :func:`fly`)."""
+    return fly(experiment, build(experiment, warn))

@@ -1,0 +1,85 @@
+"""Typed experiment configs, the suite registry, the runner and the executors (local processes and Ray)."""
+
+import subprocess
+import sys
+
+import pytest
+
+from prednbv.errors import ConfigError, InvalidSceneConfig
+from prednbv.experiments import SUITES, Experiment, PlannerConfig, SceneConfig, SensorConfig, run_suite, suite
+from prednbv.experiments.config import build_options
+from prednbv.planning.episode import EpisodeConfig
+from prednbv.planning.prednbv_planner import PredNBVOptions
+
+
+def test_an_experiment_round_trips_through_json():
+    exp = Experiment(SceneConfig(object_class="rocket", size=10.0, obstacles="airport", seed=3),
+                     PlannerConfig("oracle", (("release", True), ("tau", 0.8))), SensorConfig((64, 48), 70.0),
+                     EpisodeConfig(max_steps=4, seed=2))
+    back = Experiment.from_json(exp.to_json())
+    assert back == exp or back.to_json() == exp.to_json()
+    assert back.planner.built_options() == PredNBVOptions.release().__class__(**{
+        **PredNBVOptions.release().__dict__, "tau": 0.8})
+
+
+@pytest.mark.parametrize("pairs, message", [
+    ((("tau", "abc"),), "PredNBVOptions.tau must be float or none, got 'abc'"),
+    ((("tau", True),), "PredNBVOptions.tau must be float or none, got True"),
+    ((("hpr_points", 1000.5),), "PredNBVOptions.hpr_points must be int or none, got 1000.5"),
+    ((("prediction_obstacles", "maybe"),), "prediction_obstacles must be bool, got 'maybe'"),
+    ((("speed", 3),), "unknown planner option(s) speed"),
+])
+def test_options_are_type_checked(pairs, message):
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")):
+        build_options(PredNBVOptions, pairs)
+
+
+def test_ints_pass_for_floats_and_none_for_optionals():
+    options = build_options(PredNBVOptions, (("revisit_radius", 5), ("hpr_points", None)))
+    assert options.revisit_radius == 5.0 and isinstance(options.revisit_radius, float) and options.hpr_points is None
+
+
+@pytest.mark.parametrize("kwargs, error", [
+    (dict(), InvalidSceneConfig), (dict(object_class="rocket", mesh="a.obj"), InvalidSceneConfig),
+    (dict(object_class="rocket", obstacles="many"), InvalidSceneConfig),
+    (dict(object_class="rocket", seed=-1), ConfigError), (dict(object_class="rocket", up="w"), InvalidSceneConfig),
+])
+def test_bad_scenes_are_refused_at_construction(kwargs, error):
+    with pytest.raises(error):
+        SceneConfig(**kwargs)
+
+
+def test_episode_config_refuses_a_negative_seed():
+    with pytest.raises(ConfigError, match="seed must be a whole number >= 0, got -1"):
+        EpisodeConfig(seed=-1)
+
+
+def test_suites_expand_objects_then_seeds_then_planners():
+    assert {"demo", "paper20", "real-dev", "tiny"} <= set(SUITES)
+    runs = suite("tiny").experiments(["random", "frontier"], seeds=2, options=(("tau", 0.5),))
+    assert [(e.scene.label, e.seed, e.planner.name) for e in runs[:4]] == [
+        ("rocket-0", 0, "random"), ("rocket-0", 0, "frontier"), ("rocket-0", 1, "random"), ("rocket-0", 1, "frontier")]
+    assert all(e.planner.options == () for e in runs)  # options only reach the planners that take them
+    assert len(suite("paper20").scenes()) == 20
+    with pytest.raises(ConfigError, match="unknown suite 'paper21'"):
+        suite("paper21")
+
+
+def test_a_preset_runs_from_python_in_three_lines(tmp_path):
+    outcome = run_suite("tiny", out=tmp_path / "tiny", planners=["random"], max_steps=1)
+    assert len(outcome.records) == outcome.total == 2 and not outcome.errors
+    assert "| random | 2 |" in outcome.markdown and (tmp_path / "tiny" / "planners.csv").is_file()
+
+
+@pytest.mark.slow
+def test_ray_gives_the_same_table_as_local_processes(tmp_path):
+    """A real local Ray instance (in its own process, as a user's script would start it)."""
+    pytest.importorskip("ray")
+    common = ["benchmark", "--suite", "tiny", "--planners", "frontier", "oracle", "--max-steps", "1"]
+    local = [sys.executable, "-m", "prednbv.cli", *common, "--jobs", "2", "--out", str(tmp_path / "local")]
+    ray = [sys.executable, "-m", "prednbv.cli", *common, "--executor", "ray", "--out", str(tmp_path / "ray")]
+    for argv in (local, ray):
+        proc = subprocess.run(argv, capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+    table = (tmp_path / "local" / "table2_oracle.csv").read_text()
+    assert table == (tmp_path / "ray" / "table2_oracle.csv").read_text() and "mean of 2" in table
