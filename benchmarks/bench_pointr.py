@@ -3,9 +3,11 @@
 FPS and kNN are timed by replaying, on the same tensors, every call the forward makes to them (recorded during one
 warm forward). Figures are medians of REPEATS runs after WARMUP runs, all in this process.
 
-    .venv/bin/python benchmarks/bench_pointr.py
+    .venv/bin/python benchmarks/bench_pointr.py            # everything
+    .venv/bin/python benchmarks/bench_pointr.py --knn      # only the kNN backends table
 """
 
+import argparse
 import statistics
 import time
 
@@ -13,8 +15,9 @@ import numpy as np
 import torch
 
 import prednbv.completion.pointr as pointr_mod
+from prednbv.completion.completer import normalise, resample
 from prednbv.completion.losses import chamfer_l1
-from prednbv.completion.ops import furthest_point_sample
+from prednbv.completion.ops import furthest_point_sample, knn_point
 from prednbv.completion.pointr import build_pointr, count_parameters
 
 WARMUP, REPEATS = 3, 7
@@ -107,6 +110,40 @@ def bench_fps_backends():
     return numpy_s, torch_s
 
 
+def partial_view_cloud(num_input=2048, resolution=(160, 120)):
+    """A depth-camera view of a procedural airplane, normalised and resampled as PoinTrCompleter does."""
+    from prednbv.geometry import look_at
+    from prednbv.scene.build import make_scene
+    from prednbv.sensors import DepthCamera
+
+    scene = make_scene("airplane", seed=0)
+    eye = scene.target_center + 2.0 * scene.target_radius * np.array([1.0, 0.5, 0.4])
+    frame = DepthCamera(*resolution, fov_deg=60, max_range=1e4).capture(scene, look_at(eye, scene.target_center))
+    points = frame.target_points
+    return len(points), torch.from_numpy(resample(normalise(points)[0], num_input))[None]
+
+
+def bench_knn_backends():
+    """Grouper-sized self-kNN (2048 x 2048, k = 16): dense top-k vs the k-d tree path, on three inputs."""
+    many, fps_cloud = partial_view_cloud()
+    few, tiled_cloud = partial_view_cloud(resolution=(48, 36))
+    inputs = {"unit sphere": unit_sphere_cloud(2048),
+              f"camera view, {many} points FPS'd to 2048": fps_cloud,
+              f"camera view, {few} points tiled to 2048": tiled_cloud}
+    rows = []
+    for name, xyz in inputs.items():
+        times = {b: median_time(lambda b=b, x=xyz: knn_point(16, x, x, backend=b)) for b in ("dense", "kdtree")}
+        rows.append((name, times["dense"], times["kdtree"]))
+    return rows
+
+
+def print_knn_table():
+    print("| self-kNN 2048 x 2048, k = 16, batch 1 | dense (ms) | kdtree (ms, CPU default) | speed-up |")
+    print("|---|---|---|---|")
+    for name, dense_s, kd_s in bench_knn_backends():
+        print(f"| {name} | {dense_s * 1e3:.1f} | {kd_s * 1e3:.1f} | {dense_s / kd_s:.2f}x |")
+
+
 def bench_train_step(name, batch=4, gt_points=8192):
     model = build_pointr(name, seed=0).train()
     opt = torch.optim.AdamW(model.parameters(), lr=5e-4, weight_decay=5e-4)
@@ -126,8 +163,14 @@ def bench_train_step(name, batch=4, gt_points=8192):
 
 
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--knn", action="store_true", help="only the kNN backends table")
+    args = parser.parse_args()
     # One intra-op thread: on a shared 2-core machine, a second OpenMP thread mostly waits for a busy core.
     torch.set_num_threads(THREADS)
+    if args.knn:
+        print_knn_table()
+        return
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, batch 1, 2048 input points, float32, "
           f"median of {REPEATS} after {WARMUP} warm-up runs; the share is the median of per-run ratios\n")
     print("| config | params total | params used | forward (ms) | grouper | encoder | query | decoder | fold "
@@ -145,7 +188,8 @@ def main():
     print("\n| FPS 2048 -> 512, batch 1 | ms | ratio torch/numpy |")
     print("|---|---|---|")
     print(f"| numpy backend (CPU default) | {numpy_s * 1e3:.1f} | {torch_s / numpy_s:.2f} |")
-    print(f"| torch backend (GPU default) | {torch_s * 1e3:.1f} | 1.00 |")
+    print(f"| torch backend (GPU default) | {torch_s * 1e3:.1f} | 1.00 |\n")
+    print_knn_table()
     print("\n| training step (forward, Chamfer-L1 coarse+fine vs 8192 gt points, backward, AdamW) | samples/s |")
     print("|---|---|")
     for threads in (1, 2):

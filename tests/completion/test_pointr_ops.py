@@ -5,6 +5,7 @@ import pytest
 import torch
 from pointr_reference import naive_fps
 
+from prednbv.completion import ops
 from prednbv.completion.ops import (
     fps,
     furthest_point_sample,
@@ -131,12 +132,87 @@ def test_fps_and_knn_on_cuda_match_cpu(clouds):
     torch.testing.assert_close(on_gpu.dist2.cpu(), on_cpu.dist2)
 
 
+def assert_kdtree_is_dense(k, ref, query):
+    """Same sets as dense top-k; same order too where dense topk sorts (Nk >= 64 k) and the BLAS is MKL."""
+    dense = knn_point(k, ref, query, backend="dense")
+    fast = knn_point(k, ref, query, backend="kdtree")
+    assert torch.equal(fast.sort(-1).values, dense.sort(-1).values)
+    if ref.shape[1] >= ops.TOPK_PARTIAL_SORT_RATIO * k and torch.backends.mkl.is_available():
+        assert torch.equal(fast, dense)
+
+
+def unit_sphere(rng, shape):
+    pts = rng.normal(size=shape)
+    return torch.from_numpy((pts / np.linalg.norm(pts, axis=-1, keepdims=True)).astype(np.float32))
+
+
 @pytest.mark.parametrize("nq", [2048, 512])
 def test_kdtree_knn_gives_the_dense_sets(nq):
-    rng = np.random.default_rng(8)
-    pts = rng.normal(size=(2, 2048, 3))
-    ref = torch.from_numpy((pts / np.linalg.norm(pts, axis=-1, keepdims=True)).astype(np.float32))
+    ref = unit_sphere(np.random.default_rng(8), (2, 2048, 3))
     query = ref[:, :nq]
-    dense = knn_point(16, ref, query, backend="dense").sort(-1).values
-    assert torch.equal(knn_point(16, ref, query, backend="kdtree").sort(-1).values, dense)
-    assert torch.equal(knn_point(16, ref, query).sort(-1).values, dense)  # the CPU default
+    assert_kdtree_is_dense(16, ref, query)
+    assert torch.equal(knn_point(16, ref, query), knn_point(16, ref, query, backend="dense"))  # the CPU default
+
+
+def lattice(n, spacing=0.1, offset=(0.0, 0.0, 0.0)):
+    """(1, n³, 3) float32 grid points: exact distance ties everywhere."""
+    g = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3) * spacing + offset
+    return torch.from_numpy(g.astype(np.float32))[None]
+
+
+def rings(rng, centres=48, per_ring=24, radius=0.05):
+    """Each centre with a ring of points around it: equal exact distances that float32 rounds apart (near-ties)."""
+    c = rng.uniform(-1, 1, size=(centres, 1, 3))
+    angle = np.linspace(0, 2 * np.pi, per_ring, endpoint=False)
+    ring = radius * np.stack([np.cos(angle), np.sin(angle), np.zeros_like(angle)], -1)
+    pts = np.concatenate([c, c + ring], axis=1).reshape(1, -1, 3)
+    return torch.from_numpy(pts.astype(np.float32))
+
+
+def near_tie_inputs():
+    rng = np.random.default_rng(11)
+    base = unit_sphere(rng, (1, 1500, 3))
+    duplicated = torch.cat([base, base[:, rng.choice(1500, 548)]], 1)[:, rng.permutation(2048)]
+    jitter = torch.from_numpy(rng.normal(scale=1e-7, size=(1, 13**3, 3)).astype(np.float32))
+    return {
+        "duplicated points": duplicated,
+        "tiled 5x (as PoinTrCompleter pads small clouds)": base[:, np.resize(np.arange(410), 2048)],
+        "lattice": lattice(13),
+        "lattice far from the origin": lattice(13, offset=(40.0, -25.0, 10.0)),
+        "lattice with ulp-scale jitter": lattice(13, offset=(3.0, 1.0, -2.0)) + jitter,
+        "equal-distance rings": rings(rng),
+    }
+
+
+@pytest.mark.parametrize("name", list(near_tie_inputs()))
+@pytest.mark.parametrize("k", [8, 16])
+def test_kdtree_knn_equals_dense_on_near_ties(name, k):
+    ref = near_tie_inputs()[name]
+    assert_kdtree_is_dense(k, ref, ref)
+    assert_kdtree_is_dense(k, ref, ref[:, ::3].contiguous())
+
+
+def test_near_ties_take_dense_rows_and_need_the_bound(monkeypatch):
+    """The lattice queries go through the dense fallback; with no rounding bound the sets would differ."""
+    ref = lattice(13)
+    ref = ref + torch.from_numpy(np.random.default_rng(3).normal(scale=1e-5, size=ref.shape).astype(np.float32))
+    calls = []
+    rows_fn = ops._knn_dense_rows
+    monkeypatch.setattr(ops, "_knn_dense_rows", lambda k, r, q, rows: calls.append(len(rows)) or rows_fn(k, r, q, rows))
+    assert_kdtree_is_dense(16, ref, ref)
+    assert calls and 0 < calls[0] < ref.shape[1]  # some rows, not all: the tree path did run
+    monkeypatch.setattr(ops, "KNN_TIE_ULPS", 0)  # only exact-distance ties redone
+    dense = knn_point(16, ref, ref, backend="dense").sort(-1).values
+    assert not torch.equal(knn_point(16, ref, ref, backend="kdtree").sort(-1).values, dense)
+
+
+def test_kdtree_knn_edge_cases():
+    ref = unit_sphere(np.random.default_rng(12), (2, 40, 3))
+    assert_kdtree_is_dense(40, ref, ref)  # every point a neighbour
+    bad = ref.clone()
+    bad[0, 5] = float("nan")  # no distance bound: the dense computation decides, as it does officially
+    fast, dense = knn_point(4, bad, bad, backend="kdtree"), knn_point(4, bad, bad, backend="dense")
+    assert torch.equal(fast[0], dense[0]) and torch.equal(fast[1].sort(-1).values, dense[1].sort(-1).values)
+    double = ref.double()
+    assert torch.equal(knn_point(4, double, double, backend="kdtree").sort(-1).values,
+                       knn_point(4, double, double, backend="dense").sort(-1).values)

@@ -9,8 +9,8 @@ device-agnostic torch code that reproduces their results:
   float32 direct differences ``(x - px)² + (y - py)² + (z - pz)²`` summed in that order, and the next pick is the
   arg-max of the running minimum distance (lowest index on exact ties).
 - :func:`square_distance`, :func:`knn_point` and :func:`get_knn_index` are the kNN helpers of the model, ranking
-  neighbours by the ``-2·a·bᵀ + |a|² + |b|²`` form the official code uses (on CPU, large problems first pick
-  candidates with a k-d tree).
+  neighbours by the ``-2·a·bᵀ + |a|² + |b|²`` form the official code uses (on CPU, large problems use k-d trees
+  with a rounding-error bound, and the dense computation for the queries where a tie is possible: the same sets).
 - :func:`nearest_neighbour` gives the Chamfer op's squared nearest-neighbour distances in both directions (k-d trees
   on CPU, chunked matmul form elsewhere, so memory stays bounded), with gradients flowing through the nearest pairs
   only (the CUDA op's semantics).
@@ -164,11 +164,18 @@ def square_distance(src: torch.Tensor, dst: torch.Tensor) -> torch.Tensor:
     return dist
 
 
-#: Extra k-d tree candidates per query beyond k, re-ranked by the official distance form.
-KNN_CANDIDATE_MARGIN = 8
-
 #: Above this many query-reference pairs, CPU kNN pre-selects candidates with a k-d tree (see :func:`knn_point`).
 KNN_DENSE_MAX_PAIRS = 2**17
+
+#: torch's CPU ``topk`` returns the k smallest of n in ascending order (``std::partial_sort``) when
+#: ``n >= TOPK_PARTIAL_SORT_RATIO * k``, and in ``std::nth_element``'s order otherwise. The k-d tree path is the CPU
+#: default only in the first regime, where it can reproduce the dense order too.
+TOPK_PARTIAL_SORT_RATIO = 64
+
+#: Bound on ``|float32 official form - exact squared distance|``, in units of ``u · (|q| + max|p|)²`` (u the unit
+#: roundoff of the dtype). A rounding-error analysis of ``-2·q·p + |q|² + |p|²`` (any summation order, with or
+#: without FMA) gives about 5; 8 leaves room.
+KNN_TIE_ULPS = 8
 
 
 def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor, backend: str | None = None) -> torch.Tensor:
@@ -177,11 +184,16 @@ def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor, backend: str | N
     Neighbours are ranked by the official :func:`square_distance` values and chosen by ``topk``. Backends:
 
     - ``"dense"``: the whole (B, Nq, Nk) matrix, then ``topk`` -- the official computation, any device.
-    - ``"kdtree"`` (the CPU default above ``KNN_DENSE_MAX_PAIRS`` pairs): scipy k-d trees pick the ``k + 8`` truly
-      nearest candidates, which are then ranked by the same ``-2·a·b + |a|² + |b|²`` form and cut to ``k``. The set
-      equals the dense one unless float32 rounding moved a point across 8 ranks (not seen in tests); like two BLAS
-      libraries, the two may break exact or sub-ulp ties differently. About 3x faster for the grouper's
-      2048x2048 self-kNN on CPU.
+    - ``"kdtree"``: the dense backend's neighbour sets without the dense matrix. scipy k-d trees find each query's
+      ``k + 1`` nearest points exactly (float64); where the gap between the k-th and (k+1)-th exceeds twice the
+      rounding-error bound of the official float32 form (:data:`KNN_TIE_ULPS`), no other point can rank into the
+      dense top-k, so the set is the dense one. Queries where a tie is possible (duplicated points, lattices,
+      equal-distance shells), and those whose chosen neighbours tie exactly in the official form, take the dense
+      computation, row by row. The k are returned in ascending official-form order, the order of the dense
+      backend when ``Nk >= TOPK_PARTIAL_SORT_RATIO · k`` on a BLAS that sums the 3 coordinates as an FMA chain
+      (MKL, as measured); elsewhere only the order within the k may differ.
+      It is the CPU default for float32 above ``KNN_DENSE_MAX_PAIRS`` pairs in that regime (the grouper's
+      2048 x 2048 self-kNN, where it is several times faster; ``benchmarks/bench_pointr.py --knn``).
 
     Parameters
     ----------
@@ -196,33 +208,123 @@ def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor, backend: str | N
     -------
     (B, Nq, k) int64 tensor, in no particular order within the k (every consumer max-pools over them).
     """
-    if backend is None:
-        large = xyz.shape[1] * new_xyz.shape[1] > KNN_DENSE_MAX_PAIRS and xyz.shape[1] > 2 * k
-        backend = "kdtree" if xyz.device.type == "cpu" and large else "dense"
+    backend = backend or _default_knn_backend(k, xyz, new_xyz)
     if backend == "dense":
-        return torch.topk(square_distance(new_xyz, xyz), k, dim=-1, largest=False, sorted=False).indices
+        return _knn_dense(k, xyz, new_xyz)
     if backend == "kdtree":
         return _knn_kdtree(k, xyz, new_xyz)
     raise ValueError(f"unknown kNN backend {backend!r}; expected 'dense' or 'kdtree'")
 
 
+def _default_knn_backend(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor) -> str:
+    """``"kdtree"`` for large float32 CPU problems in topk's sorted regime, else ``"dense"``."""
+    num_k = xyz.shape[1]
+    large = num_k * new_xyz.shape[1] > KNN_DENSE_MAX_PAIRS and num_k >= TOPK_PARTIAL_SORT_RATIO * k
+    cpu_float32 = xyz.device.type == "cpu" and xyz.dtype == new_xyz.dtype == torch.float32
+    return "kdtree" if large and cpu_float32 else "dense"
+
+
+def _knn_dense(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor) -> torch.Tensor:
+    """The official computation: ``topk`` of the whole (B, Nq, Nk) matrix."""
+    return torch.topk(square_distance(new_xyz, xyz), k, dim=-1, largest=False, sorted=False).indices
+
+
 @torch.no_grad()
 def _knn_kdtree(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor) -> torch.Tensor:
-    """k-d tree candidates (k + margin per query), re-ranked by the official distance form."""
+    """The dense backend's sets via exact k-d tree neighbours, dense rows where a tie is possible (see knn_point)."""
+    ref, query = xyz.detach(), new_xyz.detach()
+    if k >= ref.shape[1]:  # every point is a neighbour: nothing to gain
+        return _knn_dense(k, ref, query)
+    return torch.stack([_knn_kdtree_sample(k, r, q) for r, q in zip(ref, query, strict=True)])
+
+
+def _knn_kdtree_sample(k: int, ref: torch.Tensor, query: torch.Tensor) -> torch.Tensor:
+    """One sample: (Nk, 3) references, (Nq, 3) queries -> (Nq, k) int64, the dense sets; needs k < Nk."""
     from scipy.spatial import cKDTree
 
-    num_cand = min(k + KNN_CANDIDATE_MARGIN, xyz.shape[1])
-    ref64, query64 = xyz.detach().double().cpu().numpy(), new_xyz.detach().double().cpu().numpy()
-    cand = np.stack([cKDTree(r).query(q, k=num_cand, workers=-1)[1] for r, q in zip(ref64, query64, strict=True)])
-    cand = torch.from_numpy(cand.astype(np.int64)).to(xyz.device)  # (B, Nq, 2k)
-    ref = xyz.detach().to(torch.float32)
-    query = new_xyz.detach().to(torch.float32)
-    pts = gather_points(ref, cand.reshape(cand.shape[0], -1)).view(*cand.shape, 3)  # (B, Nq, 2k, 3)
-    dist = -2 * (query.unsqueeze(2) * pts).sum(-1)
-    dist += torch.sum(query**2, -1).unsqueeze(-1)
-    dist += torch.sum(pts**2, -1)
-    best = torch.topk(dist, k, dim=-1, largest=False, sorted=False).indices
-    return torch.gather(cand, 2, best)
+    ref64, query64 = ref.cpu().double().numpy(), query.cpu().double().numpy()
+    if not _tree_pays(ref64, query64):
+        return _knn_dense(k, ref[None], query[None])[0]
+    dist, cand = cKDTree(ref64).query(query64, k=k + 1, workers=-1)  # (Nq, k + 1), exact, ascending
+    gap = np.diff(dist * dist, axis=1)  # (Nq, k) gaps between consecutive exact squared distances
+    slack = 2 * _rounding_bound(ref64, query64, ref.dtype)[:, None]  # official values may be this close to swap
+    redo = gap[:, -1] <= slack[:, 0]  # the (k+1)-th or a farther point may rank in: the set is not certain
+    idx = cand[:, :k]
+    unsure = np.flatnonzero((gap[:, :-1] <= slack).any(1) & ~redo)  # set certain, order within it not
+    idx[unsure], tied = _official_order(ref, query[torch.from_numpy(unsure)], idx[unsure])
+    redo[unsure[tied]] = True
+    idx = torch.from_numpy(idx).to(ref.device)
+    rows = torch.from_numpy(np.flatnonzero(redo)).to(ref.device)
+    if len(rows):
+        idx[rows] = _knn_dense_rows(k, ref, query, rows)
+    return idx
+
+
+def _tree_pays(ref64: np.ndarray, query64: np.ndarray) -> bool:
+    """Whether the k-d tree path is worth taking: finite points and no duplicated reference points.
+
+    Duplicates (a tiled cloud) tie exactly in the official form, so most queries would need their dense row anyway.
+    """
+    if not (np.isfinite(ref64).all() and np.isfinite(query64).all()):
+        return False
+    rows = np.ascontiguousarray(ref64).view(np.dtype((np.void, ref64.itemsize * 3)))  # one item per point
+    return len(np.unique(rows)) == len(ref64)
+
+
+def _rounding_bound(ref64: np.ndarray, query64: np.ndarray, dtype: torch.dtype) -> np.ndarray:
+    """(Nq,) bound on the error of the official form for each query against any reference point (see KNN_TIE_ULPS)."""
+    unit_roundoff = torch.finfo(dtype).eps / 2
+    reach = np.linalg.norm(query64, axis=1) + np.linalg.norm(ref64, axis=1).max()
+    return KNN_TIE_ULPS * unit_roundoff * reach * reach
+
+
+def _official_order(ref: torch.Tensor, query: torch.Tensor, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sort rows of neighbour indices by the official form's float32 values, the order dense ``topk`` returns.
+
+    Parameters
+    ----------
+    ref : (Nk, 3) float tensor
+    query : (R, 3) float tensor
+    idx : (R, k) int array
+        Neighbours of each query in ``ref``.
+
+    Returns
+    -------
+    idx : (R, k) int array, sorted
+    tied : (R,) bool array
+        Rows where two of the k values are equal: their order in ``topk`` is not reproducible. Dtypes other than
+        float32 keep the given (exact-distance) order and report no ties.
+
+    Notes
+    -----
+    The values are computed as MKL's sgemm does for 3 coordinates (an FMA chain, emulated in float64: exact
+    products, one rounding per step), then the float32 additions of :func:`square_distance`.
+    """
+    if ref.dtype != torch.float32 or not len(idx):
+        return idx, np.zeros(len(idx), dtype=bool)
+    ref32, query32 = ref.cpu().numpy(), query.cpu().numpy()
+    prod = query32[:, None, :].astype(np.float64) * ref32[idx]  # (R, k, 3), exact
+    dot = prod[..., 0].astype(np.float32)
+    # float64 sum then float32 rounding: a true FMA except when the sum rounds onto a float32 midpoint (about 1 in
+    # 5e8 steps), which could only swap two neighbours within the k, never change the set.
+    for axis in (1, 2):
+        dot = (prod[..., axis] + dot).astype(np.float32)
+    value = -2 * torch.from_numpy(dot)
+    value += torch.sum(query.cpu() ** 2, -1).unsqueeze(-1)
+    value += torch.sum(ref.cpu() ** 2, -1)[torch.from_numpy(idx)]
+    value, order = torch.sort(value, dim=-1, stable=True)
+    tied = (value[:, 1:] == value[:, :-1]).any(-1).numpy()
+    return np.take_along_axis(idx, order.numpy(), axis=1), tied
+
+
+def _knn_dense_rows(k: int, ref: torch.Tensor, query: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+    """The dense backend's rows ``rows`` of one sample: (Nk, 3), (Nq, 3), (R,) -> (R, k).
+
+    A one-row matrix product takes BLAS's matrix-vector path, whose rounding differs from the matrix product of the
+    full problem, so a single row is computed as two.
+    """
+    sub = query[rows] if len(rows) > 1 else query[rows].expand(2, -1)
+    return _knn_dense(k, ref[None], sub[None])[0, : len(rows)]
 
 
 def get_knn_index(coor_q: torch.Tensor, coor_k: torch.Tensor | None = None, k: int = GEOMETRY_K) -> torch.Tensor:
