@@ -88,6 +88,28 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
     assert err.count("\n") == 1 and message in err and err.startswith("prednbv run: error:")
 
 
+@pytest.mark.parametrize("command", [["run", "--object", "rocket"], ["benchmark", "--suite", "tiny"], ["demo"]])
+@pytest.mark.parametrize("where, message", [("file", "is an existing file, not a folder"),
+                                            ("under_file", "is a file, so no folder can be made there")])
+def test_an_unusable_out_is_refused_before_any_work(tmp_path, capsys, command, where, message):
+    (tmp_path / "file").write_text("keep me")
+    out = tmp_path / "file" if where == "file" else tmp_path / "file" / "sub"
+    assert cli.main([*command, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and (tmp_path / "file").read_text() == "keep me"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--jobs", "0"], "--jobs must be a whole number >= 1"), (["--seeds", "0"], "--seeds must be >= 1"),
+    (["--address", "auto"], "--address needs --executor ray"), (["--max-steps", "-2"], "--max-steps must be >= 0"),
+    (["--planners", "astar"], "unknown planner 'astar'"), (["--option", "tau=abc"], "tau must be float or none"),
+])
+def test_bad_benchmark_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
+    assert cli.main(["benchmark", "--suite", "tiny", *argv, "--out", str(tmp_path / "b")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and err.startswith("prednbv benchmark: error:")
+
+
 @pytest.mark.parametrize("argv", [["--object", "rocket"], ["--object", "a", "--mesh", "b", "--out", "o"],
                                   ["--object", "rocket", "--seed", "x", "--out", "o"]])
 def test_bad_options_are_one_line_and_exit_2(capsys, argv):

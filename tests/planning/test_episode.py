@@ -70,9 +70,12 @@ def test_inspection_box_is_the_target_box_grown_by_the_safety_radius(scene):
 def test_runner_step_to_candidate(scene):
     runner = EpisodeRunner(scene, make_planner("random"), CAMERA, CONFIG)
     runner.reset()
-    assert runner.candidates().shape == (36, 4, 4)
+    candidates = runner.candidates()
+    assert candidates.shape == (36, 4, 4)
     step = runner.step_to(0)
-    assert step is None or step.step == 1
+    assert step.step == 1 and not runner.done
+    np.testing.assert_allclose(step.pose, candidates[0])
+    np.testing.assert_allclose(step.waypoints[[0, -1]], [runner.record_.steps[0].position, candidates[0, :3, 3]])
 
 
 def test_invalid_options():

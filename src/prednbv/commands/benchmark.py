@@ -34,32 +34,34 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from prednbv.errors import ConfigError, InputFileError
-    from prednbv.experiments import mesh_folder_suite, run_suite, suite
+    from prednbv.errors import ConfigError
+    from prednbv.experiments import mesh_folder_suite, run_experiments, suite
+    from prednbv.experiments.benchmark import check_jobs
+    from prednbv.io import check_output_dir
 
     if args.seeds < 1:
         raise ConfigError(f"--seeds must be >= 1, got {args.seeds}")
     if args.address and args.executor != "ray":
         raise ConfigError("--address needs --executor ray")
-    if args.out.exists() and not args.out.is_dir():
-        raise InputFileError(f"{args.out}: is a file; --out needs a folder (reruns resume in it)")
+    check_output_dir(args.out)
     arguments.check_whole("--max-steps", args.max_steps)
     scene_changes = {k: v for k, v in (("size", arguments.check_size(args.size)), ("up", args.up),
                                        ("obstacles", None if args.obstacles is None
                                         else arguments.parse_obstacles(args.obstacles))) if v is not None}
     chosen = mesh_folder_suite(args.meshes) if args.meshes else suite(args.suite or "paper20")
-    planners = args.planners or list(chosen.planners)
-    if "prednbv" in planners:
+    experiments = chosen.experiments(args.planners, args.seeds,
+                                     options=arguments.parse_planner_options(args.option, args.release),
+                                     checkpoint=None if args.checkpoint is None else str(args.checkpoint),
+                                     camera=None if args.camera is None else arguments.parse_camera(args.camera),
+                                     max_steps=args.max_steps, scene_changes=scene_changes)
+    check_jobs(args.jobs)
+    if any(e.planner.name == "prednbv" for e in experiments):
         from prednbv.completion.shipped import default_completer
 
         print(f"prednbv planner completer: {default_completer(args.checkpoint).description}", file=sys.stderr)
     source = f"meshes in {args.meshes}" if args.meshes else f"suite {args.suite or 'paper20'}"
-    outcome = run_suite(chosen, args.out, planners, args.seeds, args.executor, args.jobs, args.address,
-                        title=f"prednbv benchmark: {source}",
-                        options=arguments.parse_planner_options(args.option, args.release),
-                        checkpoint=None if args.checkpoint is None else str(args.checkpoint),
-                        camera=None if args.camera is None else arguments.parse_camera(args.camera),
-                        max_steps=args.max_steps, scene_changes=scene_changes)
+    outcome = run_experiments(experiments, args.out, args.executor, args.jobs, args.address,
+                              f"prednbv benchmark: {source}, {args.seeds} seed(s)")
     print(outcome.markdown)
     print(f"{len(outcome.records)}/{outcome.total} episodes done; tables, CSVs and curves in {args.out}")
     return 0 if not outcome.errors else 1

@@ -38,8 +38,10 @@ def run(args) -> int:
     from prednbv.analysis import tables
     from prednbv.analysis.reports import check_run_folder, plot_comparison, write_report
     from prednbv.experiments.runner import build, fly
+    from prednbv.io import check_output_dir
 
     chosen = experiments(args)
+    check_output_dir(args.out)
     for e in chosen:
         check_run_folder(args.out / e.planner.name)
     records, lines = [], []

@@ -17,7 +17,7 @@ from prednbv.experiments.presets import SUITES, Suite, mesh_folder_suite, suite
 from prednbv.experiments.runner import run_experiment
 
 __all__ = ["DEFAULT_CAMERA", "Experiment", "PlannerConfig", "SUITES", "SceneConfig", "SensorConfig", "Suite",
-           "SuiteOutcome", "mesh_folder_suite", "run_experiment", "run_suite", "suite"]
+           "SuiteOutcome", "mesh_folder_suite", "run_experiment", "run_experiments", "run_suite", "suite"]
 
 
 class SuiteOutcome(NamedTuple):
@@ -33,13 +33,19 @@ def run_suite(name_or_suite, out, planners=None, seeds: int = 1, executor: str =
               address: str | None = None, title: str | None = None, **overrides) -> SuiteOutcome:
     """Run a suite (a name in :data:`SUITES` or a :class:`Suite`) into ``out``, resuming what is saved there, and
     write its tables; ``overrides`` go to :meth:`Suite.experiments` (options, checkpoint, camera, max_steps...)."""
+    chosen = suite(name_or_suite) if isinstance(name_or_suite, str) else name_or_suite
+    title = title or f"prednbv benchmark: {name_or_suite if isinstance(name_or_suite, str) else chosen.description}"
+    return run_experiments(chosen.experiments(planners, seeds, **overrides), out, executor, jobs, address,
+                           f"{title}, {seeds} seed(s)")
+
+
+def run_experiments(experiments, out, executor: str = "processes", jobs: int = 1, address: str | None = None,
+                    title: str = "prednbv benchmark") -> SuiteOutcome:
+    """Run ``experiments`` into ``out`` as a benchmark (resumable) and write its tables and curves."""
     from prednbv.analysis.benchmark_report import write_benchmark_outputs
     from prednbv.experiments.benchmark import run_benchmark
 
-    chosen = suite(name_or_suite) if isinstance(name_or_suite, str) else name_or_suite
-    experiments = chosen.experiments(planners, seeds, **overrides)
     Path(out).mkdir(parents=True, exist_ok=True)
     outcome = run_benchmark(experiments, out, executor, jobs, address)
-    title = title or f"prednbv benchmark: {name_or_suite if isinstance(name_or_suite, str) else chosen.description}"
-    text = write_benchmark_outputs(out, outcome.records, outcome.errors, f"{title}, {seeds} seed(s)")
+    text = write_benchmark_outputs(out, outcome.records, outcome.errors, title)
     return SuiteOutcome(outcome.records, outcome.errors, outcome.total, text)

@@ -95,8 +95,7 @@ def run_benchmark(experiments: list[Experiment], out, executor: str = "processes
 
     if executor not in EXECUTORS:
         raise ConfigError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
-    if isinstance(jobs, bool) or int(jobs) != jobs or jobs < 1:
-        raise ConfigError(f"--jobs must be a whole number >= 1, got {jobs!r}")
+    check_jobs(jobs)
     out = Path(out)
     todo = [e for e in experiments if not is_done(out, e, warn)]
     bar = tqdm(total=len(experiments), initial=len(experiments) - len(todo), desc="episodes", unit="ep",
@@ -108,6 +107,12 @@ def run_benchmark(experiments: list[Experiment], out, executor: str = "processes
     bar.close()
     paths = [episode_path(out, e) for e in experiments]
     return Outcome([EpisodeRecord.load(p) for p in paths if p.is_file()], [e for e in errors if e], len(experiments))
+
+
+def check_jobs(jobs) -> int:
+    if isinstance(jobs, bool) or int(jobs) != jobs or jobs < 1:
+        raise ConfigError(f"--jobs must be a whole number >= 1, got {jobs!r}")
+    return int(jobs)
 
 
 def _init_worker() -> None:

@@ -142,25 +142,25 @@ def valid_rows(points: torch.Tensor) -> torch.Tensor:
 
 
 class Normalisation(NamedTuple):
-    """Per-sample frame change ``x_input = (x_canonical - centre) / scale`` (to map predictions back)."""
+    """Per-sample frame change ``x_input = (x_canonical - center) / scale`` (to map predictions back)."""
 
-    centre: torch.Tensor
+    center: torch.Tensor
     """(B, 3) in the canonical frame."""
     scale: torch.Tensor
     """(B,) positive."""
 
     def to_canonical(self, points: torch.Tensor) -> torch.Tensor:
         """(B, K, 3) input-frame points -> canonical frame."""
-        return points * self.scale[:, None, None] + self.centre[:, None]
+        return points * self.scale[:, None, None] + self.center[:, None]
 
 
 def partial_normalisation(partial: torch.Tensor) -> Normalisation:
     """Centroid and max radius of each (B, N, 3) partial cloud over its non-padding rows (the Pred-NBV completer's)."""
     mask = valid_rows(partial).unsqueeze(-1).to(partial.dtype)
     count = mask.sum(dim=1).clamp_min(1.0)
-    centre = (partial * mask).sum(dim=1) / count
-    radius = ((partial - centre[:, None]).norm(dim=-1) * mask[..., 0]).amax(dim=1)
-    return Normalisation(centre, torch.where(radius > 0, radius, torch.ones_like(radius)))
+    center = (partial * mask).sum(dim=1) / count
+    radius = ((partial - center[:, None]).norm(dim=-1) * mask[..., 0]).amax(dim=1)
+    return Normalisation(center, torch.where(radius > 0, radius, torch.ones_like(radius)))
 
 
 class Perturbed(NamedTuple):
@@ -206,10 +206,10 @@ def perturb(partial: torch.Tensor, gt: torch.Tensor, max_rotation_deg: float, ma
         norm = partial_normalisation(p)
     else:
         norm = Normalisation(torch.zeros_like(shift), torch.ones(bsz, dtype=partial.dtype, device=partial.device))
-    p = (p - norm.centre[:, None]) / norm.scale[:, None, None] + shift[:, None]
-    g = (g - norm.centre[:, None]) / norm.scale[:, None, None] + shift[:, None]
+    p = (p - norm.center[:, None]) / norm.scale[:, None, None] + shift[:, None]
+    g = (g - norm.center[:, None]) / norm.scale[:, None, None] + shift[:, None]
     # input = (x - c) / r + t, so x = input * r + (c - t r): the rotated canonical frame the metrics use
-    norm = Normalisation(norm.centre - shift * norm.scale[:, None], norm.scale)
+    norm = Normalisation(norm.center - shift * norm.scale[:, None], norm.scale)
     return Perturbed(torch.where(mask, p, torch.zeros_like(p)), g, norm)
 
 
@@ -221,6 +221,6 @@ def to_input_frame(partial: torch.Tensor, gt: torch.Tensor, frame: str) -> Pertu
         one = torch.ones(partial.shape[0], dtype=partial.dtype, device=partial.device)
         return Perturbed(partial, gt, Normalisation(torch.zeros_like(partial[:, 0]), one))
     norm = partial_normalisation(partial)
-    p = (partial - norm.centre[:, None]) / norm.scale[:, None, None]
-    g = (gt - norm.centre[:, None]) / norm.scale[:, None, None]
+    p = (partial - norm.center[:, None]) / norm.scale[:, None, None]
+    g = (gt - norm.center[:, None]) / norm.scale[:, None, None]
     return Perturbed(torch.where(valid_rows(partial).unsqueeze(-1), p, torch.zeros_like(p)), g, norm)
