@@ -80,6 +80,33 @@ def test_too_few_model_inputs_is_a_config_error(completer):
         PoinTrCompleter(completer.model, num_input=100)
 
 
+def test_a_completer_needs_a_module():
+    with pytest.raises(ConfigError, match="needs a torch.nn.Module .* got NoneType"):
+        PoinTrCompleter(None)
+
+
+@pytest.mark.parametrize("kwargs,message", [({"rotations": 0}, "rotations"), ({"agreement_radius": -0.1}, "radius")])
+def test_bad_rotation_options_are_config_errors(completer, kwargs, message):
+    with pytest.raises(ConfigError, match=message):
+        PoinTrCompleter(completer.model, num_input=512, **kwargs)
+
+
+def test_complete_many_rotations(completer, cloud):
+    turned = PoinTrCompleter(completer.model, num_input=512, rotations=4)
+    many = turned.complete_many(cloud)
+    assert len(many.clouds) == 4 and all(c.shape == (144 + 512, 3) and c.dtype == np.float64 for c in many.clouds)
+    assert many.agreement.shape == (656,) and ((many.agreement >= 0) & (many.agreement <= 1)).all()
+    np.testing.assert_allclose(many.cloud, completer.complete(cloud), atol=1e-5)  # the unturned one, batched
+    np.testing.assert_array_equal(turned.complete(cloud), completer.complete(cloud))  # complete() unchanged
+    for back in many.clouds[1:]:  # the resampled input (the tail of fine) turns back onto the observed cloud
+        assert np.linalg.norm(back[144:, None] - cloud[None], axis=-1).min(1).max() < 1e-4
+    again = turned.complete_many(cloud)
+    assert all(np.array_equal(a, b) for a, b in zip(many.clouds, again.clouds, strict=True))
+    np.testing.assert_array_equal(many.agreement, again.agreement)
+    single = completer.complete_many(cloud)  # rotations=1: one prediction that agrees with itself
+    assert len(single.clouds) == 1 and (single.agreement == 1).all()
+
+
 def test_completer_interface_does_not_import_torch():
     code = ("import sys; from prednbv.completion.base import Completer; from prednbv.completion import Completer; "
             "assert 'torch' not in sys.modules, 'torch imported'")

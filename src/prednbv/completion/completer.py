@@ -15,7 +15,14 @@ import numpy as np
 import torch
 from torch import nn
 
-from prednbv.completion.base import Completer, validate_points
+from prednbv.completion.base import (
+    AGREEMENT_RADIUS,
+    Completer,
+    Predictions,
+    check_ensemble,
+    rotated_predictions,
+    validate_points,
+)
 from prednbv.completion.ops import furthest_point_sample
 from prednbv.errors import ConfigError, InvalidPointCloud
 
@@ -94,6 +101,11 @@ class PoinTrCompleter(Completer):
     device : str or torch.device
     batch_size : int
         Largest batch of :meth:`complete_batch` run at once.
+    rotations : int
+        Test-time rotations of :meth:`complete_many` about the world z axis (1: one prediction, agreement 1;
+        4: turns of 0, 90, 180 and 270 degrees, run as one batch). :meth:`complete` is unaffected.
+    agreement_radius : float
+        Agreement radius of :meth:`complete_many`, as a fraction of the prediction's radius (default 2 %).
 
     Notes
     -----
@@ -102,15 +114,20 @@ class PoinTrCompleter(Completer):
     """
 
     def __init__(self, model: nn.Module, num_input: int = 2048, device: str | torch.device = "cpu",
-                 batch_size: int = 8):
+                 batch_size: int = 8, rotations: int = 1, agreement_radius: float = AGREEMENT_RADIUS):
+        if not isinstance(model, nn.Module):
+            raise ConfigError(f"PoinTrCompleter needs a torch.nn.Module mapping (B, N, 3) to (coarse, fine), such as "
+                              f"build_pointr(...) or load_pointr(checkpoint); got {type(model).__name__}")
         if num_input < 512:
             raise ConfigError(f"num_input must be at least 512 (PoinTr's first FPS stage), got {num_input}")
         if batch_size < 1:
             raise ConfigError(f"batch_size must be >= 1, got {batch_size}")
+        check_ensemble(rotations, agreement_radius)
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()
         self.num_input = num_input
         self.batch_size = batch_size
+        self.rotations, self.agreement_radius = rotations, agreement_radius
 
     @classmethod
     def from_checkpoint(cls, checkpoint: str | os.PathLike, config: Any = None, **kwargs: Any) -> PoinTrCompleter:
@@ -143,3 +160,11 @@ class PoinTrCompleter(Completer):
             fine = self._run(np.stack([p for p, _ in chunk]))
             out.extend(norm.to_world(f) for f, (_, norm) in zip(fine, chunk, strict=True))
         return out
+
+    def complete_many(self, points: np.ndarray) -> Predictions:
+        """The input turned about the world z axis ``rotations`` times, completed in one batch, turned back.
+
+        (N, 3) float64 world -> :class:`~prednbv.completion.base.Predictions` (see
+        :func:`~prednbv.completion.base.rotated_predictions`); with ``rotations=1``, one prediction, agreement 1.
+        """
+        return rotated_predictions(self, points, self.rotations, self.agreement_radius)

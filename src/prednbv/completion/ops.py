@@ -164,7 +164,7 @@ def square_distance(src: torch.Tensor, dst: torch.Tensor) -> torch.Tensor:
     return dist
 
 
-#: Above this many query-reference pairs, CPU kNN pre-selects candidates with a k-d tree (see :func:`knn_point`).
+#: Above this many query-reference pairs, CPU kNN may use k-d trees (see :func:`knn_point`).
 KNN_DENSE_MAX_PAIRS = 2**17
 
 #: torch's CPU ``topk`` returns the k smallest of n in ascending order (``std::partial_sort``) when
@@ -187,13 +187,14 @@ def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor, backend: str | N
     - ``"kdtree"``: the dense backend's neighbour sets without the dense matrix. scipy k-d trees find each query's
       ``k + 1`` nearest points exactly (float64); where the gap between the k-th and (k+1)-th exceeds twice the
       rounding-error bound of the official float32 form (:data:`KNN_TIE_ULPS`), no other point can rank into the
-      dense top-k, so the set is the dense one. Queries where a tie is possible (duplicated points, lattices,
-      equal-distance shells), and those whose chosen neighbours tie exactly in the official form, take the dense
-      computation, row by row. The k are returned in ascending official-form order, the order of the dense
-      backend when ``Nk >= TOPK_PARTIAL_SORT_RATIO · k`` on a BLAS that sums the 3 coordinates as an FMA chain
-      (MKL, as measured); elsewhere only the order within the k may differ.
-      It is the CPU default for float32 above ``KNN_DENSE_MAX_PAIRS`` pairs in that regime (the grouper's
-      2048 x 2048 self-kNN, where it is several times faster; ``benchmarks/bench_pointr.py --knn``).
+      dense top-k, so the set is the dense one. Queries where a tie is possible (lattices, equal-distance shells),
+      and those whose chosen neighbours tie exactly in the official form, take the dense computation, row by row;
+      a sample with duplicated points (a tiled cloud) takes it whole. This holds for any BLAS that computes float32
+      products in float32 (torch's default matmul precision). The k come in ascending official-form order, the
+      dense backend's order when ``Nk >= TOPK_PARTIAL_SORT_RATIO · k`` on a BLAS that sums the 3 coordinates as
+      an FMA chain (MKL, as measured); elsewhere only the order within the k may differ. It is the CPU default for
+      float32 above ``KNN_DENSE_MAX_PAIRS`` pairs in that regime (the grouper's 2048 x 2048 self-kNN;
+      ``benchmarks/bench_pointr.py --knn`` times it).
 
     Parameters
     ----------
@@ -206,7 +207,8 @@ def knn_point(k: int, xyz: torch.Tensor, new_xyz: torch.Tensor, backend: str | N
 
     Returns
     -------
-    (B, Nq, k) int64 tensor, in no particular order within the k (every consumer max-pools over them).
+    (B, Nq, k) int64 tensor. Consumers max-pool over the k, so only the set matters to them, but the order
+    changes float sums downstream (GroupNorm statistics) in the last bits.
     """
     backend = backend or _default_knn_backend(k, xyz, new_xyz)
     if backend == "dense":
