@@ -7,8 +7,11 @@ resting on z = 0 and centred at x = y = 0. The same seed gives the same mesh bit
 >>> from prednbv import objects
 >>> mesh = objects.generate("airplane", seed=0)
 >>> mesh, params = objects.generate_with_params("tower", seed=3, size=40.0)
+>>> fighter = objects.generate("airplane", seed=0, family="fighter")
 
-The paper's five classes come first in :data:`CLASSES` (and are :data:`PAPER_CLASSES`).
+The paper's five classes come first in :data:`CLASSES` (and are :data:`PAPER_CLASSES`). Most classes have
+sub-families (:func:`families`), drawn by ``sample_params`` unless one is pinned; for the eight original classes
+the family ``classic`` is what the class built before families existed, bit for bit (same seed, same mesh).
 """
 
 from __future__ import annotations
@@ -24,7 +27,12 @@ from prednbv.objects import (
     airplane,
     bridge,
     building,
+    composite,
+    crane,
+    house,
+    radar,
     rocket,
+    storage_tank,
     tower,
     train,
     watercraft,
@@ -41,15 +49,23 @@ _MODULES: dict[str, ModuleType] = {
     "bridge": bridge,
     "building": building,
     "wind_turbine": wind_turbine,
+    "crane": crane,
+    "storage_tank": storage_tank,
+    "radar": radar,
+    "house": house,
+    "composite": composite,
 }
 
 CLASSES: tuple[str, ...] = tuple(_MODULES)
-"""Names of every object class, the paper's five first."""
+"""Names of every object class: the paper's five first, then bridge, building, wind_turbine (the order of the
+original eight is fixed: data taxonomy ids are indices into it), then crane, storage_tank, radar, house and
+composite (random unions of primitives with a symmetry)."""
 
 PAPER_CLASSES: tuple[str, ...] = CLASSES[:5]
 """The five classes of the paper: airplane, rocket, tower, train, watercraft."""
 
-__all__ = ["CLASSES", "PAPER_CLASSES", "Params", "generate", "generate_with_params", "module", "rescale"]
+__all__ = ["CLASSES", "PAPER_CLASSES", "Params", "families", "generate", "generate_with_params", "module",
+           "rescale"]
 
 
 def module(name: str) -> ModuleType:
@@ -57,6 +73,18 @@ def module(name: str) -> ModuleType:
     if name not in _MODULES:
         raise InvalidSceneConfig(f"unknown object class {name!r}; known classes: {', '.join(CLASSES)}")
     return _MODULES[name]
+
+
+def families(name: str) -> tuple[str, ...]:
+    """The sub-families of class ``name`` (empty for a class without any)."""
+    return tuple(getattr(module(name), "FAMILIES", ()))
+
+
+def _check_family(name: str, family: str | None) -> None:
+    """Raise InvalidSceneConfig unless ``family`` is None or one of the class's families."""
+    if family is not None and family not in families(name):
+        known = ", ".join(families(name)) or "none"
+        raise InvalidSceneConfig(f"unknown family {family!r} of object class {name!r}; its families: {known}")
 
 
 def _generator(seed: int | np.random.Generator) -> np.random.Generator:
@@ -81,8 +109,8 @@ def rescale(mesh: trimesh.Trimesh, size: float) -> trimesh.Trimesh:
     return trimesh.Trimesh(mesh.vertices * factor, mesh.faces, process=False)
 
 
-def generate_with_params(name: str, seed: int | np.random.Generator,
-                         size: float | None = None) -> tuple[trimesh.Trimesh, Params]:
+def generate_with_params(name: str, seed: int | np.random.Generator, size: float | None = None,
+                         family: str | None = None) -> tuple[trimesh.Trimesh, Params]:
     """Generate an object of class ``name`` and return it with the parameters it was built from.
 
     Parameters
@@ -93,6 +121,9 @@ def generate_with_params(name: str, seed: int | np.random.Generator,
         A non-negative integer seed, or a Generator to draw from (it is advanced).
     size : float, optional
         Rescale so the largest bounding-box side is this many metres; default keep the class's realistic scale.
+    family : str, optional
+        One of :func:`families` of the class; default draw the family from ``seed`` too. Pinning a family
+        leaves every other draw unchanged (``family='classic'`` gives the original classes' objects).
 
     Returns
     -------
@@ -104,17 +135,19 @@ def generate_with_params(name: str, seed: int | np.random.Generator,
     Raises
     ------
     InvalidSceneConfig
-        Unknown class (the message lists the known ones), a bad seed, or a non-positive size.
+        Unknown class or family (the message lists the known ones), a bad seed, or a non-positive size.
     """
     gen = module(name)
+    _check_family(name, family)
     rng = _generator(seed)
     if size is not None:
         _check_size(size)
-    params = gen.sample_params(rng)
+    params = gen.sample_params(rng) if family is None else gen.sample_params(rng, family=family)
     mesh = gen.build(params)
     return (mesh if size is None else rescale(mesh, size)), params
 
 
-def generate(name: str, seed: int | np.random.Generator, size: float | None = None) -> trimesh.Trimesh:
+def generate(name: str, seed: int | np.random.Generator, size: float | None = None,
+             family: str | None = None) -> trimesh.Trimesh:
     """Generate an object of class ``name``; see :func:`generate_with_params`."""
-    return generate_with_params(name, seed, size)[0]
+    return generate_with_params(name, seed, size, family)[0]

@@ -246,3 +246,168 @@ def grounded(vertices: np.ndarray, faces: np.ndarray) -> trimesh.Trimesh:
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     shift = np.array([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]])
     return trimesh.Trimesh(vertices + shift, faces, process=False)
+
+
+def ellipsoids(centres, radii, m: int = 16, k: int = 9) -> Part:
+    """Ellipsoids (spheres when the three radii agree), lofted from the bottom pole to the top one.
+
+    Parameters
+    ----------
+    centres : (B, 3) float
+        Centres, metres.
+    radii : (B, 3) or (B,) float
+        Semi-axes along x, y, z, metres (one number: a sphere).
+    m, k : int
+        Points per latitude ring and latitude bands (``k - 1`` rings between the poles).
+    """
+    c = np.atleast_2d(np.asarray(centres, dtype=np.float64))
+    r = np.asarray(radii, dtype=np.float64)
+    r = np.broadcast_to(r[:, None] if r.ndim == 1 else np.atleast_2d(r), c.shape)
+    theta = np.linspace(np.pi, 0.0, k + 1)[1:-1]
+    phi = np.linspace(0.0, 2.0 * np.pi, m, endpoint=False)
+    unit = np.stack([np.sin(theta)[:, None] * np.cos(phi), np.sin(theta)[:, None] * np.sin(phi),
+                     np.broadcast_to(np.cos(theta)[:, None], (k - 1, m))], -1)
+    rings = c[:, None, None] + r[:, None, None] * unit[None]
+    return loft(rings, c - r * [0.0, 0.0, 1.0], c + r * [0.0, 0.0, 1.0])
+
+
+def capsules(p0, p1, radius, m: int = 12, k: int = 4) -> Part:
+    """Cylinders with hemispherical ends between point pairs (``k`` latitude bands per hemisphere).
+
+    Parameters
+    ----------
+    p0, p1 : (B, 3) float
+        Centres of the two hemispheres, metres. ``p0 != p1``.
+    radius : (B,) float or float
+        Radius, metres.
+    """
+    p0, p1 = np.broadcast_arrays(np.atleast_2d(np.asarray(p0, dtype=np.float64)),
+                                 np.atleast_2d(np.asarray(p1, dtype=np.float64)))
+    r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (len(p0),))
+    axis = p1 - p0
+    axis = axis / np.linalg.norm(axis, axis=1, keepdims=True)
+    u, v = _frames(axis)
+    a = np.linspace(-0.5 * np.pi, 0.5 * np.pi, k + 1)[1:-1] if k > 1 else np.zeros(0)
+    lat = np.concatenate([a[a < 0], [0.0], [0.0], a[a > 0]])
+    base = np.where(np.arange(len(lat)) < len(lat) // 2, 0, 1)
+    phi = np.linspace(0.0, 2.0 * np.pi, m, endpoint=False)
+    ring = np.cos(phi)[None, :, None] * u[:, None] + np.sin(phi)[None, :, None] * v[:, None]  # (B, m, 3)
+    ends = np.stack([p0, p1], axis=1)[:, base]  # (B, K, 3)
+    rings = (ends[:, :, None] + r[:, None, None, None] * (np.cos(lat)[None, :, None, None] * ring[:, None]
+             + np.sin(lat)[None, :, None, None] * axis[:, None, None]))
+    return loft(rings, p0 - r[:, None] * axis, p1 + r[:, None] * axis)
+
+
+def lattice(p0, p1, width0: float, width1: float | None = None, panels: int = 6, chords: int = 4,
+            chord_r: float = 0.1, brace_r: float | None = None, up=(0.0, 0.0, 1.0), phase: float = 0.0) -> Part:
+    """A braced lattice beam or mast from ``p0`` to ``p1``: ``chords`` chords, rings and zig-zag diagonals.
+
+    Parameters
+    ----------
+    p0, p1 : (3,) float
+        Centres of the two ends of the beam, metres.
+    width0, width1 : float
+        Circumradius of the cross-section at each end, metres (``width1`` defaults to ``width0``).
+    panels : int
+        Braced panels along the beam (>= 1).
+    chords : int
+        Chords around the section (3: triangular, 4: square).
+    chord_r, brace_r : float
+        Strut radii of the chords and of the rings and diagonals (default half of ``chord_r``).
+    up : (3,) float
+        A direction the section's first chord leans towards (ignored when parallel to the beam).
+    phase : float
+        Rotation of the section about the beam axis, radians.
+
+    Returns
+    -------
+    Part
+        ``chords * (3 * panels + 1)`` square struts.
+    """
+    p0, p1 = np.asarray(p0, dtype=np.float64), np.asarray(p1, dtype=np.float64)
+    axis = (p1 - p0) / np.linalg.norm(p1 - p0)
+    up = np.asarray(up, dtype=np.float64)
+    u = up - axis * (up @ axis)
+    u = _frames(axis[None])[0][0] if np.linalg.norm(u) < 1e-6 else u / np.linalg.norm(u)
+    v = np.cross(axis, u)
+    t = np.linspace(0.0, 1.0, panels + 1)
+    w = width0 + ((width0 if width1 is None else width1) - width0) * t
+    ang = phase + 2.0 * np.pi * np.arange(chords) / chords
+    ring = np.cos(ang)[:, None] * u + np.sin(ang)[:, None] * v  # (chords, 3)
+    nodes = p0 + t[:, None, None] * (p1 - p0) + w[:, None, None] * ring[None]  # (panels + 1, chords, 3)
+    nxt = np.roll(nodes, -1, axis=1)
+    starts = np.concatenate([nodes[:-1].reshape(-1, 3), nodes.reshape(-1, 3), nodes[:-1].reshape(-1, 3)])
+    ends = np.concatenate([nodes[1:].reshape(-1, 3), nxt.reshape(-1, 3), nxt[1:].reshape(-1, 3)])
+    brace = 0.5 * chord_r if brace_r is None else brace_r
+    radius = np.concatenate([np.full(panels * chords, chord_r), np.full(len(starts) - panels * chords, brace)])
+    return struts(starts, ends, radius, sides=4, phase=np.pi / 4)
+
+
+def rotation(axis, angle: float) -> np.ndarray:
+    """(4, 4) rotation about the unit vector ``axis`` (3,) through the origin by ``angle`` radians (Rodrigues)."""
+    a = np.asarray(axis, dtype=np.float64)
+    a = a / np.linalg.norm(a)
+    k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    r = np.eye(4)
+    r[:3, :3] = np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+    return r
+
+
+def translation(offset) -> np.ndarray:
+    """(4, 4) translation by ``offset`` (3,) metres."""
+    t = np.eye(4)
+    t[:3, 3] = offset
+    return t
+
+
+def mirror(part: Part, axis: int) -> Part:
+    """The mirror image of a part across the plane ``coordinate[axis] = 0`` (winding kept outward)."""
+    m = np.eye(4)
+    m[axis, axis] = -1.0
+    return transform(part, m)
+
+
+def pyramids(centres, half, height, yaw=0.0) -> Part:
+    """Square or rectangular pyramids (spires, hip roofs' tops) standing on their bases.
+
+    Parameters
+    ----------
+    centres : (B, 3) float
+        Base centres, metres.
+    half : (B, 2) or (B,) float
+        Half-sides of the base along x and y, metres.
+    height : (B,) float or float
+        Height of the apex over the base, metres.
+    """
+    c = np.atleast_2d(np.asarray(centres, dtype=np.float64))
+    h2 = np.asarray(half, dtype=np.float64)
+    h2 = np.broadcast_to(h2[:, None] if h2.ndim == 1 else np.atleast_2d(h2), (len(c), 2))
+    height = np.broadcast_to(np.asarray(height, dtype=np.float64), (len(c),))
+    yaw = np.broadcast_to(np.asarray(yaw, dtype=np.float64), (len(c),))
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.float64)[None] * h2[:, None]
+    cy, sy = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    xy = np.stack([cy * corners[..., 0] - sy * corners[..., 1], sy * corners[..., 0] + cy * corners[..., 1]], -1)
+    ring = np.concatenate([xy + c[:, None, :2], np.broadcast_to(c[:, None, 2:], (len(c), 4, 1))], -1)
+    return loft(ring[:, None], None, c + np.stack([0 * height, 0 * height, height], -1))
+
+
+def gables(centres, extents, rise) -> Part:
+    """Gable roofs: triangular prisms along x whose base (``extents`` x by y) lies at ``centres`` z.
+
+    Parameters
+    ----------
+    centres : (B, 3) float
+        Centres of the roofs' bases (the eaves' level), metres.
+    extents : (B, 2) float
+        Lengths along x (the ridge) and y (the span), metres.
+    rise : (B,) float or float
+        Height of the ridge over the eaves, metres.
+    """
+    c = np.atleast_2d(np.asarray(centres, dtype=np.float64))
+    e = np.broadcast_to(np.atleast_2d(np.asarray(extents, dtype=np.float64)), (len(c), 2))
+    rise = np.broadcast_to(np.asarray(rise, dtype=np.float64), (len(c),))
+    zero = np.zeros_like(rise)
+    tri = np.stack([np.stack([zero, -0.5 * e[:, 1], zero], -1), np.stack([zero, 0.5 * e[:, 1], zero], -1),
+                    np.stack([zero, zero, rise], -1)], 1)  # (B, 3, 3)
+    half = (0.5 * e[:, 0])[:, None, None] * np.array([1.0, 0.0, 0.0])
+    return loft(np.stack([tri - half, tri + half], 1) + c[:, None, None])

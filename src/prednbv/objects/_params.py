@@ -41,9 +41,17 @@ class Params:
 
 
 def sample(cls: type[Params], rng: np.random.Generator, **fixed: Any) -> Params:
-    """Draw every field of ``cls`` from its range (in declaration order), except those given in ``fixed``."""
+    """Draw every field of ``cls`` from its range (in declaration order), except those given in ``fixed``.
+
+    A fixed field is still drawn (and the draw discarded), so fixing one field never changes the others.
+    Fields made without :func:`param` are not drawn; they keep their default unless given in ``fixed``.
+    """
     values = {}
     for f in dataclasses.fields(cls):
+        if not f.metadata:  # not a sampled field (a family's nested parameters): keep what was given
+            if f.name in fixed:
+                values[f.name] = fixed[f.name]
+            continue
         if "choices" in f.metadata:
             choices = f.metadata["choices"]
             drawn = choices[int(rng.integers(len(choices)))]

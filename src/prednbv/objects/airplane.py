@@ -15,10 +15,14 @@ import dataclasses
 import numpy as np
 import trimesh
 
-from prednbv.objects import _params
+from prednbv.objects import _family, _params
 from prednbv.objects._mesh import MeshBuilder, boxes, concat, sections, struts
 from prednbv.objects._params import param
 from prednbv.objects._wing import mirrored, panels
+from prednbv.objects.families import airliner, fighter, glider, propeller
+
+FAMILIES = {"classic": None, "airliner": airliner, "fighter": fighter, "glider": glider, "propeller": propeller}
+"""Sub-families: 'classic' (the fields of :class:`AirplaneParams`), then modules of :mod:`prednbv.objects.families`."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,12 +78,18 @@ class AirplaneParams(_params.Params):
     """Stabiliser on top of the fin (T-tail) rather than on the fuselage."""
     gear_height: float = param(0.45, 0.25, 0.6)
     """Landing gear height over fuselage height, in [0.25, 0.6]."""
+    family: str = param("classic", choices=tuple(FAMILIES))
+    """Sub-family: 'classic' (a light single-prop to a C-17-like transport, from the fields above), 'airliner',
+    'fighter', 'glider' or 'propeller' (from ``variant``)."""
+    variant: _params.Params | None = None
+    """The family's own parameters (None for 'classic'; the family's defaults if None otherwise)."""
 
 
-def sample_params(rng: np.random.Generator) -> AirplaneParams:
-    """Draw airplane parameters uniformly from their ranges."""
-    p = _params.sample(AirplaneParams, rng)
-    return dataclasses.replace(p, engines=2) if p.span >= 22.0 and p.engines < 2 else p
+def sample_params(rng: np.random.Generator, family: str | None = None) -> AirplaneParams:
+    """Draw airplane parameters uniformly from their ranges; ``family`` pins the sub-family."""
+    p = _params.sample(AirplaneParams, rng, **_family.fixed(family))
+    p = dataclasses.replace(p, engines=2) if p.span >= 22.0 and p.engines < 2 else p
+    return _family.attach(p, FAMILIES, rng)
 
 
 class _Frame:
@@ -212,9 +222,10 @@ def _engine_drop(p: AirplaneParams, f: _Frame) -> float:
     return max(0.0, -0.9 * f.h - lowest)
 
 
-
 def build(params: AirplaneParams) -> trimesh.Trimesh:
     """Build the airplane mesh, resting on its wheels on z = 0, centred at x = y = 0."""
+    if params.family != "classic":
+        return _family.build_variant(params, FAMILIES)
     f = _Frame(params)
     builder = MeshBuilder().add(_fuselage(params, f), _wings(params, f))
     builder.add(*_nacelles(params, f), *_tail(params, f), *_gear(params, f, _engine_drop(params, f)))

@@ -11,10 +11,14 @@ import dataclasses
 import numpy as np
 import trimesh
 
-from prednbv.objects import _params
+from prednbv.objects import _family, _params
 from prednbv.objects._mesh import MeshBuilder, Part, rotation_z, sections, struts, transform
 from prednbv.objects._params import param
 from prednbv.objects._wing import panels
+from prednbv.objects.families import heavy_launcher, sounding_rocket, soyuz
+
+FAMILIES = {"classic": None, "heavy": heavy_launcher, "soyuz": soyuz, "sounding": sounding_rocket}
+"""Sub-families: 'classic' (the fields of :class:`RocketParams`), then modules of :mod:`prednbv.objects.families`."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,11 +55,16 @@ class RocketParams(_params.Params):
     """Booster length over overall height, in [0.28, 0.65]."""
     engines: int = param(1, choices=(1, 1, 3, 4, 5))
     """Engine bells under the core, in {1, 3, 4, 5}."""
+    family: str = param("classic", choices=tuple(FAMILIES))
+    """Sub-family: 'classic' (a 1-3 stage launcher from the fields above), 'heavy' (side cores), 'soyuz' (conical
+    strap-ons) or 'sounding' (a finned sounding rocket), the last three from ``variant``."""
+    variant: _params.Params | None = None
+    """The family's own parameters (None for 'classic'; the family's defaults if None otherwise)."""
 
 
-def sample_params(rng: np.random.Generator) -> RocketParams:
-    """Draw rocket parameters uniformly from their ranges."""
-    return _params.sample(RocketParams, rng)
+def sample_params(rng: np.random.Generator, family: str | None = None) -> RocketParams:
+    """Draw rocket parameters uniformly from their ranges; ``family`` pins the sub-family."""
+    return _family.attach(_params.sample(RocketParams, rng, **_family.fixed(family)), FAMILIES, rng)
 
 
 def _nose_profile(base: float, radius: float, length: float, bluntness: float):
@@ -136,6 +145,8 @@ def _boosters(p: RocketParams, r: float, bell: float) -> list[Part]:
 
 def build(params: RocketParams) -> trimesh.Trimesh:
     """Build the rocket mesh standing on its engine bells on z = 0, centred at x = y = 0."""
+    if params.family != "classic":
+        return _family.build_variant(params, FAMILIES)
     r = 0.5 * params.diameter * params.height
     bell = 0.35 * r + 0.004 * params.height
     body, r = _body(params, bell)

@@ -1,4 +1,7 @@
-"""Towers of three kinds: a lattice transmission tower, a lighthouse and a telecom (TV) tower.
+"""Towers: the classic three kinds (a lattice transmission tower, a lighthouse, a telecom tower), and the families
+of :data:`FAMILIES` (clock towers, churches, silos, water towers, chimneys, lattice masts, tubular pylons).
+
+The classic kinds:
 
 - ``lattice``: four tapering legs, horizontal struts and X bracing on every face, a peak, 1-3 levels of cross-arms
   with hanging insulators.
@@ -17,9 +20,22 @@ import dataclasses
 import numpy as np
 import trimesh
 
-from prednbv.objects import _params
+from prednbv.objects import _family, _params
 from prednbv.objects._mesh import MeshBuilder, Part, boxes, sections, struts
 from prednbv.objects._params import param
+from prednbv.objects.families import (
+    chimney,
+    church,
+    clock_tower,
+    lattice_mast,
+    pole_pylon,
+    silo,
+    water_tower,
+)
+
+FAMILIES = {"classic": None, "clock_tower": clock_tower, "church": church, "silo": silo, "water_tower": water_tower,
+            "chimney": chimney, "lattice_mast": lattice_mast, "pylon": pole_pylon}
+"""Sub-families: 'classic' (the fields of :class:`TowerParams`), then modules of :mod:`prednbv.objects.families`."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,11 +66,16 @@ class TowerParams(_params.Params):
     """Antenna mast length over height, in [0.03, 0.3]."""
     annex: bool = param(False, choices=(True, False))
     """Lighthouse: a keeper's house at the foot; telecom: a low equipment building."""
+    family: str = param("classic", choices=tuple(FAMILIES))
+    """Sub-family: 'classic' (the ``kind`` above: lattice, lighthouse or telecom), or 'clock_tower', 'church',
+    'silo', 'water_tower', 'chimney', 'lattice_mast', 'pylon' (tubular) from ``variant``."""
+    variant: _params.Params | None = None
+    """The family's own parameters (None for 'classic'; the family's defaults if None otherwise)."""
 
 
-def sample_params(rng: np.random.Generator) -> TowerParams:
-    """Draw tower parameters uniformly from their ranges."""
-    return _params.sample(TowerParams, rng)
+def sample_params(rng: np.random.Generator, family: str | None = None) -> TowerParams:
+    """Draw tower parameters uniformly from their ranges; ``family`` pins the sub-family."""
+    return _family.attach(_params.sample(TowerParams, rng, **_family.fixed(family)), FAMILIES, rng)
 
 
 def _lattice_corners(p: TowerParams) -> np.ndarray:
@@ -157,5 +178,7 @@ def _telecom(p: TowerParams) -> list[Part]:
 
 def build(params: TowerParams) -> trimesh.Trimesh:
     """Build the tower mesh standing on z = 0, centred at x = y = 0."""
+    if params.family != "classic":
+        return _family.build_variant(params, FAMILIES)
     parts = {"lattice": _lattice, "lighthouse": _lighthouse, "telecom": _telecom}[params.kind](params)
     return MeshBuilder().add(*parts).mesh()

@@ -12,9 +12,13 @@ import dataclasses
 import numpy as np
 import trimesh
 
-from prednbv.objects import _params
+from prednbv.objects import _family, _params
 from prednbv.objects._mesh import MeshBuilder, Part, boxes, rotation_z, sections, struts, transform
 from prednbv.objects._params import param
+from prednbv.objects.families import freight, steam
+
+FAMILIES = {"classic": None, "diesel_freight": freight, "steam": steam}
+"""Sub-families: 'classic' (the fields of :class:`TrainParams`), then modules of :mod:`prednbv.objects.families`."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,11 +51,16 @@ class TrainParams(_params.Params):
     """A second locomotive at the rear, facing backwards."""
     pantograph: bool = param(True, choices=(True, False))
     """A pantograph on the locomotive roof."""
+    family: str = param("classic", choices=tuple(FAMILIES))
+    """Sub-family: 'classic' (a high-speed or diesel passenger set from the fields above), 'diesel_freight' or
+    'steam' (from ``variant``)."""
+    variant: _params.Params | None = None
+    """The family's own parameters (None for 'classic'; the family's defaults if None otherwise)."""
 
 
-def sample_params(rng: np.random.Generator) -> TrainParams:
-    """Draw train parameters uniformly from their ranges."""
-    return _params.sample(TrainParams, rng)
+def sample_params(rng: np.random.Generator, family: str | None = None) -> TrainParams:
+    """Draw train parameters uniformly from their ranges; ``family`` pins the sub-family."""
+    return _family.attach(_params.sample(TrainParams, rng, **_family.fixed(family)), FAMILIES, rng)
 
 
 def _floor(p: TrainParams) -> float:
@@ -126,6 +135,8 @@ def _running_gear(p: TrainParams, starts: np.ndarray) -> list[Part]:
 
 def build(params: TrainParams) -> trimesh.Trimesh:
     """Build the train mesh standing on its wheels on z = 0, centred at x = y = 0."""
+    if params.family != "classic":
+        return _family.build_variant(params, FAMILIES)
     starts = -np.arange(params.cars) * (params.car_length + params.gap)
     builder = MeshBuilder().add(*_locomotive(params, float(starts[0])))
     middle = starts[1:-1] if params.rear_locomotive else starts[1:]

@@ -16,9 +16,15 @@ import dataclasses
 import numpy as np
 import trimesh
 
-from prednbv.objects import _params
+from prednbv.objects import _family, _params
 from prednbv.objects._mesh import MeshBuilder, Part, boxes, concat, loft, sections, struts
 from prednbv.objects._params import param
+from prednbv.objects.families import cruise_ship, motor_yacht, patrol_boat, sailing_yacht
+
+FAMILIES = {"classic": None, "cruise_ship": cruise_ship, "patrol_boat": patrol_boat, "motor_yacht": motor_yacht,
+            "sailing_yacht": sailing_yacht}
+"""Sub-families: 'classic' (the fields of :class:`WatercraftParams`), then modules of
+:mod:`prednbv.objects.families`."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,16 +57,22 @@ class WatercraftParams(_params.Params):
     """How full the container deck is (cargo), in [0, 1]."""
     detail_seed: int = param(0, 0, 2**31 - 1)
     """Seed of the container stack heights (cargo), in [0, 2**31 - 1]."""
+    family: str = param("classic", choices=tuple(FAMILIES))
+    """Sub-family: 'classic' (the ``kind`` above: cargo, ferry, warship or sailboat), or 'cruise_ship',
+    'patrol_boat', 'motor_yacht', 'sailing_yacht' (from ``variant``)."""
+    variant: _params.Params | None = None
+    """The family's own parameters (None for 'classic'; the family's defaults if None otherwise)."""
 
 
-def sample_params(rng: np.random.Generator) -> WatercraftParams:
-    """Draw watercraft parameters uniformly from their ranges (sailboats 20-35 m, cargo bridges aft)."""
-    p = _params.sample(WatercraftParams, rng)
+def sample_params(rng: np.random.Generator, family: str | None = None) -> WatercraftParams:
+    """Draw watercraft parameters uniformly from their ranges (sailboats 20-35 m, cargo bridges aft); ``family``
+    pins the sub-family."""
+    p = _params.sample(WatercraftParams, rng, **_family.fixed(family))
     if p.kind == "sailboat":
         p = dataclasses.replace(p, length=20.0 + 0.15 * (p.length - 20.0), tiers=1)
     if p.kind == "cargo":
         p = dataclasses.replace(p, superstructure_at=0.1 + 0.3 * (p.superstructure_at - 0.1))
-    return p
+    return _family.attach(p, FAMILIES, rng)
 
 
 def _hull_profile(power: float, m: int = 22) -> np.ndarray:
@@ -183,9 +195,10 @@ def _sailboat(p: WatercraftParams, deck: float) -> list[Part]:
     return parts
 
 
-
 def build(params: WatercraftParams) -> trimesh.Trimesh:
     """Build the watercraft mesh standing on its keel on z = 0, centred at x = y = 0."""
+    if params.family != "classic":
+        return _family.build_variant(params, FAMILIES)
     hull, deck = _hull(params)
     topside = {"cargo": _cargo, "ferry": _ferry, "warship": _warship, "sailboat": _sailboat}[params.kind]
     return MeshBuilder().add(hull, *topside(params, deck)).mesh()
