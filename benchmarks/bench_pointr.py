@@ -1,7 +1,9 @@
 """PoinTr CPU latency at batch 1: whole forward, its stages, and the share of FPS and kNN in it.
 
 FPS and kNN are timed by replaying, on the same tensors, every call the forward makes to them (recorded during one
-warm forward). Figures are medians of REPEATS runs after WARMUP runs, all in this process.
+warm forward). Figures are medians of REPEATS runs after WARMUP runs, all in this process. The kNN table times the
+grouper's 2048-point self-kNN with the dense backend (the official computation) and the k-d tree one (the CPU
+default, same neighbours), on a unit sphere and on camera views of an airplane resampled as PoinTrCompleter does.
 
     .venv/bin/python benchmarks/bench_pointr.py            # everything
     .venv/bin/python benchmarks/bench_pointr.py --knn      # only the kNN backends table
@@ -110,7 +112,7 @@ def bench_fps_backends():
     return numpy_s, torch_s
 
 
-def partial_view_cloud(num_input=2048, resolution=(160, 120)):
+def partial_view_cloud(num_input=2048, resolution=(320, 240)):
     """A depth-camera view of a procedural airplane, normalised and resampled as PoinTrCompleter does."""
     from prednbv.geometry import look_at
     from prednbv.scene.build import make_scene
@@ -125,15 +127,17 @@ def partial_view_cloud(num_input=2048, resolution=(160, 120)):
 
 def bench_knn_backends():
     """Grouper-sized self-kNN (2048 x 2048, k = 16): dense top-k vs the k-d tree path, on three inputs."""
-    many, fps_cloud = partial_view_cloud()
-    few, tiled_cloud = partial_view_cloud(resolution=(48, 36))
-    inputs = {"unit sphere": unit_sphere_cloud(2048),
-              f"camera view, {many} points FPS'd to 2048": fps_cloud,
-              f"camera view, {few} points tiled to 2048": tiled_cloud}
+    inputs = {"unit sphere": unit_sphere_cloud(2048)}
+    for resolution in ((320, 240), (48, 36)):
+        n, cloud = partial_view_cloud(resolution=resolution)
+        inputs[f"camera view, {n} points {'FPS' if n > 2048 else 'tiled'} to 2048"] = cloud
     rows = []
-    for name, xyz in inputs.items():
-        times = {b: median_time(lambda b=b, x=xyz: knn_point(16, x, x, backend=b)) for b in ("dense", "kdtree")}
-        rows.append((name, times["dense"], times["kdtree"]))
+    for name, xyz in inputs.items():  # the backends interleaved run by run, so load changes hit both alike
+        runs = {b: [] for b in ("dense", "kdtree")}
+        for _ in range(WARMUP + REPEATS):
+            for b in runs:
+                runs[b].append(median_time(lambda b=b, x=xyz: knn_point(16, x, x, backend=b), repeats=1))
+        rows.append((name, *(statistics.median(runs[b][WARMUP:]) for b in runs)))
     return rows
 
 
