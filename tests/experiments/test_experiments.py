@@ -31,11 +31,11 @@ def test_an_experiment_round_trips_through_json():
 ])
 def test_options_are_type_checked(pairs, message):
     with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")):
-        build_options(PredNBVOptions, pairs)
+        build_options(PredNBVOptions(), pairs)
 
 
 def test_ints_pass_for_floats_and_none_for_optionals():
-    options = build_options(PredNBVOptions, (("revisit_radius", 5), ("hpr_points", None)))
+    options = build_options(PredNBVOptions(), (("revisit_radius", 5), ("hpr_points", None)))
     assert options.revisit_radius == 5.0 and isinstance(options.revisit_radius, float) and options.hpr_points is None
 
 

@@ -37,6 +37,7 @@ def run(args) -> int:
     from prednbv.errors import ConfigError
     from prednbv.experiments import mesh_folder_suite, run_experiments, suite
     from prednbv.experiments.benchmark import check_jobs
+    from prednbv.experiments.runner import PREDICTING
     from prednbv.io import check_output_dir
 
     if args.seeds < 1:
@@ -55,7 +56,7 @@ def run(args) -> int:
                                      camera=None if args.camera is None else arguments.parse_camera(args.camera),
                                      max_steps=args.max_steps, scene_changes=scene_changes)
     check_jobs(args.jobs)
-    if any(e.planner.name == "prednbv" for e in experiments):
+    if any(e.planner.name in PREDICTING for e in experiments):
         from prednbv.completion.shipped import default_completer
 
         print(f"prednbv planner completer: {default_completer(args.checkpoint).description}", file=sys.stderr)

@@ -28,7 +28,7 @@ class Outcome(NamedTuple):
 
 
 def episode_path(out: Path, experiment: Experiment) -> Path:
-    return Path(out) / "episodes" / experiment.scene.label / f"{experiment.planner.name}-s{experiment.seed}.json"
+    return Path(out) / "episodes" / experiment.scene.label / f"{experiment.planner.label}-s{experiment.seed}.json"
 
 
 def run_one(experiment: Experiment) -> tuple[dict | None, str]:
@@ -39,7 +39,7 @@ def run_one(experiment: Experiment) -> tuple[dict | None, str]:
     try:
         return run_experiment(experiment, warn=lambda message: None).to_json(), ""
     except PredNBVError as exc:
-        return None, f"{experiment.scene.label} {experiment.planner.name} s{experiment.seed}: {exc}"
+        return None, f"{experiment.scene.label} {experiment.planner.label} s{experiment.seed}: {exc}"
 
 
 def _save(out: Path, experiment: Experiment, result: tuple[dict | None, str]) -> str:

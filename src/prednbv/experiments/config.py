@@ -118,10 +118,14 @@ class PlannerConfig:
     name: str = "prednbv"
     """One of :data:`prednbv.planning.PLANNERS`."""
     options: tuple[tuple[str, object], ...] = ()
-    """Fields of the planner's options dataclass (:func:`prednbv.planning.options_class`) as (name, value) pairs;
-    a leading ('release', True) starts from the authors' release settings."""
+    """Fields of the planner's options dataclass (:func:`prednbv.planning.options_class`) set on its defaults
+    (:func:`prednbv.planning.default_options`) as (name, value) pairs; ('release', True) starts from the authors'
+    release settings instead."""
     checkpoint: str | None = None
-    """A PoinTr checkpoint for the ``prednbv`` planner (None: the shipped PoinTr-C)."""
+    """A PoinTr checkpoint for the planners that predict with one (``prednbv``, ``prednbv-paper``; None: the
+    shipped PoinTr-C)."""
+    label: str | None = None
+    """The planner's name in tables and episode files (None: ``name``), e.g. an ablation's variant."""
 
     def __post_init__(self):
         from prednbv.planning import PLANNERS
@@ -129,30 +133,33 @@ class PlannerConfig:
         if self.name not in PLANNERS:
             raise ConfigError(f"unknown planner {self.name!r}; choose one of {', '.join(PLANNERS)}")
         object.__setattr__(self, "options", tuple((str(k), v) for k, v in self.options))
+        object.__setattr__(self, "label", self.label or self.name)
         self.built_options()
 
     def built_options(self):
         """The options dataclass instance (None for planners without options); ConfigError for a bad field."""
-        from prednbv.planning import options_class
+        from prednbv.planning import default_options
 
-        return build_options(options_class(self.name), self.options, self.name)
+        return build_options(default_options(self.name), self.options, self.name)
 
 
-def build_options(cls, pairs, planner: str = "planner"):
-    """``cls`` (an options dataclass) built from (name, value) ``pairs``, each value type-checked against the
-    field's annotation; ``('release', True)`` starts from ``cls.release()``. None when ``cls`` is None."""
+def build_options(default, pairs, planner: str = "planner"):
+    """``default`` (an options dataclass instance, or None for a planner without options) with the (name, value)
+    ``pairs`` set, each value type-checked against the field's annotation; a ``('release', True)`` pair starts
+    from ``type(default).release()``."""
     values = dict(pairs)
     release = values.pop("release", False)
-    if cls is None:
+    if default is None:
         if values or release:
-            raise ConfigError(f"planner {planner} takes no options, got {', '.join(dict(pairs))}")
+            raise ConfigError(f"planner {planner} takes no options, got {', '.join(k for k, _ in pairs)}")
         return None
+    cls = type(default)
     hints = typing.get_type_hints(cls)
     known = [f.name for f in fields(cls)]
     unknown = sorted(set(values) - set(known))
     if unknown:
         raise ConfigError(f"unknown planner option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-    base = cls.release() if release is True else cls()
+    base = cls.release() if release is True else default
     return replace(base, **{k: _typed(cls.__name__, k, v, hints[k]) for k, v in values.items()})
 
 

@@ -38,13 +38,14 @@ class Suite:
         """Every episode to run, object instances outermost (a partial run covers whole objects), then seeds,
         then planners. ``seeds``: a count (seeds 0..N-1) or the seeds themselves. ``options`` go to the planners
         that take them (the Pred-NBV family); ``scene_changes`` (e.g. ``{"obstacles": 0}``) to every scene."""
-        from prednbv.planning import options_class
+        from prednbv.experiments.runner import PREDICTING
+        from prednbv.planning import PREDNBV_FAMILY
 
         sensor = self.sensor if camera is None else replace(self.sensor, camera=tuple(camera))
         episode = self.episode if max_steps is None else replace(self.episode, max_steps=max_steps)
         planners = list(dict.fromkeys(planners or self.planners))
-        configs = {p: PlannerConfig(p, tuple(options) if options_class(p) else (), checkpoint if p == "prednbv"
-                                    else None) for p in planners}
+        configs = {p: PlannerConfig(p, tuple(options) if p in PREDNBV_FAMILY else (),
+                                    checkpoint if p in PREDICTING else None) for p in planners}
         scenes = [replace(scene, **(scene_changes or {})) for scene in self.scenes()]
         seeds = range(seeds) if isinstance(seeds, int) else seeds
         return [Experiment(scene, configs[p], sensor, replace(episode, seed=seed))

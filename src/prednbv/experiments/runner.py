@@ -8,8 +8,11 @@ from typing import NamedTuple
 from prednbv.experiments.config import Experiment
 from prednbv.planning.episode import EpisodeRecord, run_episode
 
+PREDICTING = ("prednbv", "prednbv-paper")
+"""The planners that predict with a completer (the shipped PoinTr-C, or ``PlannerConfig.checkpoint``)."""
+
 COMPLETERS = {"observed": "observed cloud", "oracle": "true surface", "offline": "true surface"}
-"""What each planner predicts with, when it is not a completer (``prednbv``'s is the loaded checkpoint)."""
+"""What the other planners predict with."""
 
 
 class EpisodeSetup(NamedTuple):
@@ -28,7 +31,7 @@ def build(experiment: Experiment, warn=None) -> EpisodeSetup:
 
     scene = experiment.scene.build()
     completer, description = None, COMPLETERS.get(experiment.planner.name, "none")
-    if experiment.planner.name == "prednbv":
+    if experiment.planner.name in PREDICTING:
         from prednbv.completion.shipped import default_completer
 
         completer, description = default_completer(experiment.planner.checkpoint, warn=warn)
@@ -42,7 +45,8 @@ def fly(experiment: Experiment, setup: EpisodeSetup) -> EpisodeRecord:
     """Run the episode of ``setup`` (built from ``experiment``); the record carries the object's name and class,
     the completer and the experiment."""
     record = run_episode(setup.scene, setup.planner, setup.sensor, setup.config)
-    record.object_name, record.object_class = experiment.scene.label, experiment.scene.group
+    record.planner, record.object_name, record.object_class = (experiment.planner.label, experiment.scene.label,
+                                                               experiment.scene.group)
     record.completer, record.experiment = setup.completer, experiment.to_json()
     return record
 

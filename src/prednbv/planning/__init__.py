@@ -1,7 +1,8 @@
 """Next-best-view planning: occupancy map, paths, candidate views, view scoring, planners and the episode loop.
 
 Planners (all behind :class:`prednbv.planning.base.Planner`), by name for :func:`make_planner`:
-``prednbv`` (Pred-NBV with a completer), ``observed`` (Pred-NBV scoring against the observed cloud),
+``prednbv`` (Pred-NBV with a completer, robust to a wrong prediction), ``prednbv-paper`` (the paper's algorithm
+exactly: :meth:`~prednbv.planning.prednbv_planner.PredNBVOptions.paper`), ``observed`` (Pred-NBV scoring against the observed cloud),
 ``oracle`` (Pred-NBV given the true surface), ``frontier`` (frontier voxels weighted toward the target, our
 stronger baseline), ``basic_nbv`` (the paper's baseline: Aleotti et al. 2014 as the authors configured and
 modified it), ``offline`` (the true mesh before take-off: a greedy set cover of views flown as one short tour) and
@@ -10,11 +11,19 @@ modified it), ``offline`` (the true mesh before take-off: a greedy set cover of 
 
 from __future__ import annotations
 
-PLANNERS = ("prednbv", "basic_nbv", "frontier", "oracle", "observed", "random")
+PLANNERS = ("prednbv", "prednbv-paper", "basic_nbv", "frontier", "oracle", "offline", "observed", "random")
 """Every planner by name, in the one order tables, help texts and defaults use."""
 
-PREDNBV_FAMILY = ("prednbv", "observed", "oracle")
+PREDNBV_FAMILY = ("prednbv", "prednbv-paper", "observed", "oracle")
 """Planners built on Pred-NBV's scoring, configured by :class:`~prednbv.planning.prednbv_planner.PredNBVOptions`."""
+
+
+def default_options(name: str):
+    """The options planner ``name`` runs with unless told otherwise (None: it takes no options)."""
+    cls = options_class(name)
+    if name == "prednbv-paper":
+        return cls.paper()
+    return None if cls is None else cls()
 
 
 def options_class(name: str):
@@ -77,5 +86,5 @@ def make_planner(name: str, *, completer=None, scene=None, options=None, surface
             raise ConfigError("the oracle planner needs the scene whose true surface it is given")
         return OraclePlanner(scene.surface_samples(surface_samples, seed=1), options)
     if completer is None:
-        raise ConfigError("the prednbv planner needs a completer (e.g. a PoinTrCompleter)")
-    return PredNBVPlanner(completer, options)
+        raise ConfigError(f"the {name} planner needs a completer (e.g. a PoinTrCompleter)")
+    return PredNBVPlanner(completer, options or default_options(name), name=name)

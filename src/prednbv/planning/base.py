@@ -84,6 +84,8 @@ class ViewDecision(NamedTuple):
     prediction : (P, 3) the cloud the views were scored against (None for planners without one).
     reason : why ``index`` is None ('' otherwise).
     timings : seconds per stage spent in ``select`` ({'prediction', 'scoring', 'path_planning'}).
+    diagnostics : planner-specific figures of the decision recorded per step (e.g. Pred-NBV's trust and the
+        chosen view's predicted and frontier gains).
     """
 
     index: int | None
@@ -98,6 +100,7 @@ class ViewDecision(NamedTuple):
     prediction: np.ndarray | None = None
     reason: str = ""
     timings: dict = {}
+    diagnostics: dict = {}
 
     @classmethod
     def none(cls, reason: str, candidates: np.ndarray, gains=None, prediction=None, timings=None) -> ViewDecision:
@@ -110,8 +113,9 @@ class ViewDecision(NamedTuple):
 class Planner(ABC):
     """A next-best-view planner.
 
-    ``reset(rng)`` starts an episode; ``select(state)`` returns the next view or None when the planner has
-    nothing left to propose (the episode then stops with that reason). ``name`` labels results.
+    ``reset(rng)`` starts an episode; ``select(state)`` returns the next view, or :meth:`ViewDecision.none` when
+    the planner has nothing left to propose (the episode then stops with its reason); ``stop_reason`` is the stop
+    rule the episode asks after every capture. ``name`` labels results.
     """
 
     name = "planner"
@@ -121,8 +125,16 @@ class Planner(ABC):
         self.rng = rng
 
     @abstractmethod
-    def select(self, state: PlannerState) -> ViewDecision | None:
-        """The next view for ``state``."""
+    def select(self, state: PlannerState) -> ViewDecision:
+        """The next view for ``state`` (:meth:`ViewDecision.none` when there is none to fly to)."""
+
+    def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
+        """Why the episode should stop after the capture just taken ('' to go on); ``before``: points seen
+        before it. The paper's rule: points seen before / after >= ``ratio``."""
+        after = len(state.observed)
+        if after > 0 and before / after >= ratio:
+            return f"converged: points seen before/after = {before}/{after} >= {ratio}"
+        return ""
 
     def candidates(self, state: PlannerState) -> np.ndarray:
         """(K, 4, 4) candidate poses for ``state`` (the Gymnasium action space): paper rings about the

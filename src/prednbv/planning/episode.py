@@ -33,7 +33,8 @@ class EpisodeConfig:
     max_steps: int = 20
     """Views after the first before the episode stops."""
     stop_ratio: float = 0.95
-    """Stop when points seen before / after a step >= this (the paper's rule)."""
+    """Stop when points seen before / after a step >= this (the paper's rule; a planner may ask more before it
+    stops, :meth:`~prednbv.planning.base.Planner.stop_reason`)."""
     voxel_size: float | None = None
     """Voxel of the points-seen metric; None: the target's largest extent / 100."""
     coverage_radius: float | None = None
@@ -132,6 +133,8 @@ class StepRecord:
     collisions: int
     timings: dict
     wall_s: float
+    diagnostics: dict = field(default_factory=dict)
+    """The decision's planner-specific figures (:attr:`ViewDecision.diagnostics`), e.g. Pred-NBV's trust."""
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -318,14 +321,13 @@ class EpisodeRunner:
                                     timings=timings)
         return self.step(decision)
 
-    def step(self, decision: ViewDecision | None) -> StepRecord | None:
+    def step(self, decision: ViewDecision) -> StepRecord | None:
         """Fly ``decision``'s path, capture at its pose and update; None (and ``done``) if it has no view."""
         if self.done:
             raise PlanningError("the episode has ended; call reset() first")
         self._decision = decision
-        if decision is None or decision.index is None:
-            reason = "planner has no view to propose" if decision is None else decision.reason
-            self._stop(reason or "no reachable candidate")
+        if decision.index is None:
+            self._stop(decision.reason or "no reachable candidate")
             return None
         return self._capture_and_record(decision.pose, decision.path.waypoints, decision, dict(decision.timings))
 
@@ -390,7 +392,8 @@ class EpisodeRunner:
             max_gain=None if gains is None or len(gains) == 0 else float(np.max(gains)),
             candidates=0 if decision is None else len(decision.candidates),
             reachable=0 if decision is None else int(np.sum(decision.reachable)),
-            collisions=collisions, timings=timings, wall_s=sum(timings.values()))
+            collisions=collisions, timings=timings, wall_s=sum(timings.values()),
+            diagnostics={} if decision is None else dict(decision.diagnostics))
         r.steps.append(record)
         r.points_seen, r.coverage, r.distance = record.points_seen, record.coverage, record.distance
         r.views, r.collisions = len(r.steps), r.collisions + collisions
@@ -400,9 +403,9 @@ class EpisodeRunner:
         return record
 
     def _check_stop(self, before: int) -> None:
-        after = len(self.state.observed)
-        if after > 0 and before / after >= self.config.stop_ratio:
-            self._stop(f"converged: points seen before/after = {before}/{after} >= {self.config.stop_ratio}")
+        reason = self.planner.stop_reason(self.state, before, self.config.stop_ratio)
+        if reason:
+            self._stop(reason)
         elif self.state.step >= self.config.max_steps:
             self._stop(f"max_steps ({self.config.max_steps}) reached")
 

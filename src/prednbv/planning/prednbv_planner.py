@@ -1,15 +1,28 @@
 """Pred-NBV (paper §III-B): score ring views against a predicted cloud and fly the shortest path among the views
 that keep at least τ of the best gain.
 
-Every difference of the authors' release is an option of :class:`PredNBVOptions` (``PredNBVOptions.release()``
-sets them all): pixel-count gain, the rule I > 0.90 (max I + 1), straight-line cost, their ring heights, the
+The paper's algorithm is the preset :meth:`PredNBVOptions.paper` (planner ``prednbv-paper``). The default adds
+what keeps it from trusting a wrong prediction, each an option that can be turned off:
+
+- **calibration** (``calibrate``): after each capture, the share of the predicted points the chosen view promised
+  that the capture really confirmed (observed points now lie near them) updates a trust in [0, 1];
+- **hybrid gain** (``frontier_gain``): each view's gain is trust × its predicted gain + (1 − trust) × the target
+  frontier voxels of the occupancy map it sees (each normalised by its best), so a wrong prediction hands the
+  decision to the map;
+- **the map's word on stopping** (``stop='map'``): the paper's ratio rule stops only when the map also shows no
+  target frontier worth a view;
+- **a minimum useful move** (``min_move``): views nearer than this fraction of the target's radius to a visited
+  position re-see what was just seen and are not flown to.
+
+Every difference of the authors' release is an option too (``PredNBVOptions.release()`` sets them all, on the
+paper's algorithm): pixel-count gain, the rule I > 0.90 (max I + 1), straight-line cost, their ring heights, the
 5 m revisit filter, a 1 cm "unobserved" radius and the 100 × diameter hidden-point-removal radius.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -22,6 +35,9 @@ from prednbv.sensors.camera import DepthCamera
 
 THRESHOLDS = ("paper", "release")
 COSTS = ("path", "straight")
+STOPS = ("paper", "map")
+TRUST_MEMORY = 0.5
+"""Weight of the previous trust when a capture updates it (exponential average)."""
 
 # The "observed" baseline: Pred-NBV whose prediction is the observed cloud itself.
 ObservedCompleter = IdentityCompleter
@@ -29,7 +45,7 @@ ObservedCompleter = IdentityCompleter
 
 @dataclass(frozen=True)
 class PredNBVOptions:
-    """Pred-NBV settings; the defaults are the paper's."""
+    """Pred-NBV settings. The defaults are the robust planner; :meth:`paper` is the paper's algorithm exactly."""
 
     gain: str = "points"
     """'points': unobserved visible predicted points (paper); 'pixels': distinct pixels they hit (release)."""
@@ -63,11 +79,24 @@ class PredNBVOptions:
     ~10x faster scoring but a different, approximate visibility (benchmarks/RESULTS.md, '## Planner speed')."""
     prediction_obstacles: bool = True
     """Treat the predicted points as obstacles for paths (besides observed points and occupied voxels)."""
+    calibrate: bool = True
+    """Trust the prediction as far as captures confirm what it promised (paper: False, trust always 1)."""
+    frontier_gain: bool = True
+    """Add the map's target frontiers to each view's gain, weighted by 1 − trust (paper: False)."""
+    stop: str = "map"
+    """'paper': the episode's ratio rule alone; 'map': it stops only when no view sees target frontiers worth
+    ``stop_frontiers`` of the target's map voxels."""
+    stop_frontiers: float = 0.02
+    """With ``stop='map'``: go on while the best view sees weighted target frontier voxels >= this × the number of
+    target voxels seen (the view budget stays the hard limit)."""
+    min_move: float = 0.0
+    """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
+    views already taken, as ``revisit_radius``; the larger of the two applies)."""
 
     def __post_init__(self):
         for name, allowed in (("gain", GAINS), ("threshold", THRESHOLDS), ("cost", COSTS),
                               ("ring_heights", RING_HEIGHTS), ("hpr_radius", HPR_RADII),
-                              ("hpr_set", HPR_SETS), ("visibility", VISIBILITIES)):
+                              ("hpr_set", HPR_SETS), ("visibility", VISIBILITIES), ("stop", STOPS)):
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"PredNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.tau is not None and not 0 < self.tau <= 1:
@@ -76,13 +105,26 @@ class PredNBVOptions:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be positive metres or None, got {value}")
+        for name in ("stop_frontiers", "min_move"):
+            if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
+                raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
         ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
 
     @classmethod
+    def paper(cls) -> PredNBVOptions:
+        """The paper's algorithm exactly: predicted gain only, the ratio stop rule, no minimum move."""
+        return cls(calibrate=False, frontier_gain=False, stop="paper", min_move=0.0)
+
+    @classmethod
     def release(cls) -> PredNBVOptions:
-        """Every setting as in the authors' released code."""
-        return cls(gain="pixels", threshold="release", cost="straight", ring_heights="release",
-                   revisit_radius=5.0, unobserved_radius=0.01, hpr_radius="release")
+        """Every setting as in the authors' released code (on the paper's algorithm)."""
+        return replace(cls.paper(), gain="pixels", threshold="release", cost="straight", ring_heights="release",
+                       revisit_radius=5.0, unobserved_radius=0.01, hpr_radius="release")
+
+    @property
+    def robust(self) -> bool:
+        """Whether any of the mechanisms beyond the paper is on."""
+        return self.calibrate or self.frontier_gain or self.stop != "paper" or self.min_move > 0
 
     @property
     def fraction(self) -> float:
@@ -93,7 +135,7 @@ class PredNBVPlanner(Planner):
     """Pred-NBV with any :class:`~prednbv.completion.base.Completer`.
 
     completer : maps the observed cloud (world frame) to a predicted cloud (world frame).
-    options : :class:`PredNBVOptions` (None: the paper's settings).
+    options : :class:`PredNBVOptions` (None: the defaults, the robust planner).
     name : label in results ('prednbv'; the baselines built on it use 'observed' and 'oracle').
     """
 
@@ -104,6 +146,11 @@ class PredNBVPlanner(Planner):
             raise ConfigError(f"options must be PredNBVOptions, got {type(options).__name__}")
         self.completer, self.options, self.name = completer, options or PredNBVOptions(), name
         self._cache = (None, None)
+        self.trust, self._promise = 1.0, None
+
+    def reset(self, rng: np.random.Generator) -> None:
+        super().reset(rng)
+        self._cache, self.trust, self._promise = (None, None), 1.0, None
 
     def predict(self, state: PlannerState) -> np.ndarray:
         """(P, 3) the completer's prediction for ``state`` (cached per step); PlanningError if degenerate."""
@@ -118,24 +165,79 @@ class PredNBVPlanner(Planner):
     def scorer(self, state: PlannerState) -> ViewScorer:
         o = self.options
         camera = state.sensor if isinstance(state.sensor, DepthCamera) else None
-        return ViewScorer(camera, o.gain, o.unobserved_radius or 2 * state.observed.voxel_size, o.hpr_radius,
-                          o.hpr_exponent, o.hpr_points, hpr_set=o.hpr_set, visibility=o.visibility)
+        return ViewScorer(camera, o.gain, self.unobserved_radius(state), o.hpr_radius, o.hpr_exponent, o.hpr_points,
+                          hpr_set=o.hpr_set, visibility=o.visibility)
+
+    def unobserved_radius(self, state: PlannerState) -> float:
+        return self.options.unobserved_radius or 2 * state.observed.voxel_size
 
     def select(self, state: PlannerState) -> ViewDecision:
         o, timings = self.options, {}
         t0 = time.perf_counter()
         prediction = self.predict(state)
         t1 = time.perf_counter()
+        self._update_trust(state)
         poses = ring_candidates(prediction, o.ring_heights, bounds=state.bounds).poses
-        gains = self.scorer(state).score(prediction, state.observed.points, poses).gains
+        scores = self.scorer(state).score(prediction, state.observed.points, poses)
+        gains, frontier = self.hybrid_gains(state, poses, scores.gains)
         t2 = time.perf_counter()
         obstacles = np.concatenate([state.observed.points, prediction]) if o.prediction_obstacles \
             else state.observed.points
-        open_ = self._not_revisited(poses, state)
+        open_ = self._not_revisited(poses, state, prediction)
         winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], gains, open_,
                                o.threshold, o.fraction, state.plan_time)
         timings.update(prediction=t1 - t0, scoring=t2 - t1, path_planning=time.perf_counter() - t2)
-        return self.decide(state, poses, gains, winners, open_, prediction, timings)
+        decision = self.decide(state, poses, gains, winners, open_, prediction, timings)
+        if decision.index is not None:
+            self._promise = (prediction[scores.counted[decision.index]], len(state.observed))
+        diagnostics = dict(trust=self.trust, predicted_gain=float(scores.gains[decision.index])
+                           if decision.index is not None else None,
+                           frontier_gain=None if frontier is None or decision.index is None
+                           else float(frontier[decision.index]))
+        return decision._replace(diagnostics=diagnostics)
+
+    def hybrid_gains(self, state: PlannerState, poses: np.ndarray, predicted: np.ndarray):
+        """(K,) gains to rank views by and (K,) map frontier gains (None without ``frontier_gain``):
+        trust × predicted / max + (1 − trust) × frontier / max, or the predicted gains alone."""
+        if not self.options.frontier_gain:
+            return predicted, None
+        frontier = self.frontier_gains(state, poses)
+        return self.trust * _unit(predicted) + (1 - self.trust) * _unit(frontier), frontier
+
+    def frontier_gains(self, state: PlannerState, poses: np.ndarray) -> np.ndarray:
+        """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain)."""
+        from prednbv.planning.frontier import FrontierPlanner
+
+        planner = FrontierPlanner(hpr_points=self.options.hpr_points)
+        voxels, weights = planner.frontiers(state)
+        return planner.gains(state, poses, voxels, weights) if len(voxels) else np.zeros(len(poses))
+
+    def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
+        """The paper's ratio rule; with ``stop='map'`` only once no view sees enough target frontiers."""
+        reason = super().stop_reason(state, before, ratio)
+        if not reason or self.options.stop == "paper":
+            return reason
+        poses = self.candidates(state)
+        best = float(self.frontier_gains(state, poses).max(initial=0.0))
+        from prednbv.planning.frontier import FrontierPlanner
+
+        enough = self.options.stop_frontiers * len(state.observed) * FrontierPlanner().target_weight
+        return "" if best >= enough else f"{reason}, and no view sees target frontiers (best {best:g} < {enough:g})"
+
+    def _update_trust(self, state: PlannerState) -> None:
+        """Trust <- average of itself and the share of the last view's promised points the capture confirmed."""
+        if not self.options.calibrate or self._promise is None:
+            return
+        promised, before = self._promise
+        self._promise = None
+        if len(state.observed) == before or len(promised) == 0:
+            confirmed = 0.0 if len(promised) else 1.0
+        else:
+            from scipy.spatial import cKDTree
+
+            distance, _ = cKDTree(state.observed.points).query(promised, k=1)
+            confirmed = float(np.mean(distance <= self.unobserved_radius(state)))
+        self.trust = TRUST_MEMORY * self.trust + (1 - TRUST_MEMORY) * confirmed
 
     def decide(self, state, poses, gains, winners, open_, prediction, timings) -> ViewDecision:
         """The cheapest reachable view among the :func:`~prednbv.planning.base.plan_winners` ones (path length,
@@ -144,15 +246,27 @@ class PredNBVPlanner(Planner):
         if winners.best is not None and not winners.keep.any():
             reason = f"no candidate passes the release threshold (max gain {winners.best:g})"
         else:
-            why = "unreachable" if open_.all() else "unreachable or within revisit_radius of a visited pose"
+            why = "unreachable" if open_.all() else "unreachable or too near a visited pose"
             reason = f"all {len(poses)} candidates {why}"
         return self.choose(poses, gains, winners.paths, winners.keep, reason,
                            costs=straight if self.options.cost == "straight" else None,
                            prediction=prediction, timings=timings)
 
-    def _not_revisited(self, poses: np.ndarray, state: PlannerState) -> np.ndarray:
+    def _not_revisited(self, poses: np.ndarray, state: PlannerState, prediction: np.ndarray) -> np.ndarray:
         if len(state.visited) == 0:
             return np.ones(len(poses), dtype=bool)
-        radius = self.options.revisit_radius or state.safety_radius
+        radius = max(self.options.revisit_radius or state.safety_radius, self.options.min_move * _radius(prediction))
         d = np.linalg.norm(poses[:, None, :3, 3] - state.visited[None], axis=2).min(axis=1)
         return d > radius
+
+
+def _unit(values: np.ndarray) -> np.ndarray:
+    """``values`` / their maximum (zeros stay zeros)."""
+    top = float(np.max(values, initial=0.0))
+    return values / top if top > 0 else np.zeros_like(values, dtype=np.float64)
+
+
+def _radius(points: np.ndarray) -> float:
+    """Bounding radius of (N, 3) points about their box centre."""
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2
+    return float(np.linalg.norm(points - centre, axis=1).max())

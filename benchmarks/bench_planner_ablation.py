@@ -1,0 +1,75 @@
+"""Ablation of the robust Pred-NBV: each mechanism on and off, against the frontier baseline, on a suite.
+
+Variants (labels in the tables): ``paper`` (PredNBVOptions.paper(): the paper's algorithm), ``release`` (the
+authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain), ``+stop`` (the map's word on
+stopping), ``+move`` (minimum useful move), ``default`` (PredNBVOptions(), every mechanism), and the frontier
+baseline. Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's, mean
+distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
+
+Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
+     [--objects N] [--variants paper default ...]
+"""
+
+import argparse
+from dataclasses import replace
+
+import numpy as np
+
+from prednbv.experiments import PlannerConfig, run_experiments, suite
+
+VARIANTS = {
+    "paper": (("calibrate", False), ("frontier_gain", False), ("stop", "paper"), ("min_move", 0.0)),
+    "release": (("release", True),),
+    "+calibrate+hybrid": (("stop", "paper"), ("min_move", 0.0)),
+    "+stop": (("min_move", 0.0),),
+    "default": (),
+}
+
+
+def experiments(suite_name, variants, objects, base="prednbv"):
+    chosen = suite(suite_name)
+    runs = chosen.experiments(["frontier"])
+    scenes = list(dict.fromkeys(e.scene for e in runs))[:objects]
+    runs = [e for e in runs if e.scene in scenes]
+    template = chosen.experiments([base])
+    for name in variants:
+        runs += [replace(e, planner=PlannerConfig(base, VARIANTS[name], label=name)) for e in template
+                 if e.scene in scenes]
+    return runs
+
+
+def figures(records, variants):
+    by = {(r.planner, r.object_name): r for r in records}
+    names = list(dict.fromkeys(r.object_name for r in records))
+    print("| variant | points / frontier (mean) | worst coverage / frontier | distance / frontier (mean) | "
+          "collisions | objects |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for v in variants:
+        pairs = [(by[(v, n)], by[("frontier", n)]) for n in names if (v, n) in by and ("frontier", n) in by]
+        if not pairs:
+            continue
+        points = np.mean([a.points_seen / b.points_seen for a, b in pairs])
+        worst = min(a.coverage / b.coverage for a, b in pairs)
+        dist = np.mean([a.distance / b.distance for a, b in pairs])
+        print(f"| {v} | {points:.3f} | {worst:.3f} | {dist:.3f} | {sum(a.collisions for a, _ in pairs)} | "
+              f"{len(pairs)} |")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--suite", default="real-dev")
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--objects", type=int, default=100)
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS))
+    parser.add_argument("--base", default="prednbv", help="prednbv, or oracle for the perfect-prediction check")
+    args = parser.parse_args()
+    outcome = run_experiments(experiments(args.suite, args.variants, args.objects, args.base), args.out,
+                              jobs=args.jobs, title=f"ablation on {args.suite}")
+    for error in outcome.errors:
+        print("failed:", error)
+    figures(outcome.records, args.variants)
+
+
+if __name__ == "__main__":
+    main()
