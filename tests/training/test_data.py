@@ -4,7 +4,9 @@ import dataclasses
 import json
 
 import numpy as np
+import pytest
 
+from prednbv.errors import ConfigError
 from prednbv.io import read_pcd
 from prednbv.training.data import make_dataset, pc_norm, split_of
 
@@ -77,3 +79,40 @@ def test_shapenetcore_folder_builder(tmp_path, tiny_spec):
     assert entry["taxonomy_id"] == "02691156"
     assert (entry["train"], entry["val"], entry["test"]) == (["m0"], ["m1"], ["m2"])
     assert read_pcd(out / "test" / "complete" / "02691156" / "m2.pcd").shape == (4096, 3)
+
+
+def test_families_are_recorded_and_classic_pins_the_original_objects(tiny_pcn, tiny_spec, tmp_path):
+    from prednbv import objects
+
+    families = json.loads((tiny_pcn / "families.json").read_text())
+    assert set(families.values()) <= set(objects.families("airplane")) | set(objects.families("rocket"))
+    assert len(families) == 8  # every airplane and rocket has a family
+    spec = dataclasses.replace(tiny_spec, classes=("rocket",), objects_per_class=3, families="classic")
+    make_dataset(tmp_path, spec, progress=False)
+    assert set(json.loads((tmp_path / "families.json").read_text()).values()) == {"classic"}
+    assert json.loads((tmp_path / "dataspec.json").read_text())["families"] == "classic"
+
+
+def test_sensor_noise_moves_partials_not_completes(tiny_spec, tmp_path):
+    spec = dataclasses.replace(tiny_spec, classes=("rocket",), objects_per_class=3, lidar_views=1)
+    noisy = dataclasses.replace(spec, camera_noise=(0.05, 0.1), lidar_noise=(0.05, 0.0))
+    make_dataset(tmp_path / "clean", spec, progress=False)
+    make_dataset(tmp_path / "noisy", noisy, progress=False)
+    make_dataset(tmp_path / "again", noisy, progress=False)
+    mid = json.loads((tmp_path / "clean" / "PCN.json").read_text())[0]
+    tid, model = mid["taxonomy_id"], mid["train"][0]
+    rel = f"train/complete/{tid}/{model}.pcd"
+    assert (tmp_path / "clean" / rel).read_bytes() == (tmp_path / "noisy" / rel).read_bytes()
+    for kind in ("partial", "partial_lidar"):
+        rel = f"train/{kind}/{tid}/{model}/00.pcd"
+        assert (tmp_path / "noisy" / rel).read_bytes() == (tmp_path / "again" / rel).read_bytes()  # deterministic
+        assert (tmp_path / "noisy" / rel).read_bytes() != (tmp_path / "clean" / rel).read_bytes()
+    recorded = json.loads((tmp_path / "noisy" / "dataspec.json").read_text())
+    assert recorded["camera_noise"] == [0.05, 0.1] and recorded["lidar_noise"] == [0.05, 0.0]
+
+
+@pytest.mark.parametrize("field,value", [("camera_noise", (-0.1, 0.0)), ("lidar_noise", (0.0, 1.0)),
+                                         ("camera_noise", (0.1,)), ("families", "some")])
+def test_bad_noise_and_families_are_config_errors(tiny_spec, field, value):
+    with pytest.raises(ConfigError, match=field):
+        dataclasses.replace(tiny_spec, **{field: value})

@@ -11,9 +11,16 @@ Layout (the PCN dataset's, read unchanged by :class:`~prednbv.training.datasets.
     root/{split}/complete/{taxonomy_id}/{model}.pcd              (16384, 3)
     root/{split}/partial/{taxonomy_id}/{model}/00.pcd ... 07.pcd     depth camera
     root/{split}/partial_lidar/{taxonomy_id}/{model}/00.pcd ...      LiDAR
+    root/families.json                              {model_id: family} of procedural objects with sub-families
+    root/dataspec.json                              the DataSpec (generation parameters, sensor noise included)
 
 Every split holds all views (PCN's own val/test hold only ``00.pcd``; the loader reads only that one there, as
-the official code does). Splits are drawn by object, never by view.
+the official code does). Splits are drawn by object, never by view. Procedural objects draw their sub-family
+(:func:`prednbv.objects.families`) from their own seed unless ``DataSpec.families`` pins the classic ones.
+
+Sensor noise (``camera_noise``, ``lidar_noise``: range standard deviation in metres and dropout probability, the
+sensors' own :class:`~prednbv.sensors.Noise` model) is applied at the object's real scale, before normalisation;
+the complete cloud is always noise-free (it is the ground truth).
 
 Normalisation (the frame every file is written in): the complete cloud's centroid is moved to the origin and the
 cloud is scaled so its farthest point is at distance 1 -- ShapeNet-55's ``pc_norm``, the unit-sphere frame the
@@ -54,12 +61,15 @@ TAXONOMY_BASE = 90000000
 class DataSpec:
     """What to generate.
 
-    Every field has a default that reproduces the shipped dataset (``scripts/train_pointr_c.sh`` overrides the
-    counts).
+    The shipped v1 dataset (``scripts/train_pointr_c.sh``) is the eight original classes with
+    ``families='classic'`` and the script's counts; the defaults draw every class and family.
     """
 
     classes: tuple[str, ...] = ()
     """Object classes (names of :data:`prednbv.objects.CLASSES`); empty means all of them."""
+    families: str = "all"
+    """'all': each procedural object draws its sub-family from its seed; 'classic': the original eight classes keep
+    their pre-family generators (family 'classic'; classes without one still draw theirs)."""
     objects_per_class: int = 150
     """Objects generated per class, split by object into train/val/test."""
     split_fractions: tuple[float, float, float] = (0.8, 0.1, 0.1)
@@ -96,6 +106,12 @@ class DataSpec:
     """Root seed: each (class, object) gets its own child of ``SeedSequence(seed)``."""
     binary: bool = True
     """Write ``DATA binary`` PCD (else ascii)."""
+    camera_noise: tuple[float, float] = (0.0, 0.0)
+    """Depth-camera noise: (range standard deviation in metres along each ray, dropout probability in [0, 1));
+    (0, 0) for none. A RealSense-like camera at a few metres: about (0.01, 0.02)."""
+    lidar_noise: tuple[float, float] = (0.0, 0.0)
+    """LiDAR noise: (range standard deviation in metres, dropout probability); (0, 0) for none. VLP-16: about
+    (0.03, 0.05)."""
 
     def __post_init__(self):
         if self.objects_per_class < 3:
@@ -109,6 +125,19 @@ class DataSpec:
             lo, hi = getattr(self, name)
             if not 1.0 < lo <= hi:
                 raise ConfigError(f"{name} must satisfy 1 < low <= high (bounding radii), got {(lo, hi)}")
+        if self.families not in ("all", "classic"):
+            raise ConfigError(f"families must be 'all' or 'classic', got {self.families!r}")
+        for name in ("camera_noise", "lidar_noise"):
+            noise = getattr(self, name)
+            if len(noise) != 2 or not (np.isfinite(noise[0]) and noise[0] >= 0 and 0 <= noise[1] < 1):
+                raise ConfigError(f"{name} must be (range_std >= 0 metres, 0 <= dropout < 1), got {tuple(noise)}")
+
+    def noise(self, sensor: str):
+        """The :class:`~prednbv.sensors.Noise` of ``sensor`` ('camera' or 'lidar')."""
+        from prednbv.sensors import Noise
+
+        std, dropout = self.camera_noise if sensor == "camera" else self.lidar_noise
+        return Noise(range_std=float(std), dropout=float(dropout))
 
 
 class ObjectRecord(NamedTuple):
@@ -119,6 +148,8 @@ class ObjectRecord(NamedTuple):
     model_id: str
     camera_points: tuple[int, ...]
     lidar_points: tuple[int, ...]
+    family: str = ""
+    """The procedural object's sub-family ('' for loaded meshes and classes without families)."""
 
 
 # ------------------------------------------------------------------------------------------------------------------
@@ -171,7 +202,7 @@ def render_partials(scene, sensor, rng: np.random.Generator, count: int, distanc
     poses = look_at_many(eyes, scene.target_center)
     views = []
     for T_world_sensor in poses:
-        points = sensor.capture(scene, T_world_sensor).target_points
+        points = sensor.capture(scene, T_world_sensor, rng).target_points  # rng is used only by a noisy sensor
         if len(points) >= min_points:
             views.append(points)
         if len(views) == count:
@@ -195,8 +226,10 @@ def object_clouds(mesh: trimesh.Trimesh, spec: DataSpec, rng: np.random.Generato
     scene = Scene(mesh, name="object")
     surface, _ = trimesh.sample.sample_surface(mesh, spec.complete_points, seed=int(rng.integers(2**31)))
     complete, centre, scale = pc_norm(surface)
-    camera = DepthCamera(spec.width, spec.height, spec.fov_deg, min_range=1e-3, max_range=1e9)
-    lidar = Lidar(spec.lidar_channels, azimuth_step_deg=spec.lidar_azimuth_step_deg, min_range=1e-3, max_range=1e9)
+    camera = DepthCamera(spec.width, spec.height, spec.fov_deg, min_range=1e-3, max_range=1e9,
+                         noise=spec.noise("camera"))
+    lidar = Lidar(spec.lidar_channels, azimuth_step_deg=spec.lidar_azimuth_step_deg, min_range=1e-3, max_range=1e9,
+                  noise=spec.noise("lidar"))
     partial = render_partials(scene, camera, rng, spec.camera_views, spec.camera_distance, spec,
                               spec.min_partial_points)
     sparse = (render_partials(scene, lidar, rng, spec.lidar_views, spec.lidar_distance, spec, spec.min_lidar_points)
@@ -220,13 +253,14 @@ def complete_path(root: Path, split: str, taxonomy_id: str, model_id: str) -> Pa
 
 
 def write_object(root: Path, split: str, taxonomy_id: str, model_id: str, complete: np.ndarray,
-                 camera: Sequence[np.ndarray], lidar: Sequence[np.ndarray], binary: bool = True) -> ObjectRecord:
+                 camera: Sequence[np.ndarray], lidar: Sequence[np.ndarray], binary: bool = True,
+                 family: str = "") -> ObjectRecord:
     """Write one object's clouds in the PCN layout; the complete cloud last, so its presence marks a whole object."""
     for kind, views in ((CAMERA_DIR, camera), (LIDAR_DIR, lidar)):
         for view, points in enumerate(views):
             write_points(partial_path(root, split, taxonomy_id, model_id, view, kind), points, binary=binary)
     write_points(complete_path(root, split, taxonomy_id, model_id), complete, binary=binary)
-    return ObjectRecord(split, taxonomy_id, model_id, tuple(map(len, camera)), tuple(map(len, lidar)))
+    return ObjectRecord(split, taxonomy_id, model_id, tuple(map(len, camera)), tuple(map(len, lidar)), family)
 
 
 def split_of(index: int, count: int, fractions: Sequence[float]) -> str:
@@ -276,29 +310,32 @@ class Job:
     """A mesh file or ShapeNetCore model folder, loaded with ``up``."""
     up: str = "z"
     extra: dict = field(default_factory=dict)
+    family: str | None = None
+    """Sub-family to pin (``'classic'``), or None to draw it from the object's seed."""
 
 
-def job_mesh(job: Job, rng: np.random.Generator) -> trimesh.Trimesh:
-    """The mesh of a job: a procedural object drawn from ``rng`` or a loaded file."""
+def job_mesh(job: Job, rng: np.random.Generator) -> tuple[trimesh.Trimesh, str]:
+    """The mesh of a job and its sub-family ('' if none): a procedural object drawn from ``rng`` or a loaded file."""
     if job.mesh_class is not None:
         from prednbv import objects
 
-        return objects.generate(job.mesh_class, rng)
+        mesh, params = objects.generate_with_params(job.mesh_class, rng, family=job.family)
+        return mesh, getattr(params, "family", "")
     from prednbv.scene.loading import load_mesh
 
-    return load_mesh(job.mesh_path, up=job.up)
+    return load_mesh(job.mesh_path, up=job.up), ""
 
 
 def run_job(job: Job) -> ObjectRecord | str:
     """Generate and write one object. Returns its record, or an error message when it cannot be observed."""
     try:
         mesh_rng, view_rng = (np.random.default_rng(s) for s in job.seed.spawn(2))
-        mesh = job_mesh(job, mesh_rng)
+        mesh, family = job_mesh(job, mesh_rng)
         complete, camera, lidar = object_clouds(mesh, job.spec, view_rng)
     except DatasetError as exc:
         return f"{job.taxonomy_id}/{job.model_id}: {exc}"
     return write_object(Path(job.root), job.split, job.taxonomy_id, job.model_id, complete, camera, lidar,
-                        job.spec.binary)
+                        job.spec.binary, family)
 
 
 def procedural_jobs(root, spec: DataSpec) -> tuple[list[Job], list[tuple[str, str]]]:
@@ -314,9 +351,10 @@ def procedural_jobs(root, spec: DataSpec) -> tuple[list[Job], list[tuple[str, st
         tid = f"{TAXONOMY_BASE + objects.CLASSES.index(name)}"
         taxonomies.append((tid, name))
         seeds = class_seeds[objects.CLASSES.index(name)].spawn(spec.objects_per_class)
+        family = "classic" if spec.families == "classic" and "classic" in objects.families(name) else None
         for i, seed in enumerate(seeds):
             split = split_of(i, spec.objects_per_class, spec.split_fractions)
-            jobs.append(Job(str(root), split, tid, f"{name}_{i:05d}", seed, spec, mesh_class=name))
+            jobs.append(Job(str(root), split, tid, f"{name}_{i:05d}", seed, spec, mesh_class=name, family=family))
     return jobs, taxonomies
 
 
@@ -414,7 +452,18 @@ def make_dataset(root, spec: DataSpec | None = None, processes: int = 1, progres
         splits[rec.taxonomy_id][rec.split].append(rec.model_id)
     path = write_category_file(root, taxonomies, splits)
     write_spec(root, spec)
+    write_families(root, records)
     return GenerationReport(records, skipped, path, time.perf_counter() - start)
+
+
+def write_families(root, records: Sequence[ObjectRecord]) -> Path | None:
+    """Write ``root/families.json`` ({model_id: family}, sorted) for the objects that have a sub-family."""
+    families = {r.model_id: r.family for r in sorted(records, key=lambda r: r.model_id) if r.family}
+    if not families:
+        return None
+    path = Path(root) / "families.json"
+    path.write_text(json.dumps(families, indent=0))
+    return path
 
 
 def write_spec(root, spec: DataSpec) -> Path:
