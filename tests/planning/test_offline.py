@@ -124,10 +124,12 @@ def test_same_seed_same_tour(scene):
     assert [leg.length for leg in ta.legs] == [leg.length for leg in tb.legs]
 
 
-def test_offline_episode_never_collides(scene):
-    record = run_episode(scene, make_planner("offline", scene=scene, surface_samples=2000), CAMERA, CONFIG)
+def test_offline_episode_flies_the_whole_tour_and_never_collides(scene):
+    planner = make_planner("offline", scene=scene, surface_samples=2000)
+    record = run_episode(scene, planner, CAMERA, CONFIG)
     assert record.planner == "offline" and record.collisions == 0 and record.views >= 2
-    assert record.coverage > record.steps[0].coverage and record.stop_reason
+    assert record.stop_reason == "tour complete" and record.views == 1 + len(planner.tour.poses)
+    assert record.coverage > record.steps[0].coverage
 
 
 def test_options_validate():

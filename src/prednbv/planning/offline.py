@@ -9,7 +9,8 @@ greedy set cover, the start view counting as taken; (3) orders them in a short o
 RRT-Connect distances between every pair of views (straight where the straight segment is free) through the true
 meshes, closed under shortest paths, and a TSP heuristic of networkx (greedy nearest neighbour, then threshold
 accepting), with the tour's start fixed by a dummy node. Each ``select`` then returns the next view of the tour
-with its path, and ``ViewDecision.none('tour complete')`` after the last.
+with its path, and ``ViewDecision.none('tour complete')`` after the last; the points-seen stop rule does not
+apply (:meth:`OfflinePlanner.stop_reason`), the episode's ``max_steps`` does.
 
 Paths go through the true meshes (dense samples of every mesh as obstacles, the safety radius kept), not through
 the occupancy map: this planner knows the world, and the reference is what the shortest tour to 95 % could be.
@@ -285,6 +286,11 @@ class OfflinePlanner(Planner):
     def reset(self, rng: np.random.Generator) -> None:
         super().reset(rng)
         self.tour, self.taken = None, 0
+
+    def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
+        """Never the points-seen ratio: the tour is the plan, and it ends with 'tour complete' (a view of the
+        cover that adds less than 5 % of the points is still needed for 95 % coverage)."""
+        return ""
 
     def candidates(self, state: PlannerState) -> np.ndarray:
         """(K, 4, 4) every candidate view scored by the set cover, aimed at the target's centre."""
