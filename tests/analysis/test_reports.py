@@ -58,7 +58,8 @@ def test_write_report(tmp_path):
     rec = hand_record(observed_points=np.zeros((4, 3)), last_prediction=np.ones((6, 3)))
     files = reports.write_report(tmp_path / "out", rec, scene)
     assert json.loads(files.result.read_text())["observed_points"] == [[0.0, 0.0, 0.0]] * 4
-    assert [p.name for p in files.plots] == ["points_seen.png", "distance.png", "coverage_vs_distance.png"]
+    assert [p.name for p in files.plots] == ["points_seen.png", "distance.png", "coverage_vs_distance.png",
+                                            "predicted_vs_realised.png"]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in files.plots)
     page = files.html.read_text()
     assert page.count("<script") >= 2 and "<script src=" not in page  # plotly.js inlined: opens offline
@@ -86,3 +87,14 @@ def test_comparison_plot(tmp_path):
     other = hand_record(planner="frontier")
     path = reports.plot_comparison(tmp_path / "cmp.png", [hand_record(), other])
     assert path.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_predicted_vs_realised_per_view(tmp_path):
+    rec = hand_record()
+    rec.steps[1].diagnostics = dict(predicted_share=0.5, trust=1.0)
+    rec.steps[2].diagnostics = dict(predicted_share=0.2, trust=0.6)
+    views, promised, realised = reports.predicted_vs_realised(rec)
+    np.testing.assert_allclose(views, [2, 3])
+    np.testing.assert_allclose(promised, [0.5, 0.2])
+    np.testing.assert_allclose(realised, [0.3, 0.05])
+    assert reports.plot_predicted_vs_realised(tmp_path / "g.png", rec).read_bytes()[:4] == b"\x89PNG"

@@ -30,7 +30,7 @@ def test_run_writes_result_report_and_plots(tmp_path, capsys):
     assert set(result["steps"][-1]["timings"]) == {"capture", "map_update", "prediction", "scoring", "path_planning"}
     assert result["steps"][-1]["distance"] == pytest.approx(result["distance"])
     assert "plotly" in (out / "report.html").read_text()[:200_000]
-    for png in ("points_seen.png", "distance.png", "coverage_vs_distance.png"):
+    for png in ("points_seen.png", "distance.png", "coverage_vs_distance.png", "predicted_vs_realised.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
     assert "points seen" in capsys.readouterr().out
 
@@ -133,10 +133,11 @@ def test_benchmark_tiny_suite_resumes(tmp_path, capsys):
     assert [p.relative_to(out / "episodes").as_posix() for p in episodes] == [
         f"{model}/{planner}-s0.json" for model in ("rocket-0", "tower-1") for planner in ("frontier", "oracle",
                                                                                          "prednbv")]
-    table = (out / "table2.md").read_text()
+    table = (out / "table2_frontier.md").read_text()  # table2.md is vs basic_nbv (the paper's), not run here
     assert "| rocket | rocket-0 |" in table and "| **all** | mean of 2 |" in table
-    assert "Points seen Pred-NBV with the true surface" in (out / "table2_oracle.md").read_text()
-    assert (out / "table2.csv").read_text().startswith("object_class,object_name,ours,baseline,improvement")
+    assert "Points seen Pred-NBV with the true surface" in (out / "table2_oracle_frontier.md").read_text()
+    assert (out / "table2_frontier.csv").read_text().startswith("object_class,object_name,ours,baseline,improvement")
+    assert (out / "equal_flight.md").is_file() and (out / "coverage_vs_distance.png").is_file()
     assert (out / "curves" / "tower-1.png").is_file() and "views to 90%" in (out / "planners.md").read_text()
     stamps = [p.stat().st_mtime_ns for p in episodes]
     capsys.readouterr()

@@ -35,7 +35,8 @@ class ReportFiles(NamedTuple):
     plots: tuple[Path, ...]
 
 
-RUN_FILES = ("result.json", "report.html", "points_seen.png", "distance.png", "coverage_vs_distance.png")
+RUN_FILES = ("result.json", "report.html", "points_seen.png", "distance.png", "coverage_vs_distance.png",
+             "predicted_vs_realised.png")
 """What :func:`write_report` writes; a folder holding anything else is not replaced."""
 
 
@@ -92,7 +93,35 @@ def write_plots(out_dir, record) -> tuple[Path, ...]:
     return (_line_png(out / "points_seen.png", c.views, c.points_seen, "view", "points seen (voxels)", label),
             _line_png(out / "distance.png", c.views, c.distance, "view", "distance flown [m]", label),
             _line_png(out / "coverage_vs_distance.png", c.distance, c.coverage, "distance flown [m]", "coverage",
-                      label, step=True))
+                      label, step=True),
+            plot_predicted_vs_realised(out / "predicted_vs_realised.png", record))
+
+
+def predicted_vs_realised(record) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per flown view of a Pred-NBV-family record: (V,) views, (V,) the share of the prediction the chosen view
+    promised to see, (V,) the coverage its capture really added; NaN where the planner recorded no prediction."""
+    c = episode_curves(record)
+    promised = np.array([s.diagnostics.get("predicted_share", np.nan) for s in record.steps[1:]], np.float64)
+    return c.views[1:], promised, np.diff(c.coverage)
+
+
+def plot_predicted_vs_realised(path, record) -> Path:
+    """A PNG of the predicted and the realised gain of each view, with the planner's trust when it has one."""
+    plt = _pyplot()
+    views, promised, realised = predicted_vs_realised(record)
+    fig, ax = plt.subplots(figsize=(5, 3.5), dpi=110)
+    ax.plot(views, promised, marker="o", markersize=3, label="promised (share of the prediction)")
+    ax.plot(views, realised, marker="s", markersize=3, label="realised (coverage added)")
+    trust = [s.diagnostics.get("trust") for s in record.steps[1:]]
+    if any(t is not None for t in trust):
+        ax.plot(views, [np.nan if t is None else t for t in trust], color="#7f7f7f", ls="--", label="trust")
+    ax.set(xlabel="view", ylabel="share of the surface", title=f"{record.planner}: predicted vs realised gain")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return Path(path)
 
 
 def _pyplot():
@@ -203,12 +232,15 @@ def step_figure(record):
 
     c, steps = episode_curves(record), record.steps
     fig = make_subplots(rows=2, cols=2, subplot_titles=("points seen per view", "coverage vs distance flown",
-                                                        "chosen gain / best gain", "wall time per view by stage"))
+                                                        "predicted vs realised gain", "wall time per view by stage"))
     fig.add_scatter(x=c.views, y=c.points_seen, mode="lines+markers", name="points seen", row=1, col=1)
     fig.add_scatter(x=c.distance, y=c.coverage, mode="lines+markers", line_shape="hv", name="coverage",
                     row=1, col=2)
-    for key in ("gain", "max_gain"):
-        fig.add_scatter(x=c.views, y=[getattr(s, key) for s in steps], mode="lines+markers", name=key, row=2, col=1)
+    views, promised, realised = predicted_vs_realised(record)
+    fig.add_scatter(x=views, y=promised, mode="lines+markers", name="promised (share of prediction)", row=2, col=1)
+    fig.add_scatter(x=views, y=realised, mode="lines+markers", name="realised (coverage added)", row=2, col=1)
+    fig.add_scatter(x=views, y=[s.diagnostics.get("trust") for s in steps[1:]], mode="lines", name="trust",
+                    line=dict(dash="dash"), row=2, col=1)
     for stage in STAGES:
         fig.add_bar(x=c.views, y=[s.timings.get(stage, 0.0) for s in steps], name=f"{stage} [s]",
                     row=2, col=2)

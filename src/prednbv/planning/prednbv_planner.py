@@ -190,11 +190,16 @@ class PredNBVPlanner(Planner):
         decision = self.decide(state, poses, gains, winners, open_, prediction, timings)
         if decision.index is not None:
             self._promise = (prediction[scores.counted[decision.index]], len(state.observed))
-        diagnostics = dict(trust=self.trust, predicted_gain=float(scores.gains[decision.index])
-                           if decision.index is not None else None,
-                           frontier_gain=None if frontier is None or decision.index is None
-                           else float(frontier[decision.index]))
-        return decision._replace(diagnostics=diagnostics)
+        return decision._replace(diagnostics=self.diagnostics(decision.index, scores, frontier, len(prediction)))
+
+    def diagnostics(self, index, scores, frontier, predicted_points: int) -> dict:
+        """Per-step figures: the trust, the chosen view's predicted gain (and as a share of the prediction, which
+        compares with the coverage the capture then adds) and its frontier gain."""
+        if index is None:
+            return dict(trust=self.trust)
+        gain = float(scores.gains[index])
+        return dict(trust=self.trust, predicted_gain=gain, predicted_share=gain / max(predicted_points, 1),
+                    frontier_gain=None if frontier is None else float(frontier[index]))
 
     def hybrid_gains(self, state: PlannerState, poses: np.ndarray, predicted: np.ndarray):
         """(K,) gains to rank views by and (K,) map frontier gains (None without ``frontier_gain``):
