@@ -1,0 +1,87 @@
+"""The robust Pred-NBV's mechanisms on hand-computable states: trust, hybrid gain, the map-aware stop, min move."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from prednbv.completion.base import IdentityCompleter
+from prednbv.errors import ConfigError
+from prednbv.observation import ObservedCloud
+from prednbv.planning import default_options, make_planner
+from prednbv.planning.prednbv_planner import PredNBVOptions, PredNBVPlanner
+
+
+def observed(points, voxel=0.1):
+    cloud = ObservedCloud(voxel)
+    cloud.add(np.asarray(points, dtype=np.float64))
+    return cloud
+
+
+def test_the_paper_preset_turns_every_mechanism_off():
+    paper = PredNBVOptions.paper()
+    assert not paper.robust and PredNBVOptions().robust
+    assert (paper.calibrate, paper.frontier_gain, paper.stop, paper.min_move) == (False, False, "paper", 0.0)
+    assert not PredNBVOptions.release().robust and PredNBVOptions.release().gain == "pixels"
+    assert default_options("prednbv-paper") == paper and default_options("prednbv") == PredNBVOptions()
+    planner = make_planner("prednbv-paper", completer=IdentityCompleter())
+    assert planner.name == "prednbv-paper" and planner.options == paper
+
+
+def test_trust_averages_in_the_share_of_promised_points_a_capture_confirmed():
+    planner = PredNBVPlanner(IdentityCompleter())
+    planner.reset(np.random.default_rng(0))
+    promised = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0.0]])
+    planner._promise = (promised, 0)
+    state = SimpleNamespace(observed=observed([[0, 0, 0.05], [1, 0, 0.05]]))  # 2 of 4 now within 2 voxels
+    planner._update_trust(state)
+    assert planner.trust == pytest.approx(0.5 * 1.0 + 0.5 * 0.5)
+    planner._promise = (promised, len(state.observed))  # a capture that added nothing confirms nothing
+    planner._update_trust(state)
+    assert planner.trust == pytest.approx(0.5 * 0.75)
+
+
+def test_without_calibration_trust_stays_one():
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(calibrate=False))
+    planner._promise = (np.zeros((3, 3)) + 9.0, 0)
+    planner._update_trust(SimpleNamespace(observed=observed([[0, 0, 0.0]])))
+    assert planner.trust == 1.0
+
+
+def test_hybrid_gain_weights_the_map_by_distrust(monkeypatch):
+    planner = PredNBVPlanner(IdentityCompleter())
+    monkeypatch.setattr(planner, "frontier_gains", lambda state, poses: np.array([0.0, 10.0, 20.0]))
+    planner.trust = 0.25
+    gains, frontier = planner.hybrid_gains(None, np.zeros((3, 4, 4)), np.array([4.0, 2.0, 0.0]))
+    np.testing.assert_allclose(gains, 0.25 * np.array([1, 0.5, 0]) + 0.75 * np.array([0, 0.5, 1]))
+    np.testing.assert_array_equal(frontier, [0, 10, 20])
+    paper = PredNBVPlanner(IdentityCompleter(), PredNBVOptions.paper())
+    gains, frontier = paper.hybrid_gains(None, np.zeros((3, 4, 4)), np.array([4.0, 2.0, 0.0]))
+    assert frontier is None and gains.tolist() == [4.0, 2.0, 0.0]
+
+
+@pytest.mark.parametrize("best, stops", [(0.0, True), (5.0, True), (100.0, False)])
+def test_the_map_stop_goes_on_while_a_view_sees_target_frontiers(monkeypatch, best, stops):
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stop_frontiers=0.1))
+    monkeypatch.setattr(planner, "candidates", lambda state: np.zeros((2, 4, 4)))
+    monkeypatch.setattr(planner, "frontier_gains", lambda state, poses: np.array([0.0, best]))
+    state = SimpleNamespace(observed=observed(np.arange(30.0).reshape(10, 3)))  # 10 voxels: enough = 0.1·10·10
+    assert bool(planner.stop_reason(state, 10, 0.95)) == stops  # the ratio rule fires (10/10)
+    assert planner.stop_reason(state, 1, 0.95) == ""  # it does not: go on whatever the map says
+    paper = PredNBVPlanner(IdentityCompleter(), PredNBVOptions.paper())
+    assert paper.stop_reason(state, 10, 0.95).startswith("converged")
+
+
+def test_min_move_drops_views_near_a_visited_position():
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(min_move=0.5))
+    prediction = np.array([[-2, 0, 0], [2, 0, 0.0]])  # bounding radius 2: views within 1 m are dropped
+    poses = np.tile(np.eye(4), (3, 1, 1))
+    poses[:, 0, 3] = [0.5, 1.5, 3.0]
+    state = SimpleNamespace(visited=np.zeros((1, 3)), safety_radius=0.2)
+    assert planner._not_revisited(poses, state, prediction).tolist() == [False, True, True]
+
+
+def test_bad_robust_options_are_config_errors():
+    for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan"))):
+        with pytest.raises(ConfigError):
+            PredNBVOptions(**kwargs)
