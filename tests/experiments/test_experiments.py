@@ -81,5 +81,5 @@ def test_ray_gives_the_same_table_as_local_processes(tmp_path):
     for argv in (local, ray):
         proc = subprocess.run(argv, capture_output=True, text=True, timeout=300)
         assert proc.returncode == 0, proc.stderr[-2000:]
-    table = (tmp_path / "local" / "table2_oracle.csv").read_text()
-    assert table == (tmp_path / "ray" / "table2_oracle.csv").read_text() and "mean of 2" in table
+    table = (tmp_path / "local" / "table2_oracle_frontier.csv").read_text()
+    assert table == (tmp_path / "ray" / "table2_oracle_frontier.csv").read_text() and "mean of 2" in table

@@ -1,39 +1,131 @@
-"""What a benchmark writes: Table II per Pred-NBV-family planner, every planner side by side, per-episode CSV and
-coverage curves, and ``benchmark.md`` holding it all.
+"""What a benchmark writes: Table II per Pred-NBV-family planner against the paper's baseline and against ours,
+comparisons at equal flight, coverage at distance budgets, metres to 95 % against the offline reference, every
+planner side by side, per-episode CSVs and coverage curves, and ``benchmark.md`` holding it all.
 
-Outputs (in ``out``): ``benchmark.md``, ``table2.md/.csv`` (points seen by Pred-NBV and the frontier baseline per
-object, improvement, per-class means; ``table2_oracle`` and ``table2_observed`` for those planners),
-``planners.md/.csv`` (all planners: coverage, its ratio to the oracle's, AUC of coverage over views and over
-distance, views and metres to 80/90/95 %, collisions), ``episodes.csv`` and ``curves/<object>.png`` (coverage vs
-distance, every planner, seed 0).
+Outputs (in ``out``):
+
+- ``benchmark.md``: every table below, with the suite plot.
+- ``table2.md/.csv``: the paper's Table II: points seen by Pred-NBV and by the paper's baseline (``basic_nbv``) per
+  object, improvement %, per-class means. ``table2_frontier.*``: the same against our stronger ``frontier``.
+  The other Pred-NBV-family planners get ``table2_<planner>.*`` (vs basic_nbv) and ``table2_<planner>_frontier.*``
+  (:func:`table2_stem`).
+- ``equal_flight.md/.csv``: for each (Pred-NBV-family planner, baseline) pair, per object and per class, the points
+  seen and coverage of each at the distance the other stopped at, and coverage at the distance budgets
+  (:func:`prednbv.analysis.comparisons.equal_flight`).
+- ``budgets.md/.csv``: each planner's coverage at 3, 6 and 12 object sizes of flight, AUC over [0, 12 sizes], views
+  and object sizes flown to 80/90/95 %; ``budgets_episodes.csv`` per episode, with the object size and its source.
+- ``offline_ratio.md/.csv`` (when ``offline`` ran): metres to 95 % as a ratio to the offline planner's, per object
+  and planner; ``offline_ratio_planners.csv`` the per-planner means.
+- ``coverage_vs_distance.png``: every planner's mean coverage vs distance in object sizes, interquartile band.
+- ``planners.md/.csv`` (all planners: coverage, its ratio to the oracle's, AUC of coverage over views and over
+  distance, views and metres to 80/90/95 %, collisions), ``episodes.csv`` and ``curves/<object>.png`` (coverage vs
+  distance, every planner, seed 0).
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from pathlib import Path
 
-from prednbv.analysis import tables
+from prednbv.analysis import comparisons, tables
 from prednbv.analysis.reports import plot_comparison
 
-TABLE2_NAMES = {"prednbv": "Pred-NBV", "oracle": "Pred-NBV with the true surface (oracle)",
+TABLE2_NAMES = {"prednbv": "Pred-NBV", "prednbv-paper": "Pred-NBV with the paper's settings",
+                "oracle": "Pred-NBV with the true surface (oracle)",
                 "observed": "Pred-NBV with the observed cloud"}
-"""Planners compared with the frontier baseline in a Table II each: ``table2.md`` for prednbv,
-``table2_<planner>.md`` for the others (the paper's column is Pred-NBV with PoinTr-C)."""
+"""The Pred-NBV family: the planners each compared with every baseline (the paper's column is Pred-NBV with
+PoinTr-C)."""
+
+TABLE2_BASELINES = {"basic_nbv": "the paper's baseline (basic_nbv)", "frontier": "our frontier baseline"}
+"""The baselines of Table II: ``basic_nbv`` is the paper's comparison, ``frontier`` our stronger one."""
+
+REFERENCE = "offline"
+"""The planner every planner's metres to 95 % are a ratio to."""
+
+PAPER_NOTE = ("The paper's Table II compares Pred-NBV with its baseline, the basic NBV planner of Aleotti et al. "
+              "2014 as the authors configured it (`basic_nbv` here; the paper reports +25.46 % points seen on "
+              "average); the tables against `frontier` compare with our stronger baseline.\n\n")
 
 
-def table2_files(out: Path, summaries) -> dict[str, str]:
-    """Write a Table II (Markdown + CSV) for every Pred-NBV-family planner that ran; returns {planner: markdown}."""
+def table2_stem(ours: str, baseline: str) -> str:
+    """``table2`` for Pred-NBV vs basic_nbv (the paper's), ``table2_frontier`` vs frontier, and
+    ``table2_<ours>`` / ``table2_<ours>_frontier`` for the other Pred-NBV-family planners."""
+    return "table2" + ("" if ours == "prednbv" else f"_{ours}") + ("" if baseline == "basic_nbv" else f"_{baseline}")
+
+
+def table2_files(out: Path, summaries) -> dict[tuple[str, str], str]:
+    """Write a Table II (Markdown + CSV) for every (Pred-NBV-family planner, Table II baseline) pair that ran;
+    returns {(planner, baseline): markdown}."""
     written = {}
     for ours, label in TABLE2_NAMES.items():
-        rows = tables.table2(summaries, ours=ours, baseline="frontier")
-        if not rows:
-            continue
-        means = tables.class_means(rows)
-        stem = "table2" if ours == "prednbv" else f"table2_{ours}"
-        written[ours] = tables.table2_markdown(rows, means, ours=label.split(" (")[0])
-        (out / f"{stem}.md").write_text(written[ours])
-        tables.write_csv(out / f"{stem}.csv", rows + means)
+        for baseline in TABLE2_BASELINES:
+            rows = tables.table2(summaries, ours=ours, baseline=baseline)
+            if not rows:
+                continue
+            means = tables.class_means(rows)
+            stem = table2_stem(ours, baseline)
+            written[ours, baseline] = tables.table2_markdown(rows, means, ours=label.split(" (")[0],
+                                                             baseline=baseline)
+            (out / f"{stem}.md").write_text(written[ours, baseline])
+            tables.write_csv(out / f"{stem}.csv", rows + means)
     return written
+
+
+def pair_files(out: Path, records) -> list[tuple[list, object]]:
+    """Write ``equal_flight.md/.csv`` for every (Pred-NBV-family planner, other planner) pair that ran;
+    returns [(per-object rows, their 'all' mean row)] per pair."""
+    planners = list(dict.fromkeys(r.planner for r in records))
+    ours = [p for p in planners if p in TABLE2_NAMES]
+    baselines = [p for p in planners if p not in TABLE2_NAMES]
+    text, every, pairs = "", [], []
+    for a in ours:
+        for b in baselines:
+            rows = comparisons.equal_flight(records, a, b)
+            if rows:
+                means = comparisons.group_means(rows)
+                text += f"## {a} vs {b}\n\n{comparisons.pair_markdown(rows, means)}\n"
+                every += rows + means
+                pairs.append((rows, means[-1]))
+    if pairs:
+        (out / "equal_flight.md").write_text(f"# At equal flight\n\n{EQUAL_FLIGHT_NOTE}{text}")
+        tables.write_csv(out / "equal_flight.csv", every)
+    return pairs
+
+
+EQUAL_FLIGHT_NOTE = ("Points seen and coverage of each planner at its own stop and at the distance the other "
+                     "planner stopped at (curves are step functions of the distance flown: a planner that has "
+                     "stopped holds its final value), and coverage after 3, 6 and 12 object sizes of flight "
+                     "(an object's size is its largest extent); AUC: mean coverage over [0, 12 sizes]. "
+                     "Means over seeds, then over objects.\n\n")
+
+
+def budget_files(out: Path, flights) -> tuple[list, str]:
+    """Write ``budgets.md/.csv`` and ``budgets_episodes.csv`` of ``flights``
+    (:class:`~prednbv.analysis.comparisons.FlightSummary`); returns (the planner rows, a sentence saying where the
+    object sizes came from)."""
+    rows = comparisons.budget_table(flights)
+    (out / "budgets.md").write_text(comparisons.budget_markdown(rows))
+    tables.write_csv(out / "budgets.csv", rows)
+    tables.write_csv(out / "budgets_episodes.csv", flights)
+    sources = Counter(f.size_source for f in flights)
+    return rows, "Object sizes (largest extent) from: " + ", ".join(f"{k} ({n} episodes)" for k, n in
+                                                                    sources.items()) + ".\n"
+
+
+def offline_files(out: Path, flights) -> str:
+    """Write ``offline_ratio.md/.csv`` and ``offline_ratio_planners.csv`` when the offline planner ran; returns
+    the Markdown ('' when it did not)."""
+    ratios = comparisons.offline_ratios(flights, reference=REFERENCE)
+    if not ratios:
+        return ""
+    summaries = comparisons.ratio_summary(ratios)
+    verdicts = [comparisons.ratio_verdict(s) for s in summaries if s.planner in TABLE2_NAMES]
+    text = comparisons.offline_markdown(ratios, summaries)
+    text += "".join(f"\n- {v}" for v in verdicts) + ("\n" if verdicts else "")
+    (out / "offline_ratio.md").write_text(text)
+    tables.write_csv(out / "offline_ratio.csv", ratios)
+    tables.write_csv(out / "offline_ratio_planners.csv", summaries)
+    return text
 
 
 def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
@@ -42,6 +134,10 @@ def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
     summaries = tables.summarize(records)
     planners = tables.planner_table(summaries)
     table2 = table2_files(out, summaries)
+    pairs = pair_files(out, records)
+    flights = comparisons.flight_summaries(records)
+    budgets, sizes = budget_files(out, flights)
+    offline = offline_files(out, flights)
     (out / "planners.md").write_text(tables.planner_markdown(planners))
     tables.write_csv(out / "planners.csv", planners)
     tables.write_csv(out / "episodes.csv", summaries)
@@ -49,12 +145,21 @@ def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
         first = [r for r in records if r.object_name == name and r.seed == 0]
         if first:
             plot_comparison(out / "curves" / f"{name}.png", first, title=name)
-    text = f"# {title}\n\n"
-    for ours, table in table2.items():
-        text += f"## Table II: points seen, {TABLE2_NAMES[ours]} vs the frontier baseline\n\n{table}\n"
+    if records:
+        comparisons.plot_suite_curves(out / "coverage_vs_distance.png", records, title=title)
+    text = f"# {title}\n\n" + (PAPER_NOTE if table2 else "")
+    for (ours, baseline), table in table2.items():
+        text += f"## Table II: points seen, {TABLE2_NAMES[ours]} vs {TABLE2_BASELINES[baseline]}\n\n{table}\n"
     if not table2:
-        text += "(Table II needs frontier episodes and prednbv, oracle or observed ones.)\n\n"
-    text += f"## All planners (means over episodes)\n\n{tables.planner_markdown(planners)}"
+        text += "(Table II needs basic_nbv or frontier episodes and Pred-NBV-family ones.)\n\n"
+    text += f"## All planners (means over episodes)\n\n{tables.planner_markdown(planners)}\n"
+    if pairs:
+        text += ("## At equal flight (means over objects; per object in equal_flight.md)\n\n"
+                 f"{EQUAL_FLIGHT_NOTE}{comparisons.pair_overview_markdown(pairs)}\n")
+    text += (f"## Coverage at distance budgets (object sizes flown)\n\n{sizes}\n{comparisons.budget_markdown(budgets)}"
+             "\n![coverage vs distance](coverage_vs_distance.png)\n\n" if records else "")
+    if offline:
+        text += f"## Metres to 95 % coverage as a ratio to the offline planner's\n\n{offline}"
     if errors:
         text += "\n## Episodes that failed\n\n" + "".join(f"- {e}\n" for e in errors)
     (out / "benchmark.md").write_text(text)

@@ -219,13 +219,14 @@ def _planner_row(name: str, group, oracle_cov: dict) -> PlannerRow:
     ratios = [own[m] / oracle_cov[m] for m in own if oracle_cov.get(m)]
     levels = group[0].views_to.keys()
     return PlannerRow(name, len(group), oracle_coverage=float(np.mean(ratios)) if ratios else math.nan,
-                      views_to={lv: _nanmean([s.views_to[lv] for s in group]) for lv in levels},
-                      distance_to={lv: _nanmean([s.distance_to[lv] for s in group]) for lv in levels},
+                      views_to={lv: nanmean([s.views_to[lv] for s in group]) for lv in levels},
+                      distance_to={lv: nanmean([s.distance_to[lv] for s in group]) for lv in levels},
                       reached={lv: sum(not math.isnan(s.views_to[lv]) for s in group) for lv in levels},
                       **mean)
 
 
-def _nanmean(values) -> float:
+def nanmean(values) -> float:
+    """The mean of the values that are not NaN; NaN if none are."""
     values = [v for v in values if not math.isnan(v)]
     return float(np.mean(values)) if values else math.nan
 
@@ -233,7 +234,8 @@ def _nanmean(values) -> float:
 # ----------------------------------------------------------------------------------------------- text output
 
 
-def _fmt(value, digits: int = 0) -> str:
+def fmt(value, digits: int = 0) -> str:
+    """``value`` with ``digits`` decimals for a table cell; '—' for None or NaN, strings as they are."""
     if isinstance(value, str):
         return value
     if value is None or (isinstance(value, float) and math.isnan(value)):
@@ -245,11 +247,11 @@ def table2_markdown(rows, means=None, ours: str = "Pred-NBV", baseline: str = "B
     """Table II as a Markdown table: class, object, points seen by each planner, improvement %."""
     lines = [f"| Class | Object | Points seen {ours} | Points seen {baseline} | Improvement |",
              "|---|---|---:|---:|---:|"]
-    lines += [f"| {r.object_class} | {r.object_name} | {_fmt(r.ours)} | {_fmt(r.baseline)} | "
-              f"{_fmt(r.improvement, 2)} % |" for r in rows]
+    lines += [f"| {r.object_class} | {r.object_name} | {fmt(r.ours)} | {fmt(r.baseline)} | "
+              f"{fmt(r.improvement, 2)} % |" for r in rows]
     for r in means or ():
-        lines.append(f"| **{r.object_class}** | {r.object_name} | {_fmt(r.ours)} | {_fmt(r.baseline)} | "
-                     f"**{_fmt(r.improvement, 2)} %** |")
+        lines.append(f"| **{r.object_class}** | {r.object_name} | {fmt(r.ours)} | {fmt(r.baseline)} | "
+                     f"**{fmt(r.improvement, 2)} %** |")
     return "\n".join(lines) + "\n"
 
 
@@ -261,11 +263,11 @@ def planner_markdown(rows) -> str:
     head += [f"views to {lv:.0%}" for lv in levels] + [f"metres to {lv:.0%}" for lv in levels]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" + "---:|" * (len(head) - 1)]
     for r in rows:
-        cells = [r.planner, str(r.episodes), _fmt(r.points_seen), _fmt(r.coverage, 3),
-                 _fmt(r.oracle_coverage, 3), _fmt(r.distance, 1), _fmt(r.views, 1), _fmt(r.collisions, 1),
-                 _fmt(r.auc_views, 3), _fmt(r.auc_distance, 3)]
-        cells += [f"{_fmt(r.views_to[lv], 1)} ({r.reached[lv]}/{r.episodes})" for lv in levels]
-        cells += [_fmt(r.distance_to[lv], 1) for lv in levels]
+        cells = [r.planner, str(r.episodes), fmt(r.points_seen), fmt(r.coverage, 3),
+                 fmt(r.oracle_coverage, 3), fmt(r.distance, 1), fmt(r.views, 1), fmt(r.collisions, 1),
+                 fmt(r.auc_views, 3), fmt(r.auc_distance, 3)]
+        cells += [f"{fmt(r.views_to[lv], 1)} ({r.reached[lv]}/{r.episodes})" for lv in levels]
+        cells += [fmt(r.distance_to[lv], 1) for lv in levels]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

@@ -1,0 +1,529 @@
+"""Comparisons at equal flight: planners put on one distance axis, since points seen at each planner's own stop
+(Table II) mixes how well it picks views with when it stops.
+
+Every function is pure over typed :class:`~prednbv.planning.episode.EpisodeRecord` objects (or the summaries made
+from them) and returns named rows; the ``*_markdown`` functions format them.
+
+- **Step curves** (:func:`step_value`): coverage and points seen change only at captures, so each is a step
+  function of the distance flown: its value at ``d`` metres is that of the last capture at or before ``d`` (0 before
+  the first), and a planner that has stopped holds its final value beyond its end.
+- **Object size** (:func:`object_scale`): distances are compared across objects in units of the object's size, its
+  largest extent: the experiment's scene ``size`` when one was given (the target is rescaled so that its largest
+  side is that many metres), else the resolved ``voxel_size`` × 100 (``EpisodeConfig.voxel_size`` defaults to the
+  largest extent / 100), else the resolved ``map_resolution`` × 50 (default: the extent / 50), each only where the
+  experiment left that field to its default; NaN when none applies.
+- **Budgets** (:data:`BUDGETS`): coverage after 3, 6 and 12 object sizes of flight (100, 200, 400 m for a 33 m
+  object); the AUC is the mean coverage over [0, the largest budget], a range common to every planner and object.
+- **Equal flight** (:func:`equal_flight`): for a pair (a Pred-NBV-family planner, a baseline) on each object, the
+  points seen and coverage of each at the distance the other stopped at.
+- **Offline ratio** (:func:`offline_ratios`): metres to 95 % coverage as a ratio to the ``offline`` planner's (handed
+  the true mesh before take-off: about the least any planner can fly for that coverage).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from prednbv.analysis.tables import LEVELS, episode_curves, first_reach, fmt, improvement_pct, nanmean, step_auc
+
+BUDGETS = (3.0, 6.0, 12.0)
+"""Distance budgets in object sizes (the object's largest extent): 100, 200 and 400 m for a 33 m object."""
+
+RATIO_LEVEL = 0.95
+"""The coverage whose metres are compared with the offline planner's."""
+
+RATIO_GOAL = 1.5
+"""Pred-NBV's goal: metres to :data:`RATIO_LEVEL` coverage at most this many times the offline planner's."""
+
+
+class Scale(NamedTuple):
+    """The size of an episode's object: ``size`` metres (its largest extent; NaN if unknown) and where it came from
+    ('scene size', 'voxel_size x 100', 'map_resolution x 50' or 'unknown')."""
+
+    size: float
+    source: str
+
+
+def object_scale(record) -> Scale:
+    """The :class:`Scale` of ``record``'s object (the module docstring says how it is found)."""
+    experiment = record.experiment or {}
+    scene, episode = experiment.get("scene") or {}, experiment.get("episode") or {}
+    if scene.get("size"):
+        return Scale(float(scene["size"]), "scene size")
+    for key, factor in (("voxel_size", 100), ("map_resolution", 50)):
+        if episode.get(key) is None and (record.config or {}).get(key):
+            return Scale(factor * float(record.config[key]), f"{key} x {factor}")
+    return Scale(math.nan, "unknown")
+
+
+def step_value(x, y, at):
+    """Value at ``at`` of the step curve that is 0 before ``x[0]`` and ``y[i]`` from ``x[i]`` on.
+
+    x : (K,) non-decreasing (metres flown at each capture). y : (K,) (coverage or points seen after it).
+    at : scalar or (M,) distances. Returns a float or (M,) float64; the last value is held beyond ``x[-1]``, and a
+    NaN ``at`` (or an empty curve) gives NaN. Example: x = [0, 10], y = [0.5, 0.9] gives 0.5 at 9.9, 0.9 at 10 and 50.
+    """
+    x, y, where = np.asarray(x, np.float64), np.asarray(y, np.float64), np.asarray(at, np.float64)
+    if len(x) == 0:
+        out = np.full(where.shape, math.nan)
+    else:
+        index = np.searchsorted(x, where, side="right") - 1
+        out = np.where(index >= 0, y[np.clip(index, 0, None)], 0.0)
+        out = np.where(np.isnan(where), math.nan, out)
+    return out if out.ndim else float(out)
+
+
+def mean_until(x, y, end: float) -> float:
+    """Mean of the step curve (x, y) of :func:`step_value` over ``[0, end]``, the curve cut at ``end``; NaN if
+    ``end`` is not positive. Example: x = [0, 10], y = [0.5, 1.0], end = 40 gives (5 + 30) / 40 = 0.875."""
+    if not end > 0:
+        return math.nan
+    return step_auc(np.minimum(np.asarray(x, np.float64), end), y, end)
+
+
+# ------------------------------------------------------------------------------------------- one episode, budgets
+
+
+class FlightSummary(NamedTuple):
+    """One episode on the distance axis.
+
+    size : the object's size in metres (:func:`object_scale`), ``size_source`` where it came from.
+    distance / coverage / points_seen : at the episode's own stop.
+    coverage_at : {budget in object sizes: coverage after ``budget × size`` metres}.
+    auc : mean coverage over [0, the largest budget × size].
+    views_to / distance_to / sizes_to : {level: views, metres, object sizes flown to first reach it; NaN if never}.
+    """
+
+    object_name: str
+    object_class: str
+    planner: str
+    seed: int
+    size: float
+    size_source: str
+    distance: float
+    coverage: float
+    points_seen: float
+    coverage_at: dict
+    auc: float
+    views_to: dict
+    distance_to: dict
+    sizes_to: dict
+
+
+def flight_summary(record, budgets=BUDGETS, levels=LEVELS) -> FlightSummary:
+    """The :class:`FlightSummary` of one record."""
+    c, scale = episode_curves(record), object_scale(record)
+    at = step_value(c.distance, c.coverage, np.asarray(budgets, np.float64) * scale.size)
+    distance_to = {lv: first_reach(c.distance, c.coverage, lv) for lv in levels}
+    return FlightSummary(
+        record.object_name, record.object_class, record.planner, record.seed, scale.size, scale.source,
+        float(c.distance[-1]), float(c.coverage[-1]), float(c.points_seen[-1]),
+        coverage_at=dict(zip(budgets, at.tolist(), strict=True)),
+        auc=mean_until(c.distance, c.coverage, max(budgets) * scale.size),
+        views_to={lv: first_reach(c.views, c.coverage, lv) for lv in levels}, distance_to=distance_to,
+        sizes_to={lv: d / scale.size for lv, d in distance_to.items()})
+
+
+def flight_summaries(records, budgets=BUDGETS, levels=LEVELS) -> list[FlightSummary]:
+    """One :class:`FlightSummary` per record, in order."""
+    return [flight_summary(r, budgets, levels) for r in records]
+
+
+class BudgetRow(NamedTuple):
+    """Means over one planner's episodes of the :class:`FlightSummary` figures.
+
+    coverage_at / coverage_std : {budget: mean / standard deviation of the coverage there}. auc : mean AUC.
+    views_to / sizes_to : {level: mean over the episodes that reached it}; ``reached`` counts them.
+    """
+
+    planner: str
+    episodes: int
+    coverage_at: dict
+    coverage_std: dict
+    auc: float
+    views_to: dict
+    sizes_to: dict
+    reached: dict
+
+
+def budget_table(flights) -> list[BudgetRow]:
+    """One :class:`BudgetRow` per planner of ``flights`` (:class:`FlightSummary`), in first-seen order."""
+    return [_budget_row(name, group) for name, group in _by(flights, "planner").items()]
+
+
+def _budget_row(name: str, group) -> BudgetRow:
+    cov = {b: np.array([f.coverage_at[b] for f in group]) for b in group[0].coverage_at}
+    levels = group[0].views_to
+    return BudgetRow(name, len(group), {b: nanmean(v) for b, v in cov.items()},
+                     {b: float(np.nanstd(v)) if np.isfinite(v).any() else math.nan for b, v in cov.items()},
+                     nanmean([f.auc for f in group]),
+                     {lv: nanmean([f.views_to[lv] for f in group]) for lv in levels},
+                     {lv: nanmean([f.sizes_to[lv] for f in group]) for lv in levels},
+                     {lv: sum(not math.isnan(f.views_to[lv]) for f in group) for lv in levels})
+
+
+def _by(rows, field: str) -> dict:
+    groups = defaultdict(list)
+    for row in rows:
+        groups[getattr(row, field)].append(row)
+    return dict(groups)
+
+
+# ------------------------------------------------------------------------------------------ pairs at equal flight
+
+
+class PairRow(NamedTuple):
+    """One object: a Pred-NBV-family planner (``ours``) against a ``baseline``, means over the seeds both ran.
+
+    ours_stop / baseline_stop : metres each flew before it stopped. size : the object's size in metres.
+    *_points, *_coverage : at the planner's own stop; *_at_other : at the distance the other planner stopped at.
+    improvement_at_baseline_stop : ``100 · (ours_points_at_other − baseline_points) / baseline_points``.
+    improvement_at_ours_stop : ``100 · (ours_points − baseline_points_at_other) / baseline_points_at_other``.
+    ours_at_budget / baseline_at_budget : {budget in object sizes: coverage}. *_auc : :attr:`FlightSummary.auc`.
+    """
+
+    object_class: str
+    object_name: str
+    ours: str
+    baseline: str
+    seeds: float
+    size: float
+    ours_stop: float
+    baseline_stop: float
+    ours_points: float
+    ours_points_at_other: float
+    baseline_points: float
+    baseline_points_at_other: float
+    improvement_at_baseline_stop: float
+    improvement_at_ours_stop: float
+    ours_coverage: float
+    ours_coverage_at_other: float
+    baseline_coverage: float
+    baseline_coverage_at_other: float
+    ours_at_budget: dict
+    baseline_at_budget: dict
+    ours_auc: float
+    baseline_auc: float
+
+
+def equal_flight(records, ours: str, baseline: str, budgets=BUDGETS) -> list[PairRow]:
+    """A :class:`PairRow` per object both planners ran on with a common seed, in first-seen order; episodes are
+    paired by seed (one seed, one start pose) and the figures averaged over the pairs."""
+    runs = defaultdict(lambda: defaultdict(dict))
+    for r in records:
+        runs[r.object_name][r.planner][r.seed] = r
+    rows = []
+    for by_planner in runs.values():
+        a, b = by_planner.get(ours, {}), by_planner.get(baseline, {})
+        pairs = [_pair_values(a[s], b[s], budgets) for s in sorted(set(a) & set(b))]
+        if pairs:
+            rows.append(_pair_row(a[min(set(a) & set(b))], ours, baseline, pairs))
+    return rows
+
+
+def _pair_values(a, b, budgets) -> dict:
+    ca, cb = episode_curves(a), episode_curves(b)
+    fa, fb = flight_summary(a, budgets), flight_summary(b, budgets)
+    return dict(size=fa.size, ours_stop=fa.distance, baseline_stop=fb.distance, ours_points=fa.points_seen,
+                ours_points_at_other=step_value(ca.distance, ca.points_seen, fb.distance),
+                baseline_points=fb.points_seen,
+                baseline_points_at_other=step_value(cb.distance, cb.points_seen, fa.distance),
+                ours_coverage=fa.coverage, ours_coverage_at_other=step_value(ca.distance, ca.coverage, fb.distance),
+                baseline_coverage=fb.coverage,
+                baseline_coverage_at_other=step_value(cb.distance, cb.coverage, fa.distance),
+                ours_at_budget=fa.coverage_at, baseline_at_budget=fb.coverage_at, ours_auc=fa.auc,
+                baseline_auc=fb.auc)
+
+
+def _pair_row(record, ours: str, baseline: str, pairs: list[dict]) -> PairRow:
+    m = {k: _mean_of([p[k] for p in pairs]) for k in pairs[0]}
+    return PairRow(record.object_class, record.object_name, ours, baseline, float(len(pairs)),
+                   improvement_at_baseline_stop=improvement_pct(m["ours_points_at_other"], m["baseline_points"]),
+                   improvement_at_ours_stop=improvement_pct(m["ours_points"], m["baseline_points_at_other"]), **m)
+
+
+def _mean_of(values):
+    """The NaN-ignoring mean of numbers, key by key for dicts, the first value for anything else (names)."""
+    if isinstance(values[0], dict):
+        return {k: nanmean([v[k] for v in values]) for k in values[0]}
+    if isinstance(values[0], (int, float)) and not isinstance(values[0], bool):
+        return nanmean(values)
+    return values[0]
+
+
+def group_means(rows) -> list:
+    """Per-class means of every numeric field of ``rows`` (NamedTuples with ``object_class`` and ``object_name``;
+    dict fields key by key, NaNs ignored), then 'all'; ``object_name`` becomes 'mean of N'. As Table II does,
+    the improvement columns are means of the per-object improvements."""
+    groups = {**_by(rows, "object_class"), **({"all": list(rows)} if rows else {})}
+    return [_mean_row(name, group) for name, group in groups.items()]
+
+
+def _mean_row(name: str, rows):
+    means = {f: _mean_of([getattr(r, f) for r in rows]) for f in rows[0]._fields}
+    return rows[0]._replace(**{**means, "object_class": name, "object_name": f"mean of {len(rows)}"})
+
+
+def ahead(rows, budget: float) -> int:
+    """How many :class:`PairRow` objects ``ours`` has strictly more coverage than the baseline on at ``budget``."""
+    return sum(r.ours_at_budget[budget] > r.baseline_at_budget[budget] for r in rows)
+
+
+# ------------------------------------------------------------------------------------------ the offline reference
+
+
+class OfflineRatio(NamedTuple):
+    """One object and planner: metres to ``level`` coverage against the offline planner's, over the seeds both ran.
+
+    reached : seeds on which the planner reached the level (of ``seeds``); distance : their mean metres.
+    offline_distance : the offline planner's mean metres (NaN if it never reached the level).
+    ratio : mean over the seeds where both reached it of distance / offline distance (NaN: never).
+    """
+
+    object_class: str
+    object_name: str
+    planner: str
+    level: float
+    seeds: int
+    reached: int
+    distance: float
+    offline_distance: float
+    ratio: float
+
+
+def offline_ratios(summaries, reference: str = "offline", level: float = RATIO_LEVEL) -> list[OfflineRatio]:
+    """An :class:`OfflineRatio` per object and planner (``reference`` itself included, ratio 1), episodes paired
+    by seed. summaries : rows with object_name, object_class, planner, seed and ``distance_to[level]``
+    (:class:`FlightSummary` or :class:`~prednbv.analysis.tables.EpisodeSummary`)."""
+    runs = defaultdict(lambda: defaultdict(dict))
+    for s in summaries:
+        runs[s.object_name][s.planner][s.seed] = s
+    rows = []
+    for by_planner in runs.values():
+        ref = by_planner.get(reference, {})
+        for planner, by_seed in by_planner.items():
+            seeds = sorted(set(by_seed) & set(ref))
+            if seeds:
+                rows.append(_ratio_row(planner, [by_seed[s] for s in seeds], [ref[s] for s in seeds], level))
+    return rows
+
+
+def _ratio_row(planner: str, own, ref, level: float) -> OfflineRatio:
+    d = np.array([s.distance_to[level] for s in own])
+    r = np.array([s.distance_to[level] for s in ref])
+    ratios = np.where(r > 0, d / np.where(r > 0, r, 1.0), math.nan)
+    return OfflineRatio(own[0].object_class, own[0].object_name, planner, level, len(own),
+                        int(np.isfinite(d).sum()), nanmean(d), nanmean(r), nanmean(ratios))
+
+
+class RatioSummary(NamedTuple):
+    """One planner's :class:`OfflineRatio` rows: ``objects`` it ran on with the reference, ``reached`` the
+    objects it reached the level on (some seed), ``comparable`` those with a ratio (the reference reached it too);
+    mean and median of the per-object ratios over those."""
+
+    planner: str
+    objects: int
+    reached: int
+    comparable: int
+    mean_ratio: float
+    median_ratio: float
+
+
+def ratio_summary(ratios) -> list[RatioSummary]:
+    """One :class:`RatioSummary` per planner of ``ratios``, in first-seen order."""
+    out = []
+    for planner, group in _by(ratios, "planner").items():
+        values = np.array([r.ratio for r in group])
+        finite = values[np.isfinite(values)]
+        out.append(RatioSummary(planner, len(group), sum(r.reached > 0 for r in group), len(finite),
+                                float(finite.mean()) if len(finite) else math.nan,
+                                float(np.median(finite)) if len(finite) else math.nan))
+    return out
+
+
+def ratio_verdict(summary: RatioSummary, goal: float = RATIO_GOAL, level: float = RATIO_LEVEL) -> str:
+    """One sentence: whether ``summary``'s planner meets the goal (mean ratio <= goal on every object)."""
+    if summary.reached == 0:
+        return f"{summary.planner}: never reached {level:.0%} coverage; goal not met"
+    if summary.comparable == 0:
+        return (f"{summary.planner}: reached {level:.0%} on {summary.reached} of {summary.objects} objects, none "
+                "that the offline planner reached it on: no ratio, goal not checked")
+    met = summary.mean_ratio <= goal and summary.comparable == summary.objects
+    missing = summary.objects - summary.comparable
+    note = (f", but no ratio on {missing} of {summary.objects} objects (it or the offline planner never reached "
+            f"{level:.0%})" if missing else "")
+    return (f"{summary.planner}: mean ratio {summary.mean_ratio:.2f} over {summary.comparable} objects (goal "
+            f"<= {goal:g}){note}: goal {'met' if met else 'not met'}")
+
+
+# -------------------------------------------------------------------------------------------- suite curves, plot
+
+
+class MeanCurve(NamedTuple):
+    """Coverage vs distance in object sizes, over the episodes of one planner, sampled on ``grid``.
+
+    grid : (G,) object sizes flown. mean / q25 / q75 : (G,) mean and quartiles of coverage. episodes : how many.
+    """
+
+    grid: np.ndarray
+    mean: np.ndarray
+    q25: np.ndarray
+    q75: np.ndarray
+    episodes: int
+
+
+def mean_curves(records, grid) -> dict[str, MeanCurve]:
+    """{planner: :class:`MeanCurve`} over ``records`` whose object size is known (others are left out).
+    grid : (G,) distances in object sizes; each episode's curve is sampled with :func:`step_value`."""
+    grid = np.asarray(grid, np.float64)
+    sampled = defaultdict(list)
+    for r in records:
+        size = object_scale(r).size
+        if np.isfinite(size):
+            c = episode_curves(r)
+            sampled[r.planner].append(step_value(c.distance / size, c.coverage, grid))
+    return {p: MeanCurve(grid, np.mean(ys, axis=0), *np.percentile(ys, [25, 75], axis=0), len(ys))
+            for p, ys in sampled.items()}
+
+
+def suite_grid(records, budgets=BUDGETS, points: int = 401) -> np.ndarray:
+    """(points,) object sizes from 0 to the longest normalised flight or the largest budget, whichever is more."""
+    stops = [episode_curves(r).distance[-1] / object_scale(r).size for r in records]
+    end = max([s for s in stops if np.isfinite(s)] + [max(budgets)])
+    return np.linspace(0.0, end, points)
+
+
+EXTRA_COLORS = {"basic_nbv": "#8c564b", "offline": "#000000", "prednbv-paper": "#e377c2"}
+"""Colours of the planners :data:`prednbv.analysis.reports.PLANNER_COLORS` does not name."""
+
+
+def plot_suite_curves(path, records, title: str = "", budgets=BUDGETS) -> Path:
+    """A PNG (matplotlib, Agg) of every planner's mean coverage vs distance in object sizes with its interquartile
+    band, the budgets as dotted lines."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from prednbv.analysis.reports import PLANNER_COLORS
+
+    colors = {**PLANNER_COLORS, **EXTRA_COLORS}
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
+    for planner, c in mean_curves(records, suite_grid(records, budgets)).items():
+        line, = ax.plot(c.grid, c.mean, drawstyle="steps-post", color=colors.get(planner),
+                        label=f"{planner} (n={c.episodes})")
+        ax.fill_between(c.grid, c.q25, c.q75, step="post", color=line.get_color(), alpha=0.15, linewidth=0)
+    for b in budgets:
+        ax.axvline(b, color="#999999", linestyle=":", linewidth=1)
+    ax.set(xlabel="distance flown [object sizes]", ylabel="coverage (mean; band: 25-75 %)", title=title, ylim=(0, 1))
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return Path(path)
+
+
+# ---------------------------------------------------------------------------------------------------- Markdown
+
+
+def _budget_head(budgets) -> list[str]:
+    return [f"{b:g}×" for b in budgets]
+
+
+def pair_markdown(rows, means=()) -> str:
+    """Two Markdown tables of one pair's :class:`PairRow` rows (then ``means``): points seen and coverage of each
+    planner at the other's stop, and coverage at each budget with the AUC."""
+    budgets = list(rows[0].ours_at_budget) if rows else list(BUDGETS)
+    stop = ["| Class | Object | stop ours [m] | stop base [m] | points ours @ base stop | points base | impr. "
+            "| points ours | points base @ ours stop | impr. | cov ours @ base stop | cov base | cov ours "
+            "| cov base @ ours stop |", "|---|---|" + "---:|" * 12]
+    head = [f"cov {h} ours | cov {h} base" for h in _budget_head(budgets)]
+    budget = [f"| Class | Object | size [m] | {' | '.join(head)} | AUC ours | AUC base |",
+              "|---|---|" + "---:|" * (3 + 2 * len(budgets))]
+    for r in [*rows, *means]:
+        stop.append(f"| {r.object_class} | {r.object_name} | {fmt(r.ours_stop, 1)} | {fmt(r.baseline_stop, 1)} | "
+                    f"{fmt(r.ours_points_at_other)} | {fmt(r.baseline_points)} | "
+                    f"{fmt(r.improvement_at_baseline_stop, 2)} % | {fmt(r.ours_points)} | "
+                    f"{fmt(r.baseline_points_at_other)} | {fmt(r.improvement_at_ours_stop, 2)} % | "
+                    f"{fmt(r.ours_coverage_at_other, 3)} | {fmt(r.baseline_coverage, 3)} | "
+                    f"{fmt(r.ours_coverage, 3)} | {fmt(r.baseline_coverage_at_other, 3)} |")
+        cells = [f"{fmt(r.ours_at_budget[b], 3)} | {fmt(r.baseline_at_budget[b], 3)}" for b in budgets]
+        budget.append(f"| {r.object_class} | {r.object_name} | {fmt(r.size, 1)} | {' | '.join(cells)} | "
+                      f"{fmt(r.ours_auc, 3)} | {fmt(r.baseline_auc, 3)} |")
+    return "\n".join(stop) + "\n\n" + "\n".join(budget) + "\n"
+
+
+def pair_overview_markdown(pairs) -> str:
+    """One row per pair: ``pairs`` is a list of (per-object :class:`PairRow` rows, their 'all' mean row).
+    Points seen at the baseline's stop and at ours' (ours / baseline (improvement)), coverage at each budget
+    (ours / baseline, ahead on k of n objects) and the AUC."""
+    budgets = list(pairs[0][1].ours_at_budget) if pairs else list(BUDGETS)
+    head = ["Pred-NBV planner", "baseline", "objects", "points @ baseline's stop", "points @ ours' stop"]
+    head += [f"coverage @ {h} size" for h in _budget_head(budgets)] + ["AUC"]
+    lines = ["| " + " | ".join(head) + " |", "|---|---|" + "---:|" * (len(head) - 2)]
+    for rows, m in pairs:
+        cells = [m.ours, m.baseline, str(len(rows)),
+                 _versus(m.ours_points_at_other, m.baseline_points, m.improvement_at_baseline_stop),
+                 _versus(m.ours_points, m.baseline_points_at_other, m.improvement_at_ours_stop)]
+        cells += [f"{fmt(m.ours_at_budget[b], 3)} / {fmt(m.baseline_at_budget[b], 3)} ({ahead(rows, b)}/{len(rows)})"
+                  for b in budgets]
+        cells.append(f"{fmt(m.ours_auc, 3)} / {fmt(m.baseline_auc, 3)}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _versus(ours: float, baseline: float, improvement: float) -> str:
+    return f"{fmt(ours)} / {fmt(baseline)} ({fmt(improvement, 1)} %)"
+
+
+def budget_markdown(rows) -> str:
+    """Every planner's :class:`BudgetRow`: coverage (mean ± std) at each budget, AUC, views and object sizes
+    flown to each level (with how many episodes reached it)."""
+    budgets = list(rows[0].coverage_at) if rows else list(BUDGETS)
+    levels = list(rows[0].views_to) if rows else list(LEVELS)
+    head = ["planner", "episodes"] + [f"coverage @ {h} size" for h in _budget_head(budgets)]
+    head += [f"AUC to {max(budgets):g}×"] + [f"views to {lv:.0%}" for lv in levels]
+    head += [f"sizes to {lv:.0%}" for lv in levels]
+    lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
+    for r in rows:
+        cells = [r.planner, str(r.episodes)]
+        cells += [f"{fmt(r.coverage_at[b], 3)} ± {fmt(r.coverage_std[b], 3)}" for b in budgets] + [fmt(r.auc, 3)]
+        cells += [f"{fmt(r.views_to[lv], 1)} ({r.reached[lv]}/{r.episodes})" for lv in levels]
+        cells += [fmt(r.sizes_to[lv], 2) for lv in levels]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def offline_markdown(ratios, summaries) -> str:
+    """Metres to the level against the offline planner: one row per object (the offline metres, then each
+    planner's ratio, 'never' where it never reached the level), then each planner's summary."""
+    planners = list(dict.fromkeys(r.planner for r in ratios))
+    level = ratios[0].level if ratios else RATIO_LEVEL
+    lines = [f"| Class | Object | offline metres to {level:.0%} | " + " | ".join(planners) + " |",
+             "|---|---|---:|" + "---:|" * len(planners)]
+    for name, group in _by(ratios, "object_name").items():
+        by_planner = {r.planner: r for r in group}
+        offline = group[0].offline_distance
+        cells = [_ratio_cell(by_planner.get(p)) for p in planners]
+        shown = "never" if math.isnan(offline) else fmt(offline, 1)
+        lines.append(f"| {group[0].object_class} | {name} | {shown} | " + " | ".join(cells) + " |")
+    lines += ["", f"| planner | reached {level:.0%} | with a ratio | mean ratio | median ratio |",
+              "|---|---:|---:|---:|---:|"]
+    lines += [f"| {s.planner} | {s.reached}/{s.objects} | {s.comparable}/{s.objects} | {fmt(s.mean_ratio, 2)} | "
+              f"{fmt(s.median_ratio, 2)} |" for s in summaries]
+    return "\n".join(lines) + "\n"
+
+
+def _ratio_cell(row) -> str:
+    if row is None:
+        return "—"
+    if row.reached == 0:
+        return "never"
+    return "— (offline never)" if math.isnan(row.ratio) else fmt(row.ratio, 2)
