@@ -43,3 +43,36 @@ def test_look_at_rejects_eye_on_target():
 
 def test_rotation_about_z_quarter_turn():
     np.testing.assert_allclose(rotation_about_z(np.pi / 2) @ [1, 0, 0], [0, 1, 0], atol=1e-12)
+
+
+def test_segment_samples_include_both_ends_at_most_a_step_apart():
+    from prednbv.geometry import sample_segments
+
+    starts, ends = np.array([[0.0, 0, 0], [1, 1, 1]]), np.array([[1.0, 0, 0], [1, 1, 1]])
+    samples, owner = sample_segments(starts, ends, 0.3)
+    assert owner.tolist() == [0] * 5 + [1] * 2  # ceil(1 / 0.3) + 1 samples; a zero-length segment has two
+    np.testing.assert_allclose(samples[:5, 0], [0, 0.25, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(samples[5:], [[1, 1, 1], [1, 1, 1]])
+
+
+@pytest.mark.parametrize("T, message", [
+    (np.eye(3), r"\(4, 4\).*got shape \(3, 3\)"),
+    (np.full((4, 4), np.nan), "NaN or inf"),
+    (np.diag([1.0, 1.0, -1.0, 1.0]), "not a rotation"),     # a reflection
+    (np.diag([2.0, 2.0, 2.0, 1.0]), "not a rotation"),      # a scale
+    (np.array([[1.0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]), "last row"),
+    ("pose", "array of numbers"),
+])
+def test_validate_pose_refuses_what_is_not_a_rigid_transform(T, message):
+    from prednbv.errors import InvalidPose
+    from prednbv.geometry import validate_pose
+
+    with pytest.raises(InvalidPose, match=message):
+        validate_pose(T)
+
+
+def test_validate_pose_accepts_look_at_and_float32_poses():
+    from prednbv.geometry import validate_pose
+
+    T = look_at([3.0, -2.0, 5.0], [0.5, 1.0, 0.0])
+    np.testing.assert_array_equal(validate_pose(T.astype(np.float32)), T.astype(np.float32))

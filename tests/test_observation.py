@@ -44,3 +44,11 @@ def test_coverage_on_a_line_of_samples():
 def test_invalid_voxel_size():
     with pytest.raises(InvalidSceneConfig, match="voxel_size"):
         ObservedCloud(0.0)
+
+
+@pytest.mark.parametrize("radius", [-1.0, 0.0, float("nan"), float("inf"), "1", True])
+def test_coverage_refuses_a_radius_that_is_not_a_positive_distance(radius):
+    from prednbv.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="coverage radius must be a positive number of metres"):
+        coverage(np.zeros((1, 3)), np.zeros((4, 3)), radius)

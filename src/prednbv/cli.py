@@ -11,6 +11,7 @@ import importlib
 import sys
 
 from prednbv.errors import PredNBVError
+from prednbv.io import display
 
 COMMANDS = ("scan", "complete", "make-data", "train", "evaluate", "run", "benchmark", "demo")
 
@@ -40,7 +41,8 @@ def main(argv=None) -> int:
     try:
         return int(args.run(args) or 0)
     except PredNBVError as exc:
-        print(f"prednbv {args.command}: error: {exc}", file=sys.stderr)
+        message = " ".join(str(exc).splitlines())  # one line, whatever a library put in the message
+        print(display(f"prednbv {args.command}: error: {message}"), file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"prednbv {args.command}: interrupted", file=sys.stderr)

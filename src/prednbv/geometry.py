@@ -8,9 +8,33 @@ from __future__ import annotations
 
 import numpy as np
 
-from prednbv.errors import PredNBVError
+from prednbv.errors import InvalidPose, PredNBVError
 
 WORLD_UP = np.array([0.0, 0.0, 1.0])
+
+
+def validate_pose(T, what: str = "pose", atol: float = 1e-5) -> np.ndarray:
+    """``T`` as a (4, 4) float64 rigid transform, or InvalidPose saying what is wrong.
+
+    Rigid: finite, last row ``0 0 0 1``, rotation block orthonormal (``R^T R = I`` within ``atol``) with
+    determinant +1 (no reflection, no scale).
+    """
+    try:
+        T = np.asarray(T, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidPose(f"{what} must be a (4, 4) array of numbers, got {type(T).__name__}") from None
+    if T.shape != (4, 4):
+        raise InvalidPose(f"{what} must be a (4, 4) homogeneous transform, got shape {T.shape}")
+    if not np.isfinite(T).all():
+        raise InvalidPose(f"{what} has NaN or inf entries; every entry must be finite")
+    if not np.allclose(T[3], [0.0, 0.0, 0.0, 1.0], atol=atol):
+        raise InvalidPose(f"{what} must have last row [0, 0, 0, 1], got {T[3].tolist()}")
+    R = T[:3, :3]
+    if not np.allclose(R.T @ R, np.eye(3), atol=atol) or np.linalg.det(R) < 0:
+        raise InvalidPose(f"{what}'s rotation block is not a rotation (orthonormal, determinant +1): it has "
+                          f"singular values {np.round(np.linalg.svd(R, compute_uv=False), 6).tolist()} and "
+                          f"determinant {np.linalg.det(R):.6g}; build poses with look_at or from a rotation matrix")
+    return T
 
 
 def transform_points(points: np.ndarray, T_b_a: np.ndarray) -> np.ndarray:
@@ -65,3 +89,17 @@ def rotation_about_z(angle: float) -> np.ndarray:
     """(3, 3) rotation by ``angle`` radians about the world z axis."""
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def sample_segments(starts: np.ndarray, ends: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points along straight segments ``starts -> ends``, both ends included, evenly spaced at most ``step`` apart.
+
+    starts, ends : (S, 3) float, any frame; step : > 0, their units. Returns ``(samples, owner)``: (M, 3) float64
+    samples, segment after segment, and (M,) int64 the index of each sample's segment (every segment has >= 2).
+    """
+    starts, ends = np.atleast_2d(starts).astype(np.float64), np.atleast_2d(ends).astype(np.float64)
+    delta = ends - starts
+    n = np.maximum(np.ceil(np.linalg.norm(delta, axis=1) / step).astype(np.int64), 1) + 1
+    owner = np.repeat(np.arange(len(starts)), n)
+    frac = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
+    return starts[owner] + frac[:, None] * delta[owner], owner

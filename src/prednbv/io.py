@@ -83,7 +83,7 @@ def check_output_dir(path, what: str = "--out") -> Path:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise OutputError(f"{what} {display(path)} is an existing file, not a folder; pass a folder path")
-    _check_writable(path, what)
+    _check_writable(path, f"{what} {display(path)}")
     return path
 
 
@@ -94,11 +94,11 @@ def check_output_file(path, suffixes=(), what: str = "output") -> Path:
     """
     path = Path(path)
     suffixes = tuple(suffixes)
-    if suffixes and path.suffix.lower() not in suffixes:
-        raise OutputError(f"{what} {display(path)} must end in {' or '.join(suffixes)}, got {path.suffix!r}")
     if path.is_dir():
         raise OutputError(f"{what} {display(path)} is an existing folder; pass a file path")
-    _check_writable(path.parent, what)
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise OutputError(f"{what} {display(path)} must end in {' or '.join(suffixes)}, got {path.suffix!r}")
+    _check_writable(path.parent, f"{what} {display(path)}")
     return path
 
 
@@ -108,13 +108,13 @@ def _check_writable(folder: Path, what: str) -> None:
     while not existing.exists():
         existing = existing.parent
     if not existing.is_dir():
-        raise OutputError(f"{what} {display(folder)}: {display(existing)} is a file, so no folder can be made "
-                          "there; pass a path under a folder")
+        raise OutputError(f"{what}: {display(existing)} is a file, so no folder can be made there; pass a path "
+                          "under a folder")
     try:
         fd, probe = tempfile.mkstemp(prefix=".write-test-", dir=existing)
     except OSError as exc:
-        raise OutputError(f"{what} {display(folder)}: cannot write in {display(existing)} ({exc.strerror}); "
-                          "pass a folder you can write to") from None
+        raise OutputError(f"{what}: cannot write in {display(existing)} ({exc.strerror}); pass a folder you can "
+                          "write to") from None
     os.close(fd)
     os.unlink(probe)
 
@@ -132,19 +132,23 @@ def _umask() -> int:
 
 @contextmanager
 def native_output_silenced() -> Iterator[None]:
-    """Send what native libraries print on file descriptors 1 and 2 while inside (Open3D's visualizer log, Mesa's
-    ``XDG_RUNTIME_DIR`` complaint) to /dev/null; Python's own buffered output is flushed first."""
+    """Silence what libraries print while inside (Open3D's visualizer log, Mesa's ``XDG_RUNTIME_DIR`` line): both
+    what reaches file descriptors 1 and 2 from native code and what Open3D's bindings print through Python's
+    ``sys.stdout``. Output printed before is flushed first; C stdio buffers are flushed before leaving."""
+    import contextlib
+    import ctypes
+
     sys.stdout.flush()
     sys.stderr.flush()
     saved = [os.dup(1), os.dup(2)]
     try:
-        with open(os.devnull, "wb") as null:
+        with open(os.devnull, "w") as null:
             os.dup2(null.fileno(), 1)
             os.dup2(null.fileno(), 2)
-        yield
+            with contextlib.redirect_stdout(null), contextlib.redirect_stderr(null):
+                yield
     finally:
-        sys.stdout.flush()
-        sys.stderr.flush()
+        ctypes.CDLL(None).fflush(None)
         for fd, copy in zip((1, 2), saved, strict=True):
             os.dup2(copy, fd)
             os.close(copy)
@@ -271,22 +275,34 @@ def _read_ply(path: Path) -> np.ndarray:
 def _read_with_open3d(path: Path) -> np.ndarray:
     import open3d as o3d
 
-    cloud = o3d.io.read_point_cloud(str(path))
-    points = np.asarray(cloud.points)
-    if len(points) == 0:
-        mesh = o3d.io.read_triangle_mesh(str(path))
-        points = np.asarray(mesh.vertices)
+    with _utf8_name(path) as name:
+        points = np.asarray(o3d.io.read_point_cloud(name).points)
+        if len(points) == 0:
+            points = np.asarray(o3d.io.read_triangle_mesh(name).vertices)
     if len(points) == 0:
         raise InvalidPointCloud(f"{path}: no points could be read (empty or corrupt file)")
     return points
 
 
-def _write_ply(path: Path, points: np.ndarray) -> None:
-    import open3d as o3d
+@contextmanager
+def _utf8_name(path: Path) -> Iterator[str]:
+    """A name of ``path`` that Open3D can take (it needs UTF-8): the path itself, or a temporary copy's."""
+    if display(path) == str(path):
+        yield str(path)
+        return
+    with tempfile.TemporaryDirectory() as folder:
+        copy = Path(folder) / f"copy{path.suffix}"
+        copy.write_bytes(path.read_bytes())
+        yield str(copy)
 
-    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
-    if not o3d.io.write_point_cloud(str(path), cloud, write_ascii=False):
-        raise InputFileError(f"{path}: Open3D could not write the PLY file")
+
+def _write_ply(path: Path, points: np.ndarray) -> None:
+    """Binary little-endian PLY of double x y z (what Open3D writes; also for no points, which Open3D refuses)."""
+    header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(points)}\nproperty double x\n"
+              "property double y\nproperty double z\nend_header\n")
+    with open(path, "wb") as fh:
+        fh.write(header.encode("ascii"))
+        fh.write(np.ascontiguousarray(points, dtype="<f8").tobytes())
 
 
 def _read_npy(path: Path) -> np.ndarray:

@@ -8,10 +8,13 @@
 
 from __future__ import annotations
 
+import math
+import numbers
+
 import numpy as np
 from scipy.spatial import cKDTree
 
-from prednbv.errors import InvalidSceneConfig
+from prednbv.errors import ConfigError, InvalidSceneConfig
 from prednbv.io import validate_points
 
 
@@ -34,7 +37,11 @@ def points_seen(points: np.ndarray, voxel_size: float) -> int:
 
 
 def coverage(observed: np.ndarray, surface_samples: np.ndarray, radius: float) -> float:
-    """Fraction of (S, 3) ground-truth samples within ``radius`` of some (N, 3) observed point."""
+    """Fraction of (S, 3) ground-truth samples within ``radius`` (metres, > 0) of some (N, 3) observed point."""
+    if isinstance(radius, bool) or not isinstance(radius, numbers.Real) or not (np.isfinite(radius) and radius > 0):
+        raise ConfigError(f"coverage radius must be a positive number of metres, got {radius!r}")
+    observed = validate_points(observed, "observed points", allow_empty=True)
+    surface_samples = validate_points(surface_samples, "surface samples")
     if len(observed) == 0:
         return 0.0
     distance, _ = cKDTree(observed).query(surface_samples, k=1, distance_upper_bound=radius)
@@ -81,7 +88,18 @@ class ObservedCloud:
         return other
 
 
+_KEY_BITS = 21
+_KEY_OFFSET = 1 << (_KEY_BITS - 1)
+
+
 def pack_voxel_keys(keys: np.ndarray) -> np.ndarray:
     """Pack (N, 3) int64 voxel indices (each within ±2^20) into one int64 per voxel."""
-    offset = keys + (1 << 20)
-    return (offset[:, 0] << 42) | (offset[:, 1] << 21) | offset[:, 2]
+    offset = keys + _KEY_OFFSET
+    return (offset[:, 0] << 2 * _KEY_BITS) | (offset[:, 1] << _KEY_BITS) | offset[:, 2]
+
+
+def voxel_key(x: float, y: float, z: float, voxel_size: float) -> int:
+    """``pack_voxel_keys(voxel_keys(...))`` of the one point (x, y, z), in plain Python: for per-point callbacks
+    (OMPL's state checks), where numpy's per-call overhead would dominate."""
+    return ((math.floor(x / voxel_size) + _KEY_OFFSET) << 2 * _KEY_BITS) | (
+        (math.floor(y / voxel_size) + _KEY_OFFSET) << _KEY_BITS) | (math.floor(z / voxel_size) + _KEY_OFFSET)

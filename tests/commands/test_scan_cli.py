@@ -50,3 +50,23 @@ def test_unknown_class_and_zero_size(tmp_path, capsys):
 def _write(path, text):
     path.write_text(text)
     return path
+
+
+def test_a_successful_scan_prints_its_one_line_and_nothing_from_open3d_or_mesa(tmp_path, capfd, monkeypatch):
+    monkeypatch.setenv("XDG_RUNTIME_DIR", str(tmp_path / "missing"))  # what makes GLFW and Mesa complain
+    assert main(["scan", "--object", "rocket", "--size", "10", "--views", "1", "--out", str(tmp_path / "o")]) == 0
+    out, err = capfd.readouterr()  # file-descriptor level: what native code prints shows up here too
+    assert err == "" and len(out.splitlines()) == 1 and out.startswith("rocket-0: ")
+    assert (tmp_path / "o" / "snapshot.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_mesh_at_a_path_that_is_not_utf8_scans(tmp_path, capsys):
+    import os
+
+    folder = tmp_path / os.fsdecode(b"caf\xe9")
+    folder.mkdir()
+    trimesh.creation.box((4.0, 2.0, 2.0)).export(folder / os.fsdecode(b"b\xe9x.obj"))
+    assert main(["scan", "--mesh", str(folder / os.fsdecode(b"b\xe9x.obj")), "--views", "1",
+                 "--out", str(tmp_path / "o")]) == 0
+    assert capsys.readouterr().out.startswith("b\\xe9x: ")  # the name, printable
+    assert len(read_points(tmp_path / "o" / "target.ply")) > 0

@@ -80,3 +80,14 @@ def test_bad_use_raises():
         env.step(NUM_CANDIDATES)
     with pytest.raises(ConfigError, match="max_points"):
         NBVEnv(max_points=0)
+
+
+def test_the_usual_two_lines_make_the_env_in_a_fresh_process():
+    import subprocess
+    import sys
+
+    code = ("import gymnasium, prednbv\n"
+            "env = gymnasium.make('prednbv/NBV-v0', object_class='rocket', size=10.0, camera=(32, 24))\n"
+            "print(env.spec.entry_point)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "prednbv.envs.nbv:NBVEnv"

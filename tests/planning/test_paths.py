@@ -67,3 +67,19 @@ def test_unknown_space_in_the_inspection_box_is_not_flown():
     occupancy.insert_misses(goal[None], start)
     cleared = PathPlanner(occupancy, np.zeros((0, 3)), BOUNDS, 0.3, seed=1, known_only_box=box)
     assert len(cleared.plan(start, goal).waypoints) == 2
+
+
+def test_ball_of_cells_depends_on_the_radius_asked_for_not_the_first():
+    from prednbv.planning.paths import _ball
+
+    small, large = _ball(1.5), _ball(2.0)  # both span ceil(r) = 2 cells
+    assert [2, 0, 0] not in small.tolist() and [2, 0, 0] in large.tolist()
+    assert len(large) == 33 and len(small) == 19  # cells within 2 (33) and within 1.5 (1 + 6 + 12) of the origin
+
+
+def test_voxel_key_is_the_packed_key_of_its_point():
+    from prednbv.observation import pack_voxel_keys, voxel_key, voxel_keys
+
+    points = np.random.default_rng(0).uniform(-50, 50, (200, 3))
+    expected = pack_voxel_keys(voxel_keys(points, 0.3))
+    assert [voxel_key(*p, 0.3) for p in points.tolist()] == expected.tolist()

@@ -4,7 +4,7 @@ import trimesh
 
 from prednbv.errors import ConfigError
 from prednbv.geometry import invert, look_at, look_at_many, transform_points
-from prednbv.planning.scorer import ViewScorer, hpr_visible, in_image, to_camera
+from prednbv.planning.scorer import ViewScorer, hpr_visible, to_camera
 from prednbv.sensors import DepthCamera
 
 
@@ -58,15 +58,21 @@ def test_vectorised_camera_frames_and_in_image_match_the_camera():
     points = np.random.default_rng(1).uniform(-6, 6, (2000, 3))
     poses = look_at_many(np.array([[7.0, 1, 0], [0, -6, 2]]), [0, 0, 0])
     cam = to_camera(points, poses)
+    inside = camera.in_image(cam)  # (K, N) at once
     for k in range(2):
         assert np.allclose(cam[k], transform_points(points, invert(poses[k])))
-        assert np.array_equal(in_image(camera, cam[k]), camera.in_image(cam[k]))
+        assert np.array_equal(inside[k], camera.in_image(cam[k]))
+        front = (cam[k, :, 2] >= camera.min_range) & (cam[k, :, 2] <= camera.max_range)
+        uv = camera.project(cam[k, front])
+        expected = np.zeros(len(points), dtype=bool)
+        expected[front] = (uv >= 0).all(axis=1) & (uv[:, 0] < 80) & (uv[:, 1] < 60)
+        assert np.array_equal(inside[k], expected) and 0 < inside[k].sum() < len(points)
 
 
 def test_point_behind_camera_is_not_in_image():
     T = look_at([0, 0, 0], [1, 0, 0])
     cam = transform_points(np.array([[5.0, 0, 0], [-5.0, 0, 0]]), invert(T))
-    assert in_image(DepthCamera(32, 32), cam).tolist() == [True, False]
+    assert DepthCamera(32, 32).in_image(cam).tolist() == [True, False]
 
 
 def test_bad_options():
@@ -101,7 +107,7 @@ def test_exact_scores_match_open3d_hidden_point_removal(seed):
             _, idx = cloud.hidden_point_removal(pose[:3, 3], 100 * diameter)
             visible = np.zeros(len(used), dtype=bool)
             visible[np.asarray(idx)] = True
-            expected = visible & in_image(camera, transform_points(used, invert(pose)))
+            expected = visible & camera.in_image(transform_points(used, invert(pose)))
             if hpr_set == "prediction":
                 expected &= scores.unobserved
                 assert np.array_equal(scores.counted[k], expected)

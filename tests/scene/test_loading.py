@@ -72,3 +72,15 @@ def test_bad_inputs(tmp_path, box):
         load_mesh(tmp_path / "box.obj", size=0.0)
     with pytest.raises(InvalidSceneConfig, match="up axis"):
         load_mesh(tmp_path / "box.obj", up="w")
+
+
+@pytest.mark.parametrize("ext", ["obj", "stl", "glb"])
+def test_a_mesh_whose_path_is_not_utf8_loads(tmp_path, box, ext):
+    import os
+
+    folder = tmp_path / os.fsdecode(b"caf\xe9")  # Latin-1 bytes: not UTF-8, a str with surrogate escapes
+    folder.mkdir()
+    path = folder / os.fsdecode(b"b\xe9x." + ext.encode())
+    box.export(tmp_path / f"box.{ext}")
+    path.write_bytes((tmp_path / f"box.{ext}").read_bytes())
+    np.testing.assert_allclose(load_mesh(path).extents, [4.0, 2.0, 1.0])

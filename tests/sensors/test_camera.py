@@ -112,3 +112,11 @@ def test_invalid_noise_and_unknown_sensor():
         Noise(range_std=-1)
     with pytest.raises(InvalidSensorConfig, match="unknown sensor"):
         make_sensor("sonar")
+
+
+@pytest.mark.parametrize("T", [np.eye(3), np.full((4, 4), np.nan), np.diag([1.0, -1.0, 1.0, 1.0])])
+def test_capture_refuses_a_pose_that_is_not_rigid(sphere_scene, T):
+    from prednbv.errors import InvalidPose
+
+    with pytest.raises(InvalidPose, match="T_world_sensor"):
+        DepthCamera(8, 6).capture(sphere_scene, T)

@@ -1,15 +1,18 @@
-"""``prednbv complete``: complete a partial point cloud with a PoinTr checkpoint."""
+"""``prednbv complete``: complete a partial point cloud with a PoinTr checkpoint (default: the shipped PoinTr-C)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-HELP = "complete a partial point cloud (.ply/.pcd/.npy/.xyz) with a PoinTr checkpoint; write the prediction"
+HELP = "complete a partial point cloud (.ply/.pcd/.npy/.xyz) with PoinTr (default: the shipped PoinTr-C); write it"
+
+OUTPUT_SUFFIXES = (".ply", ".pcd", ".npy")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--checkpoint", required=True, type=Path,
-                        help="PoinTr checkpoint: official format (base_model/model) or one prednbv wrote")
+    parser.add_argument("--checkpoint", type=Path,
+                        help="PoinTr checkpoint: official format (base_model/model) or one prednbv wrote "
+                             "(default: the shipped PoinTr-C, pointr_c_small.pth)")
     parser.add_argument("--config", metavar="FILE|NAME",
                         help="model config: an official YAML file or a variant (pointr_pcn, pointr_shapenet55, "
                              "pointr_small); default: the config stored in the checkpoint")
@@ -21,18 +24,28 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from prednbv.completion.checkpoint import load_pointr
+    from prednbv.completion.checkpoint import check_device, load_pointr
     from prednbv.completion.completer import PoinTrCompleter
-    from prednbv.io import read_points, write_points
+    from prednbv.completion.shipped import DEFAULT_CHECKPOINT
+    from prednbv.errors import InputFileError
+    from prednbv.io import check_output_file, display, read_points, write_points
 
+    check_output_file(args.output, OUTPUT_SUFFIXES, what="-o")
+    if args.html:
+        check_output_file(args.html, (".html",), what="--html")
+    check_device(args.device)
+    checkpoint = args.checkpoint or DEFAULT_CHECKPOINT
+    if not checkpoint.is_file():
+        raise InputFileError(f"{checkpoint}: no such checkpoint file; pass a PoinTr .pth file with --checkpoint"
+                             + ("" if args.checkpoint else " (the shipped PoinTr-C is missing from this install)"))
     points = read_points(args.input)
-    model = load_pointr(args.checkpoint, args.config, map_location=args.device)
+    model = load_pointr(checkpoint, args.config, map_location=args.device)
     prediction = PoinTrCompleter(model, num_input=args.num_input, device=args.device).complete(points)
     write_points(args.output, prediction)
     if args.html:
-        _write_view(args.html, points, prediction, title=f"{args.input.name} completed by {args.checkpoint.name}")
-    print(f"completed {len(points)} points -> {len(prediction)} points: {args.output}"
-          + (f", {args.html}" if args.html else ""))
+        _write_view(args.html, points, prediction, title=f"{args.input.name} completed by {checkpoint.name}")
+    print(display(f"completed {len(points)} points -> {len(prediction)} points: {args.output}"
+                  + (f", {args.html}" if args.html else "")))
     return 0
 
 

@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
         from prednbv.commands.make_data import generate
 
         return generate(args.make_data, args)
+    from prednbv.io import check_output_dir
     from prednbv.training.config import PRESETS, load_config
     from prednbv.training.train import train
 
@@ -59,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
                   f"curriculum={cfg.curriculum}")
         return 0
     cfg = load_config(args.config, overrides_of(args))
+    check_output_dir(cfg.out_dir, what="--out" if args.out else "out_dir")
     result = train(cfg, resume=args.resume)
     import os
 

@@ -1,7 +1,7 @@
-"""Gymnasium environments. Importing this package registers ``prednbv/NBV-v0``.
+"""Gymnasium environments. Importing ``prednbv`` (or this package) registers ``prednbv/NBV-v0``.
 
 >>> import gymnasium as gym
->>> import prednbv.envs
+>>> import prednbv
 >>> env = gym.make("prednbv/NBV-v0", object_class="rocket", camera=(64, 48), max_episode_steps=10)
 >>> obs, info = env.reset(seed=0)
 >>> obs, reward, terminated, truncated, info = env.step(env.action_space.sample())

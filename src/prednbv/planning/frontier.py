@@ -17,7 +17,7 @@ from scipy.spatial import cKDTree
 from prednbv.errors import ConfigError
 from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates
-from prednbv.planning.scorer import ViewScorer, in_image, to_camera
+from prednbv.planning.scorer import ViewScorer, to_camera
 from prednbv.sensors.camera import DepthCamera
 
 
@@ -64,7 +64,7 @@ class FrontierPlanner(Planner):
         scorer = ViewScorer(camera, hpr_points=self.hpr_points)
         cloud = np.concatenate([state.observed.points, frontier])
         cam = to_camera(cloud, poses)
-        inside = in_image(camera, cam)
+        inside = camera.in_image(cam)
         is_frontier = np.arange(len(cloud)) >= len(state.observed.points)
         seen = scorer.visible(cloud, cam, inside & is_frontier, inside=inside) & inside & is_frontier
         return seen[:, is_frontier].astype(np.float64) @ weights

@@ -8,8 +8,8 @@ near an obstacle (built once per decision, vectorised); only positions in such c
 
 from __future__ import annotations
 
+import functools
 import itertools
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -19,13 +19,10 @@ import ompl.util as ou
 from scipy.spatial import cKDTree
 
 from prednbv.errors import ConfigError
-from prednbv.observation import pack_voxel_keys, voxel_keys
+from prednbv.geometry import sample_segments
+from prednbv.observation import pack_voxel_keys, voxel_key, voxel_keys
 
 ou.setLogLevel(ou.LOG_NONE)
-
-# Offsets of the integer cells within a ball, by radius in cells (cached).
-_BALLS: dict[int, np.ndarray] = {}
-_OFFSET = 1 << 20  # as prednbv.observation.pack_voxel_keys
 
 
 class Path(NamedTuple):
@@ -44,12 +41,14 @@ def path_length(waypoints: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum())
 
 
+@functools.cache
 def _ball(radius_cells: float) -> np.ndarray:
+    """(B, 3) int64 offsets of the integer cells within ``radius_cells`` of the origin (read-only, cached)."""
     r = int(np.ceil(radius_cells))
-    if r not in _BALLS:
-        grid = np.stack(np.meshgrid(*[np.arange(-r, r + 1)] * 3, indexing="ij"), -1).reshape(-1, 3)
-        _BALLS[r] = grid[np.linalg.norm(grid, axis=1) <= radius_cells + 1e-9]
-    return _BALLS[r][np.linalg.norm(_BALLS[r], axis=1) <= radius_cells + 1e-9]
+    grid = np.stack(np.meshgrid(*[np.arange(-r, r + 1)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    ball = grid[np.linalg.norm(grid, axis=1) <= radius_cells + 1e-9]
+    ball.flags.writeable = False
+    return ball
 
 
 class Clearance:
@@ -84,10 +83,7 @@ class Clearance:
 
     def clear_one(self, x: float, y: float, z: float) -> bool:
         """Scalar form of :meth:`clear` for OMPL's per-state callback: O(1) unless near an obstacle."""
-        c = self.cell
-        key = ((math.floor(x / c) + _OFFSET) << 42) | ((math.floor(y / c) + _OFFSET) << 21) | (
-            math.floor(z / c) + _OFFSET)
-        if key not in self.near:
+        if voxel_key(x, y, z, self.cell) not in self.near:
             return True
         return len(self.tree.query_ball_point((x, y, z), self.radius)) == 0
 
@@ -168,11 +164,7 @@ class PathPlanner:
 
     def segments_valid(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
         """(S,) bool: every position along each straight segment (sampled at half the safety radius) is valid."""
-        starts, ends = np.atleast_2d(starts).astype(np.float64), np.atleast_2d(ends).astype(np.float64)
-        n = np.maximum(np.ceil(np.linalg.norm(ends - starts, axis=1) / self.step).astype(int), 1) + 1
-        owner = np.repeat(np.arange(len(starts)), n)
-        frac = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
-        samples = starts[owner] + frac[:, None] * (ends - starts)[owner]
+        samples, owner = sample_segments(starts, ends, self.step)
         bad = ~self.valid(samples)
         return np.bincount(owner, weights=bad, minlength=len(starts)) == 0
 
@@ -181,7 +173,8 @@ class PathPlanner:
         """Shortest path found from ``start`` (3,) to ``goal`` (3,), or None if the goal is unreachable.
 
         A valid straight segment is returned as is (RRT-Connect plus simplification would return it too);
-        otherwise RRT-Connect runs for at most ``time_limit`` seconds and its path is simplified.
+        otherwise RRT-Connect runs for at most ``rrt_iterations`` iterations (``10 * time_limit`` seconds is only a
+        safety net) and its path is simplified.
         """
         start, goal = np.asarray(start, np.float64), np.asarray(goal, np.float64)
         if not self.valid(goal[None])[0] or not self.valid(start[None])[0]:

@@ -67,22 +67,9 @@ def to_camera(points: np.ndarray, poses: np.ndarray) -> np.ndarray:
     return np.matmul(points[None], R) - np.einsum("kj,kji->ki", t, R)[:, None, :]
 
 
-def in_image(camera: DepthCamera, points_camera: np.ndarray) -> np.ndarray:
-    """``camera.in_image`` for (..., 3) camera-frame points of any leading shape, elementwise."""
-    K = camera.intrinsics
-    x, y, z = points_camera[..., 0], points_camera[..., 1], points_camera[..., 2]
-    front = (z >= camera.min_range) & (z <= camera.max_range)
-    z = np.where(front, z, 1.0)
-    u, v = K[0, 0] * x / z + K[0, 2], K[1, 1] * y / z + K[1, 2]
-    return front & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
-
-
 def pixels(camera: DepthCamera, points_camera: np.ndarray) -> np.ndarray:
     """(N, 2) int64 pixel [column, row] of (N, 3) camera-frame points in front of the camera."""
-    K = camera.intrinsics
-    z = points_camera[:, 2]
-    u, v = K[0, 0] * points_camera[:, 0] / z + K[0, 2], K[1, 1] * points_camera[:, 1] / z + K[1, 2]
-    return np.floor(np.stack([u, v], axis=1)).astype(np.int64)
+    return np.floor(camera.project(points_camera)).astype(np.int64)
 
 
 def spherical_flip(points_camera: np.ndarray, radius: float) -> np.ndarray:
@@ -204,7 +191,7 @@ class ViewScorer:
             return Scores(np.zeros(len(poses)), counted, unobserved)
         points = prediction[used]
         cam = to_camera(points, poses)
-        inside = in_image(self.camera, cam)
+        inside = self.camera.in_image(cam)
         wanted = inside & unobserved[used]
         diameter = float(np.linalg.norm(np.ptp(prediction, axis=0)))
         counted[:, used] = self.visible(points, cam, wanted, poses[:, :3, 3], diameter, inside) & wanted
@@ -219,10 +206,10 @@ class ViewScorer:
         eyes : (K, 3) the candidates' positions, world frame; when given, each hull is built on
         ``prediction - eye`` (rotation-free, as Open3D does, so the visible sets agree to the last bit).
         diameter : metres, for ``hpr_radius='release'`` (None: that of ``prediction``).
-        inside : (K, N) bool ``in_image(self.camera, cam)`` when the caller has it (None: computed here).
+        inside : (K, N) bool ``self.camera.in_image(cam)`` when the caller has it (None: computed here).
         """
         if self.visibility == "zbuffer":
-            inside = (in_image(self.camera, cam) if inside is None else inside) & wanted.any(axis=1, keepdims=True)
+            inside = (self.camera.in_image(cam) if inside is None else inside) & wanted.any(axis=1, keepdims=True)
             return zbuffer_visible(self.camera, cam, inside, point_spacing(prediction), self.zbuffer_splat,
                                    self.zbuffer_tolerance)
         drawn, owner = self.hpr_subset(prediction)

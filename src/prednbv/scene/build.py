@@ -68,9 +68,10 @@ def _target(object_class, mesh, size, up, rng, label):
 
         return objects.generate(object_class, rng, size=size), f"{object_class}{label}"
     if isinstance(mesh, (str, Path)):
+        from prednbv.io import display
         from prednbv.scene.loading import load_mesh
 
-        return load_mesh(mesh, size=size, up=up), Path(mesh).stem
+        return load_mesh(mesh, size=size, up=up), display(Path(mesh).stem)
     from prednbv.scene.loading import normalize_mesh
 
     return normalize_mesh(mesh, size=size, up=up), "mesh"

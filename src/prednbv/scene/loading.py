@@ -11,6 +11,7 @@ import numpy as np
 import trimesh
 
 from prednbv.errors import InputFileError, InvalidMesh, InvalidSceneConfig
+from prednbv.io import display
 
 MESH_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 SHAPENET_MODEL = Path("models") / "model_normalized.obj"
@@ -26,13 +27,27 @@ def load_mesh(path, size: float | None = None, up: str = "z") -> trimesh.Trimesh
     Returns a mesh with (V, 3) float64 vertices, Z up, min z = 0, x-y bounding-box centre at the origin.
     """
     path = _resolve(Path(path))
+    shown = display(path)
     try:
-        loaded = trimesh.load(path, force="mesh", process=False)
+        loaded = _read(path)
     except Exception as exc:  # trimesh raises many exception types for corrupt files
-        raise InputFileError(f"{path}: cannot read the mesh ({type(exc).__name__}: {exc})") from None
+        raise InputFileError(f"{shown}: cannot read the mesh ({type(exc).__name__}: {display(exc)})") from None
     if not isinstance(loaded, trimesh.Trimesh):
-        raise InvalidMesh(f"{path}: the file holds no triangles")
-    return normalize_mesh(loaded, size=size, up=up, name=str(path))
+        raise InvalidMesh(f"{shown}: the file holds no triangles")
+    return normalize_mesh(loaded, size=size, up=up, name=shown)
+
+
+def _read(path: Path):
+    """trimesh's reading of ``path``'s bytes, so the file name never reaches trimesh (it encodes names as UTF-8
+    and fails on one that is not); files beside it (OBJ materials, glTF buffers) come through a resolver."""
+    import io
+
+    from trimesh.resolvers import FilePathResolver
+
+    resolver = FilePathResolver(path.parent)
+    resolver.file_name = display(path.name)  # what an OBJ's geometry is named after; only a label
+    return trimesh.load(io.BytesIO(path.read_bytes()), file_type=path.suffix.lower().lstrip("."), force="mesh",
+                        process=False, resolver=resolver)
 
 
 def normalize_mesh(mesh: trimesh.Trimesh, size: float | None = None, up: str = "z", name: str = "mesh"):

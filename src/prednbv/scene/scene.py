@@ -11,6 +11,7 @@ from functools import cached_property
 import numpy as np
 import trimesh
 
+from prednbv.geometry import sample_segments
 from prednbv.scene.loading import validate_mesh
 
 NO_HIT = -1
@@ -111,11 +112,7 @@ def segments_collide(scene: Scene, starts: np.ndarray, ends: np.ndarray, clearan
     hit = t_hit <= 1.0
     lengths = np.linalg.norm(delta, axis=1)
     step = max(clearance, 1e-3) if clearance > 0 else max(lengths.max(initial=0) / 50, 1e-3)
-    n = np.maximum(np.ceil(lengths / step).astype(int), 1) + 1
-    owner = np.repeat(np.arange(len(starts)), n)
-    first = np.repeat(np.cumsum(n) - n, n)
-    frac = (np.arange(n.sum()) - first) / np.repeat(n - 1, n)
-    samples = (starts[owner] + frac[:, None] * delta[owner]).astype(np.float32)
-    query = o3d.core.Tensor.from_numpy(samples)
+    samples, owner = sample_segments(starts, ends, step)
+    query = o3d.core.Tensor.from_numpy(samples.astype(np.float32))
     near = scene.raycaster.compute_distance(query).numpy() < clearance
     return hit | np.bincount(owner, weights=near, minlength=len(starts)).astype(bool)

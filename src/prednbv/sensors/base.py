@@ -9,6 +9,7 @@ from functools import cached_property
 import numpy as np
 
 from prednbv.errors import InvalidSensorConfig
+from prednbv.geometry import validate_pose
 from prednbv.scene.scene import NO_HIT, TARGET, Scene
 
 
@@ -76,9 +77,10 @@ class Noise:
 class Sensor(ABC):
     """A range sensor with a fixed ray pattern in its own frame.
 
-    Subclasses set ``self._directions`` ((R, 3) float32 sensor-frame ray directions) and say what ``t`` means.
-    Ranges are checked against ``min_range``/``max_range`` along each ray's direction vector, so a camera whose
-    directions have unit z measures z-depth and a LiDAR with unit directions measures range.
+    Subclasses implement :attr:`image_shape` and :attr:`directions` ((H*W, 3) float32 sensor-frame ray directions,
+    usually a ``cached_property``); the length of a direction says what ``t`` means. Ranges are checked against
+    ``min_range``/``max_range`` in units of each ray's direction vector, so a camera whose directions have unit z
+    measures z-depth and a LiDAR with unit directions measures range.
     """
 
     min_range: float
@@ -123,7 +125,9 @@ class Sensor(ABC):
         """Cast the sensor's rays from ``T_world_sensor`` (4, 4) into ``scene``.
 
         rng : needed only when the sensor has noise; without one, noise is drawn from a fixed seed.
+        Raises InvalidPose unless ``T_world_sensor`` is a finite rigid transform.
         """
+        T_world_sensor = validate_pose(T_world_sensor, "T_world_sensor")
         rays = np.matmul(self._homogeneous_directions, _ray_matrix(T_world_sensor), out=self._ray_buffer)
         t_hit, labels = scene.cast(rays)
         if self.noise.active:

@@ -49,14 +49,16 @@ class DepthCamera(Sensor):
         return np.stack([x, y, np.ones_like(x)], axis=-1).reshape(-1, 3).astype(np.float32)
 
     def project(self, points_camera: np.ndarray) -> np.ndarray:
-        """Pixel coordinates (N, 2) [u, v] of (N, 3) camera-frame points (z must be > 0)."""
+        """Pixel coordinates (..., 2) [u, v] of (..., 3) camera-frame points (z must be > 0)."""
         uvw = points_camera @ self.intrinsics.T
-        return uvw[:, :2] / uvw[:, 2:3]
+        return uvw[..., :2] / uvw[..., 2:3]
 
     def in_image(self, points_camera: np.ndarray) -> np.ndarray:
-        """(N,) bool: in front of the camera, within the depth range and inside the image."""
-        z = points_camera[:, 2]
+        """(...,) bool for (..., 3) camera-frame points of any leading shape: within the depth range (so in front
+        of the camera) and inside the image."""
+        K = self.intrinsics
+        x, y, z = points_camera[..., 0], points_camera[..., 1], points_camera[..., 2]
         front = (z >= self.min_range) & (z <= self.max_range)
-        uv = self.project(np.where(front[:, None], points_camera, [0.0, 0.0, 1.0]))
-        inside = (uv[:, 0] >= 0) & (uv[:, 0] < self.width) & (uv[:, 1] >= 0) & (uv[:, 1] < self.height)
-        return front & inside
+        z = np.where(front, z, 1.0)
+        u, v = K[0, 0] * x / z + K[0, 2], K[1, 1] * y / z + K[1, 2]
+        return front & (u >= 0) & (u < self.width) & (v >= 0) & (v < self.height)

@@ -165,8 +165,11 @@ def evaluate_checkpoints(paths: Sequence[str], labels: Sequence[str | None], fra
                          split: str = "test", sensors: Sequence[str] = ("camera", "lidar"), max_per_class: int = 0,
                          seed: int = 0, keep_predictions: int = 1, processes: int = 1, threads: int = 0):
     """:func:`evaluate` from checkpoint paths (one label and input frame, or None, per path), one sensor per
-    worker process when ``processes > 1``."""
-    if processes <= 1 or len(sensors) == 1:
+    worker process when ``processes > 1``. ConfigError for a negative count or fewer than one process."""
+    check_counts(max_per_class=max_per_class, keep_predictions=keep_predictions, threads=threads)
+    if processes < 1:
+        raise ConfigError(f"processes must be at least 1, got {processes}")
+    if processes == 1 or len(sensors) == 1:
         if threads:
             torch.set_num_threads(threads)
         models = [load_model(p, lab, fr) for p, lab, fr in zip(paths, labels, frames, strict=True)]
@@ -183,6 +186,13 @@ def evaluate_checkpoints(paths: Sequence[str], labels: Sequence[str | None], fra
         examples.update(e)
         names.update(n)
     return rows, examples, names
+
+
+def check_counts(**counts: int) -> None:
+    """ConfigError naming the first count that is not a whole number >= 0 (0 means all / none / default)."""
+    for name, value in counts.items():
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise ConfigError(f"{name} must be a whole number >= 0, got {value!r}")
 
 
 def _per_class(items: list[tuple[str, str]], max_per_class: int) -> list[tuple[int, int]]:
