@@ -116,7 +116,7 @@ def test_group_means_per_class_then_all():
     assert means[-1].baseline_at_budget[3.0] == pytest.approx(0.6) and means[-1].ours == "prednbv"
     text = cmp.pair_markdown(rows, means)
     assert "| airplane | a | 40.0 | 90.0 | 300 | 330 | -9.09 % | 300 | 180 | 66.67 % |" in text
-    assert "| **all** |" not in text and "| all | mean of 2 | 40.0 | 90.0 |" in text
+    assert "| **all** | mean of 2 | 40.0 | 90.0 |" in text and "| **rocket** | mean of 1 | 10.0 |" in text
     overview = cmp.pair_overview_markdown([(rows, means[-1])])
     assert "| prednbv | frontier | 2 | 300 / 290 (" in overview and "0.700 / 0.600 (2/2)" in overview
 

@@ -438,8 +438,8 @@ def _budget_head(budgets) -> list[str]:
 
 
 def pair_markdown(rows, means=()) -> str:
-    """Two Markdown tables of one pair's :class:`PairRow` rows (then ``means``): points seen and coverage of each
-    planner at the other's stop, and coverage at each budget with the AUC."""
+    """Two Markdown tables of one pair's :class:`PairRow` rows (then ``means``, their class in bold): points seen
+    and coverage of each planner at the other's stop, and coverage at each budget with the AUC."""
     budgets = list(rows[0].ours_at_budget) if rows else list(BUDGETS)
     stop = ["| Class | Object | stop ours [m] | stop base [m] | points ours @ base stop | points base | impr. "
             "| points ours | points base @ ours stop | impr. | cov ours @ base stop | cov base | cov ours "
@@ -447,7 +447,7 @@ def pair_markdown(rows, means=()) -> str:
     head = [f"cov {h} ours | cov {h} base" for h in _budget_head(budgets)]
     budget = [f"| Class | Object | size [m] | {' | '.join(head)} | AUC ours | AUC base |",
               "|---|---|" + "---:|" * (3 + 2 * len(budgets))]
-    for r in [*rows, *means]:
+    for r in [*rows, *(m._replace(object_class=f"**{m.object_class}**") for m in means)]:
         stop.append(f"| {r.object_class} | {r.object_name} | {fmt(r.ours_stop, 1)} | {fmt(r.baseline_stop, 1)} | "
                     f"{fmt(r.ours_points_at_other)} | {fmt(r.baseline_points)} | "
                     f"{fmt(r.improvement_at_baseline_stop, 2)} % | {fmt(r.ours_points)} | "
