@@ -6,7 +6,8 @@ centre, longitudes every 30°). Each view is scored by casting a grid of rays (3
 occupancy map: a ray counts the unknown voxels it crosses up to the sensor range and stops at the first occupied
 voxel (unknown weight 1, free and occupied 0); a view's score is the sum over its rays. Views are taken best score
 first: the first one that is farther than the revisit radius from every visited position and that RRT-Connect
-reaches is flown (ties: the shorter path). The episode's stop rule is Pred-NBV's.
+reaches is flown (ties: the shorter path); a view that sees no unknown voxel is never flown, so with none left the
+planner stops ("no candidate ... sees an unknown voxel"). Otherwise the episode's stop rule is Pred-NBV's.
 
 The paper's modifications are the default (:class:`BasicNBVOptions`): every camera looks at the centroid
 (``orientation='center'``, 12 views, where the release tries 12 yaws at every position: 144), and only unknown
