@@ -185,8 +185,8 @@ def test_default_completer_loads_a_checkpoint_and_its_yaml(tmp_path):
     import yaml
 
     import prednbv.training.config  # noqa: F401  (registers the pointr_tiny variant)
-    from prednbv.completion.shipped import default_completer
     from prednbv.completion import build_pointr, save_pointr_checkpoint
+    from prednbv.completion.shipped import default_completer
 
     model = build_pointr("pointr_tiny", seed=0)
     path = save_pointr_checkpoint(tmp_path / "tiny.pth", model, config=dict(model.config))
