@@ -22,6 +22,7 @@ VARIANTS = {
     "release": (("release", True),),
     "+calibrate+hybrid": (("stop", "paper"), ("min_move", 0.0)),
     "+stop": (("min_move", 0.0),),
+    "+move": (("min_move", 0.3),),
     "default": (),
 }
 

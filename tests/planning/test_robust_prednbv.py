@@ -60,12 +60,14 @@ def test_hybrid_gain_weights_the_map_by_distrust(monkeypatch):
     assert frontier is None and gains.tolist() == [4.0, 2.0, 0.0]
 
 
-@pytest.mark.parametrize("best, stops", [(0.0, True), (5.0, True), (100.0, False)])
+@pytest.mark.parametrize("best, stops", [(0.0, True), (24.0, True), (26.0, False)])
 def test_the_map_stop_goes_on_while_a_view_sees_target_frontiers(monkeypatch, best, stops):
     planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stop_frontiers=0.1))
     monkeypatch.setattr(planner, "candidates", lambda state: np.zeros((2, 4, 4)))
-    monkeypatch.setattr(planner, "frontier_gains", lambda state, poses: np.array([0.0, best]))
-    state = SimpleNamespace(observed=observed(np.arange(30.0).reshape(10, 3)))  # 10 voxels: enough = 0.1·10·10
+    monkeypatch.setattr(planner, "frontier_gains", lambda state, poses, target_only: np.array([0.0, best]))
+    # 10 points of voxel 0.1 m: 0.1 m² seen; enough = 0.1 × 0.1 m² = 0.01 m² = 25 frontier voxels of 0.02 m
+    state = SimpleNamespace(observed=observed(np.arange(30.0).reshape(10, 3)),
+                            occupancy=SimpleNamespace(resolution=0.02))
     assert bool(planner.stop_reason(state, 10, 0.95)) == stops  # the ratio rule fires (10/10)
     assert planner.stop_reason(state, 1, 0.95) == ""  # it does not: go on whatever the map says
     paper = PredNBVPlanner(IdentityCompleter(), PredNBVOptions.paper())

@@ -85,10 +85,11 @@ class PredNBVOptions:
     """Add the map's target frontiers to each view's gain, weighted by 1 − trust (paper: False)."""
     stop: str = "map"
     """'paper': the episode's ratio rule alone; 'map': it stops only when no view sees target frontiers worth
-    ``stop_frontiers`` of the target's map voxels."""
-    stop_frontiers: float = 0.02
-    """With ``stop='map'``: go on while the best view sees weighted target frontier voxels >= this × the number of
-    target voxels seen (the view budget stays the hard limit)."""
+    ``stop_frontiers`` of the target surface seen so far."""
+    stop_frontiers: float = 0.05
+    """With ``stop='map'``: go on while the best view sees frontier voxels next to the target whose area (count ×
+    map voxel²) is at least this share of the target surface seen (points × point voxel²); the view budget stays
+    the hard limit. 0.05 matches the paper's 5 % ratio rule."""
     min_move: float = 0.0
     """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
@@ -209,25 +210,29 @@ class PredNBVPlanner(Planner):
         frontier = self.frontier_gains(state, poses)
         return self.trust * _unit(predicted) + (1 - self.trust) * _unit(frontier), frontier
 
-    def frontier_gains(self, state: PlannerState, poses: np.ndarray) -> np.ndarray:
-        """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain)."""
+    def frontier_gains(self, state: PlannerState, poses: np.ndarray, target_only: bool = False) -> np.ndarray:
+        """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain), or with
+        ``target_only`` the number of frontier voxels next to the observed target it sees."""
         from prednbv.planning.frontier import FrontierPlanner
 
         planner = FrontierPlanner(hpr_points=self.options.hpr_points)
         voxels, weights = planner.frontiers(state)
-        return planner.gains(state, poses, voxels, weights) if len(voxels) else np.zeros(len(poses))
+        if len(voxels) == 0:
+            return np.zeros(len(poses))
+        return planner.gains(state, poses, voxels, (weights > 1).astype(np.float64) if target_only else weights)
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
-        """The paper's ratio rule; with ``stop='map'`` only once no view sees enough target frontiers."""
+        """The paper's ratio rule; with ``stop='map'`` only once no view sees target frontiers whose area is
+        ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point voxel²)."""
         reason = super().stop_reason(state, before, ratio)
         if not reason or self.options.stop == "paper":
             return reason
-        poses = self.candidates(state)
-        best = float(self.frontier_gains(state, poses).max(initial=0.0))
-        from prednbv.planning.frontier import FrontierPlanner
-
-        enough = self.options.stop_frontiers * len(state.observed) * FrontierPlanner().target_weight
-        return "" if best >= enough else f"{reason}, and no view sees target frontiers (best {best:g} < {enough:g})"
+        best = float(self.frontier_gains(state, self.candidates(state), target_only=True).max(initial=0.0))
+        area = best * state.occupancy.resolution ** 2
+        enough = self.options.stop_frontiers * len(state.observed) * state.observed.voxel_size ** 2
+        if area >= enough:
+            return ""
+        return f"{reason}, and no view sees enough target frontier ({area:.3g} < {enough:.3g} m²)"
 
     def _update_trust(self, state: PlannerState) -> None:
         """Trust <- average of itself and the share of the last view's promised points the capture confirmed."""
