@@ -16,6 +16,8 @@ def test_an_experiment_round_trips_through_json():
     exp = Experiment(SceneConfig(object_class="rocket", size=10.0, obstacles="airport", seed=3),
                      PlannerConfig("oracle", (("release", True), ("tau", 0.8))), SensorConfig((64, 48), 70.0),
                      EpisodeConfig(max_steps=4, seed=2))
+    assert exp.to_json()["planner"]["resolved"]["tau"] == 0.8  # every option the planner runs with
+    assert exp.to_json()["planner"]["resolved"]["gain"] == "pixels"
     back = Experiment.from_json(exp.to_json())
     assert back == exp or back.to_json() == exp.to_json()
     assert back.planner.built_options() == PredNBVOptions.release().__class__(**{

@@ -20,9 +20,10 @@ def observed(points, voxel=0.1):
 
 def test_the_paper_preset_turns_every_mechanism_off():
     paper = PredNBVOptions.paper()
-    assert not paper.robust and PredNBVOptions().robust
+    assert paper.paper_algorithm and not PredNBVOptions().paper_algorithm
     assert (paper.calibrate, paper.frontier_gain, paper.stop, paper.min_move) == (False, False, "paper", 0.0)
-    assert not PredNBVOptions.release().robust and PredNBVOptions.release().gain == "pixels"
+    assert PredNBVOptions.release().paper_algorithm and PredNBVOptions.release().gain == "pixels"
+    assert paper.hpr_points is None and PredNBVOptions().hpr_points == 3000
     assert default_options("prednbv-paper") == paper and default_options("prednbv") == PredNBVOptions()
     planner = make_planner("prednbv-paper", completer=IdentityCompleter())
     assert planner.name == "prednbv-paper" and planner.options == paper

@@ -199,13 +199,18 @@ class Experiment:
         return self.episode.seed
 
     def to_json(self) -> dict:
-        return {"scene": asdict(self.scene), "planner": {**asdict(self.planner), "options": dict(self.planner.options)},
+        """JSON of every field; the planner's entry also holds ``resolved``, every option it runs with (so a
+        result says exactly what ran, and a benchmark notices when a default changed under saved episodes)."""
+        built = self.planner.built_options()
+        planner = {**asdict(self.planner), "options": dict(self.planner.options),
+                   "resolved": None if built is None else asdict(built)}
+        return {"scene": asdict(self.scene), "planner": planner,
                 "sensor": {**asdict(self.sensor), "camera": list(self.sensor.camera)},
                 "episode": self.episode.to_json()}
 
     @classmethod
     def from_json(cls, data: dict) -> Experiment:
-        planner = dict(data["planner"])
+        planner = {k: v for k, v in data["planner"].items() if k != "resolved"}
         planner["options"] = tuple(planner.get("options", {}).items())
         return cls(SceneConfig(**data["scene"]), PlannerConfig(**planner),
                    SensorConfig(**{**data["sensor"], "camera": tuple(data["sensor"]["camera"])}),

@@ -36,6 +36,9 @@ from prednbv.sensors.camera import DepthCamera
 THRESHOLDS = ("paper", "release")
 COSTS = ("path", "straight")
 STOPS = ("paper", "map")
+RELEASE_FIELDS = ("gain", "threshold", "tau", "cost", "ring_heights", "revisit_radius", "unobserved_radius",
+                  "hpr_radius", "hpr_exponent", "hpr_set", "visibility", "prediction_obstacles")
+"""The settings the paper leaves open or the release changes: the paper's algorithm whatever they are."""
 TRUST_MEMORY = 0.5
 """Weight of the previous trust when a capture updates it (exponential average)."""
 
@@ -67,9 +70,10 @@ class PredNBVOptions:
     hpr_radius: str = "katz"
     """'katz': R = farthest point × 10**hpr_exponent; 'release': R = 100 × the cloud's diameter."""
     hpr_exponent: float = 2.0
-    hpr_points: int | None = None
-    """Points drawn per candidate hull (None, the default: the whole prediction, exact). Drawing fewer is faster
-    but HPR is density-sensitive: 3000 of 16k points overstate gains by ~40 % (benchmarks/RESULTS.md)."""
+    hpr_points: int | None = 3000
+    """Points drawn per candidate hull (None: the whole prediction, exact HPR, the paper's operator). 3000 (the
+    default) is 4x faster and closer to what a capture really adds (30 % error against exact HPR's 48 %, the best
+    view as good; benchmarks/RESULTS.md, '## Planner speed'), though its gains differ from exact HPR's by 35 %."""
     hpr_set: str = "prediction"
     """'prediction': hidden-point removal on the whole prediction, so observed surfaces occlude too (default);
     'unobserved': on the unobserved predicted points only, a literal reading of the paper's sentence, under which
@@ -113,8 +117,9 @@ class PredNBVOptions:
 
     @classmethod
     def paper(cls) -> PredNBVOptions:
-        """The paper's algorithm exactly: predicted gain only, the ratio stop rule, no minimum move."""
-        return cls(calibrate=False, frontier_gain=False, stop="paper", min_move=0.0)
+        """The paper's algorithm exactly: predicted gain by exact hidden-point removal, the ratio stop rule, no
+        minimum move."""
+        return cls(calibrate=False, frontier_gain=False, stop="paper", min_move=0.0, hpr_points=None)
 
     @classmethod
     def release(cls) -> PredNBVOptions:
@@ -123,9 +128,10 @@ class PredNBVOptions:
                        revisit_radius=5.0, unobserved_radius=0.01, hpr_radius="release")
 
     @property
-    def robust(self) -> bool:
-        """Whether any of the mechanisms beyond the paper is on."""
-        return self.calibrate or self.frontier_gain or self.stop != "paper" or self.min_move > 0
+    def paper_algorithm(self) -> bool:
+        """Whether these options run the paper's algorithm (with any of the settings it leaves open or the
+        release changes)."""
+        return self == replace(type(self).paper(), **{f: getattr(self, f) for f in RELEASE_FIELDS})
 
     @property
     def fraction(self) -> float:
