@@ -1,0 +1,66 @@
+"""The real-partial table: what a completion adds to one camera view and one LiDAR view of each real-dev mesh.
+
+Protocol and metrics: :mod:`prednbv.training.real_partial`. Writes ``real_partial.md``, ``real_partial.csv`` and
+``real_partial.png`` (partial / predicted / ground truth for a few meshes) into ``--out``.
+
+    OMP_NUM_THREADS=1 nice -n 5 .venv/bin/python benchmarks/bench_real_partial.py               # shipped PoinTr-C
+    .venv/bin/python benchmarks/bench_real_partial.py --checkpoint runs/pointr_c/ckpt-last.pth --out runs/rp
+"""
+
+import argparse
+import shlex
+import sys
+import time
+from pathlib import Path
+
+from prednbv.completion.shipped import default_completer
+from prednbv.errors import PredNBVError
+from prednbv.training import real_partial as rp
+
+DEFAULT_OUT = Path(__file__).resolve().parents[1] / "docs" / "training_results"
+
+
+def parse(argv=None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--checkpoint", default=None, help="PoinTr checkpoint (default: the shipped PoinTr-C)")
+    parser.add_argument("--out", default=str(DEFAULT_OUT), help="output folder (default docs/training_results)")
+    parser.add_argument("--seed", type=int, default=0, help="root seed of the viewpoints and surface samples")
+    parser.add_argument("--meshes", nargs="*", default=None, help="real-dev meshes (default: all 20)")
+    parser.add_argument("--sensors", nargs="*", default=list(rp.SENSORS), choices=rp.SENSORS)
+    parser.add_argument("--figure-meshes", nargs="*", default=None,
+                        help="meshes in the figure (default: best, median and worst camera ΔF)")
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = parse(argv)
+    start = time.perf_counter()
+    try:
+        choice = default_completer(args.checkpoint)
+        views = rp.evaluate_views(choice.completer, args.meshes, args.sensors, args.seed, progress=True)
+    except PredNBVError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    rows = [view.row for view in views]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    seconds = time.perf_counter() - start
+    command = "OMP_NUM_THREADS=1 nice -n 5 .venv/bin/python benchmarks/bench_real_partial.py " + shlex.join(
+        sys.argv[1:] if argv is None else argv)
+    notes = [f"Completer: {choice.description}. Seed {args.seed}. {len(rows)} views in {seconds:.0f} s "
+             f"(rendering, completion and scoring on CPU).", "", f"    {command.strip()}"]
+    (out / "real_partial.md").write_text(rp.markdown(rows, notes=notes))
+    rp.write_csv(rows, out / "real_partial.csv")
+    rp.figure(views, out / "real_partial.png", args.figure_meshes)
+    for summary in rp.summarise(rows):
+        m = summary.means
+        print(f"{summary.sensor:6s} {summary.views:2d} views  F partial {m['f_partial']:.3f}  F partial+pred "
+              f"{m['f_union']:.3f}  precision predicted {m['precision_predicted']:.3f}  recall gained "
+              f"{m['recall_gained']:.3f} (hidden {m['recall_gained_hidden']:.3f})  improved {summary.improved:.2f}  "
+              f"targets {summary.targets_met}")
+    print(f"wrote {out / 'real_partial.md'}, .csv, .png in {time.perf_counter() - start:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

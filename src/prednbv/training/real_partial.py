@@ -1,0 +1,655 @@
+"""What a prediction adds to one real partial view: the real-partial table on the ``real-dev`` suite.
+
+Protocol (what ``benchmarks/bench_real_partial.py`` runs)
+---------------------------------------------------------
+- Meshes: the ``real-dev`` suite (:mod:`prednbv.scene.real_dev`: real meshes the completer never trained on), each
+  alone in a :class:`~prednbv.scene.scene.Scene`, in metres, Z up.
+- One view per (mesh, sensor), drawn as the training data draws its views (:mod:`prednbv.training.data`): azimuth
+  uniform, elevation uniform in [-20°, 60°], distance uniform in 1.8-3.0 (camera) or 1.5-3.0 (LiDAR) bounding radii
+  about the bounding-box centre, looking at it; a view with fewer than 128 (LiDAR: 48) target points is redrawn.
+  The generator is seeded by ``(seed, crc32(mesh name), sensor)``, so a view does not depend on the other meshes.
+  Sensors as in the training data: a 160x120 depth camera with a 90° field of view and a 16-channel LiDAR (30°
+  vertical field of view, 0.2° azimuth step), noise-free unless the :class:`~prednbv.training.data.DataSpec` says.
+- Ground truth: 16384 samples drawn uniformly by area on the mesh. Everything is scored in the ground truth's
+  ``pc_norm`` frame (centroid at the origin, farthest sample at distance 1, as the training data), so the threshold
+  ``t = 0.01`` is 1 % of the object's radius. The completer itself is fed the world-frame partial cloud, as the
+  planner feeds it (PoinTr-C normalises it by its own centroid and radius).
+- Distances are nearest-neighbour distances; a point "is within t" when its distance is strictly below t (the
+  official F-score, :func:`prednbv.completion.metrics.fscore`).
+
+Metrics per view (:class:`Scores`)
+----------------------------------
+- ``f_partial``: F-score@t of the partial cloud alone against the ground truth.
+- ``f_union``: F-score@t of the partial cloud together with the predicted points (what the planner scores views
+  against).
+- ``precision_predicted``: share of the predicted points within t of the ground truth.
+- ``unseen_share``: share of the ground truth that is not within t of the partial cloud (the unseen surface; the
+  partial cloud's recall on it is 0 by definition).
+- ``recall_gained``: share of the unseen surface within t of a predicted point. The union's recall is
+  ``recall_partial + unseen_share * recall_gained`` exactly.
+- ``hidden_share``, ``recall_gained_hidden``: the same for the surface the sensor cannot see at all (outside its
+  field of view, or behind other surface: :func:`hidden_samples`). At 1 % the unseen surface is much more than the
+  hidden one: the visible surface between a sparse view's points is unseen too, and a prediction that fills those
+  gaps gains recall there; ``recall_gained_hidden`` counts only what it predicts out of sight.
+- ``f_completion``: F-score@t of the completer's whole output alone (Table I's figure).
+- ``f_ceiling``: F-score@t of a second, independent sample of the true surface (as many points as the ground truth):
+  what a perfect completion scores. Below 1 when the surface is large for its radius: 16384 samples are then too
+  sparse for every true surface point to have one within 1 %.
+
+"Predicted points" are the completer's output less the points that repeat an input point: PoinTr's fine cloud ends
+with its (resampled) input, which is the partial cloud again and no prediction. A point repeats an input point when it
+lies within ``ECHO_TOLERANCE`` (1e-5, normalised frame, a thousandth of t) of one: float32 round trips move an echo by
+about 1e-7, while a true prediction that close to an observed point would be a prediction of nothing.
+"""
+
+from __future__ import annotations
+
+import csv
+import zlib
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import trimesh
+
+from prednbv.errors import ConfigError, DatasetError
+from prednbv.geometry import look_at_many
+from prednbv.training.data import DataSpec, pc_norm, random_eyes
+
+__all__ = ["Scores", "Row", "View", "Summary", "score_view", "predicted_only", "nearest_distances",
+           "evaluate_views", "real_partial_rows", "summarise", "markdown", "write_csv", "figure", "SENSORS",
+           "THRESHOLD", "GT_POINTS"]
+
+SENSORS = ("camera", "lidar")
+#: F-score threshold in the normalised frame (1 % of the object's radius); equals metrics.FSCORE_THRESHOLD.
+THRESHOLD = 0.01
+#: Ground-truth surface samples per mesh (PCN's complete clouds).
+GT_POINTS = 16384
+#: An output point this close to an input point (normalised frame) is the input repeated, not a prediction.
+ECHO_TOLERANCE = 1e-5
+#: The issue's targets: share of views where partial + prediction beats the partial; mean recall gained.
+TARGET_IMPROVED_SHARE = 0.8
+TARGET_RECALL_GAINED = 0.10
+
+
+class Scores(NamedTuple):
+    """The metrics of one view (see the module docstring); shares and F-scores in [0, 1].
+
+    ``precision_predicted`` is NaN when the completer predicted no point beyond its input; the two hidden-surface
+    fields are NaN when the view's visibility is not known.
+    """
+
+    n_partial: int
+    n_predicted: int
+    f_partial: float
+    precision_partial: float
+    recall_partial: float
+    f_union: float
+    precision_union: float
+    recall_union: float
+    precision_predicted: float
+    unseen_share: float
+    recall_gained: float
+    f_completion: float
+    hidden_share: float = float("nan")
+    recall_gained_hidden: float = float("nan")
+
+    @property
+    def delta_f(self) -> float:
+        """``f_union - f_partial``: what adding the prediction does to the F-score."""
+        return self.f_union - self.f_partial
+
+
+class Row(NamedTuple):
+    """One (mesh, sensor) view: the mesh's name and kind, the sensor, its distance in bounding radii, the scores,
+    and the F-score of a perfect completion (``f_ceiling``)."""
+
+    mesh: str
+    kind: str
+    sensor: str
+    distance: float
+    scores: Scores
+    f_ceiling: float
+
+
+class View(NamedTuple):
+    """One scored view and its clouds, all in the ground truth's normalised frame.
+
+    Attributes
+    ----------
+    row : Row
+    partial : (P, 3) float64
+        The sensor's target points.
+    predicted : (K, 3) float64
+        The completer's output less the repeated input points.
+    gt : (G, 3) float64
+        Ground-truth surface samples.
+    eye : (3,) float64
+        The sensor's position.
+    """
+
+    row: Row
+    partial: np.ndarray
+    predicted: np.ndarray
+    gt: np.ndarray
+    eye: np.ndarray
+
+
+class Summary(NamedTuple):
+    """Means over views of one sensor (or ``'all'``) and the issue's targets.
+
+    ``means`` maps each :class:`Scores` field and ``delta_f``/``f_ceiling`` to its mean (NaN-skipping for
+    ``precision_predicted``); ``improved`` is the share of views with ``f_union > f_partial``.
+    """
+
+    sensor: str
+    views: int
+    means: dict
+    improved: float
+
+    @property
+    def targets_met(self) -> tuple[bool, bool]:
+        """(improved on >= 80 % of views, mean recall gained on the unseen surface >= 0.10)."""
+        return self.improved >= TARGET_IMPROVED_SHARE, self.means["recall_gained"] >= TARGET_RECALL_GAINED
+
+
+# ------------------------------------------------------------------------------------------------------- metrics
+def nearest_distances(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Distance of each point to its nearest reference point.
+
+    Parameters
+    ----------
+    points : (N, 3) float
+    reference : (M, 3) float
+
+    Returns
+    -------
+    (N,) float64; inf everywhere when M = 0.
+    """
+    from scipy.spatial import cKDTree
+
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(reference) == 0:
+        return np.full(len(points), np.inf)
+    return cKDTree(np.asarray(reference, dtype=np.float64)).query(points)[0]
+
+
+def _share(mask: np.ndarray) -> float:
+    """Mean of a boolean (N,) mask; NaN when N = 0."""
+    return float(mask.mean()) if len(mask) else float("nan")
+
+
+def _fscore(precision: float, recall: float) -> float:
+    total = precision + recall
+    return 2 * precision * recall / total if total > 0 else 0.0
+
+
+def _precision_recall(pred: np.ndarray, gt: np.ndarray, threshold: float) -> tuple[float, float]:
+    """(precision, recall) at ``threshold`` of a (N, 3) prediction against (M, 3) ground truth (0 for N = 0)."""
+    if len(pred) == 0:
+        return 0.0, 0.0
+    return (_share(nearest_distances(pred, gt) < threshold), _share(nearest_distances(gt, pred) < threshold))
+
+
+def predicted_only(output: np.ndarray, partial: np.ndarray, tolerance: float = ECHO_TOLERANCE) -> np.ndarray:
+    """The completer's output less the points that repeat an input point.
+
+    Parameters
+    ----------
+    output : (M, 3) float, the completer's output
+    partial : (P, 3) float, its input, same frame
+    tolerance : float
+        An output point within this distance of an input point is dropped.
+
+    Returns
+    -------
+    (K, 3) float64, K <= M.
+    """
+    output = np.asarray(output, dtype=np.float64).reshape(-1, 3)
+    return output[nearest_distances(output, partial) > tolerance]
+
+
+def score_view(partial: np.ndarray, output: np.ndarray, gt: np.ndarray, threshold: float = THRESHOLD,
+               hidden: np.ndarray | None = None) -> Scores:
+    """Score one view (see the module docstring), all clouds in one frame.
+
+    Parameters
+    ----------
+    partial : (P, 3) float, P >= 1
+        The observed points.
+    output : (M, 3) float
+        The completer's output; points that repeat an input point are not counted as predicted.
+    gt : (G, 3) float, G >= 1
+        Ground-truth surface samples.
+    threshold : float
+        Distance threshold of the F-score, precision and recall, > 0.
+    hidden : (G,) bool, optional
+        Ground-truth samples the sensor cannot see at all (:func:`hidden_samples`); None: the hidden-surface
+        fields are NaN.
+
+    Returns
+    -------
+    Scores
+    """
+    if not threshold > 0:
+        raise ConfigError(f"the F-score threshold must be > 0, got {threshold}")
+    partial, gt = (np.asarray(a, dtype=np.float64).reshape(-1, 3) for a in (partial, gt))
+    predicted = predicted_only(output, partial)
+    p_part, r_part = _precision_recall(partial, gt, threshold)
+    unseen = gt[nearest_distances(gt, partial) >= threshold]
+    p_pred = _share(nearest_distances(predicted, gt) < threshold)
+    p_union, r_union = _precision_recall(np.concatenate([partial, predicted]), gt, threshold)
+    f_completion = _fscore(*_precision_recall(np.asarray(output, dtype=np.float64).reshape(-1, 3), gt, threshold))
+    gained = _share(nearest_distances(unseen, predicted) < threshold) if len(unseen) else 0.0
+    hidden_share, gained_hidden = float("nan"), float("nan")
+    if hidden is not None:
+        hidden_share = float(np.mean(hidden))
+        gained_hidden = _share(nearest_distances(gt[hidden], predicted) < threshold) if hidden.any() else 0.0
+    return Scores(len(partial), len(predicted), _fscore(p_part, r_part), p_part, r_part, _fscore(p_union, r_union),
+                  p_union, r_union, p_pred, len(unseen) / len(gt), gained, f_completion, hidden_share,
+                  gained_hidden)
+
+
+# ----------------------------------------------------------------------------------------------------- rendering
+def make_sensor(sensor: str, spec: DataSpec):
+    """The training data's depth camera or LiDAR (``spec``'s resolution, field of view and noise)."""
+    from prednbv.sensors import DepthCamera, Lidar
+
+    if sensor == "camera":
+        return DepthCamera(spec.width, spec.height, spec.fov_deg, min_range=1e-3, max_range=1e9,
+                           noise=spec.noise("camera"))
+    if sensor == "lidar":
+        return Lidar(spec.lidar_channels, azimuth_step_deg=spec.lidar_azimuth_step_deg, min_range=1e-3,
+                     max_range=1e9, noise=spec.noise("lidar"))
+    raise ConfigError(f"unknown sensor {sensor!r}; choose from {', '.join(SENSORS)}")
+
+
+def first_view(scene, sensor: str, spec: DataSpec, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """The first of ``spec.max_view_tries`` viewpoints (drawn as the training data draws them) that sees enough.
+
+    Returns
+    -------
+    points : (P, 3) float64, world frame, the target points seen
+    eye : (3,) float64, world frame, the sensor position
+
+    Raises
+    ------
+    DatasetError
+        No viewpoint saw ``spec.min_partial_points`` (LiDAR: ``spec.min_lidar_points``) target points.
+    """
+    device = make_sensor(sensor, spec)
+    distance = spec.camera_distance if sensor == "camera" else spec.lidar_distance
+    needed = spec.min_partial_points if sensor == "camera" else spec.min_lidar_points
+    eyes = random_eyes(rng, spec.max_view_tries, scene.target_center, scene.target_radius, distance,
+                       spec.elevation_deg)
+    for eye, T_world_sensor in zip(eyes, look_at_many(eyes, scene.target_center), strict=True):
+        points = device.capture(scene, T_world_sensor, rng).target_points
+        if len(points) >= needed:
+            return points, eye
+    raise DatasetError(f"{scene.name}: none of {spec.max_view_tries} {sensor} viewpoints saw {needed} target points")
+
+
+def hidden_samples(scene, sensor: str, spec: DataSpec, eye: np.ndarray, samples: np.ndarray,
+                   tolerance: float) -> np.ndarray:
+    """Which surface samples the sensor at ``eye`` (looking at the target centre) cannot see at all.
+
+    A sample is visible when it is inside the field of view (camera: inside the image; LiDAR: within its vertical
+    field of view, every azimuth counting) and the ray from ``eye`` to it hits no surface more than ``tolerance``
+    before it. Gaps between neighbouring rays do not hide a sample: that is the partial cloud's sparsity.
+
+    Parameters
+    ----------
+    scene : prednbv.scene.scene.Scene
+    sensor : {'camera', 'lidar'}
+    spec : DataSpec
+    eye : (3,) float64, world frame
+    samples : (G, 3) float64, world frame, on the surface
+    tolerance : float, metres
+
+    Returns
+    -------
+    (G,) bool, True where hidden.
+    """
+    from prednbv.geometry import invert, transform_points
+    from prednbv.sensors.lidar import R_OPTICAL_LIDAR
+
+    device = make_sensor(sensor, spec)
+    points_sensor = transform_points(samples, invert(look_at_many(eye[None], scene.target_center)[0]))
+    if sensor == "camera":
+        in_view = device.in_image(points_sensor)
+    else:
+        p = points_sensor @ R_OPTICAL_LIDAR
+        elevation = np.degrees(np.arcsin(np.clip(p[:, 2] / np.linalg.norm(p, axis=1).clip(1e-12), -1, 1)))
+        in_view = np.abs(elevation) <= device.vertical_fov_deg / 2
+    delta = samples - eye
+    length = np.linalg.norm(delta, axis=1)
+    t_hit, _ = scene.cast(np.concatenate([np.broadcast_to(eye, delta.shape), delta], axis=1).astype(np.float32))
+    return ~(in_view & (t_hit * length >= length - tolerance))
+
+
+class SensorView(NamedTuple):
+    """One rendered view: the sensor, its target points (P, 3) and position (3,), world frame, and which
+    ground-truth samples it cannot see at all (G,) bool (:func:`hidden_samples`)."""
+
+    sensor: str
+    points: np.ndarray
+    eye: np.ndarray
+    hidden: np.ndarray
+
+
+class RenderedMesh(NamedTuple):
+    """What :func:`render_mesh` makes of one mesh.
+
+    Attributes
+    ----------
+    centre : (3,) float64 and scale : float
+        The ground truth's ``pc_norm`` frame: ``p_normalised = (p_world - centre) / scale``.
+    gt : (G, 3) float64, normalised frame
+    ceiling : (G, 3) float64, normalised frame, an independent sample of the same surface
+    views : list of SensorView, one per sensor
+    """
+
+    centre: np.ndarray
+    scale: float
+    gt: np.ndarray
+    ceiling: np.ndarray
+    views: list
+
+
+def _mesh_seed(seed: int, name: str) -> list[int]:
+    return [int(seed), zlib.crc32(name.encode())]
+
+
+def _meshes(meshes) -> list[tuple[str, str, object]]:
+    """[(name, kind, mesh or None)]: None means "load the real-dev mesh of that name"."""
+    from prednbv.scene import real_dev
+
+    if meshes is None:
+        return [(m.name, m.kind, None) for m in real_dev.REAL_DEV]
+    if isinstance(meshes, Mapping):
+        return [(str(name), "", mesh) for name, mesh in meshes.items()]
+    if isinstance(meshes, str):
+        meshes = [meshes]
+    return [(name, real_dev.entry(name).kind, None) for name in meshes]
+
+
+def render_mesh(name: str, mesh: trimesh.Trimesh, sensors: Sequence[str], spec: DataSpec, seed: int,
+                gt_points: int = GT_POINTS, threshold: float = THRESHOLD) -> RenderedMesh:
+    """Ground truth, a perfect-completion sample and one view per sensor of one mesh (metres, Z up).
+
+    The ground truth and its frame depend on ``(seed, name)`` only; each view on ``(seed, name, sensor)``.
+    ``threshold`` (normalised frame) is the line-of-sight tolerance of :func:`hidden_samples`.
+    """
+    from prednbv.scene.scene import Scene
+
+    scene = Scene(mesh, name=name)
+    gt_seed, ceiling_seed = np.random.default_rng(_mesh_seed(seed, name)).integers(2**31, size=2)
+    surface = trimesh.sample.sample_surface(mesh, gt_points, seed=int(gt_seed))[0]
+    gt, centre, scale = pc_norm(surface)
+    ceiling = (trimesh.sample.sample_surface(mesh, gt_points, seed=int(ceiling_seed))[0] - centre) / scale
+    views = []
+    for sensor in sensors:
+        rng = np.random.default_rng([*_mesh_seed(seed, name), SENSORS.index(sensor)])
+        points, eye = first_view(scene, sensor, spec, rng)
+        views.append(SensorView(sensor, points, eye,
+                                hidden_samples(scene, sensor, spec, eye, surface, threshold * scale)))
+    return RenderedMesh(centre, scale, gt, ceiling, views)
+
+
+def evaluate_views(completer, meshes=None, sensors: Sequence[str] = SENSORS, seed: int = 0,
+                   spec: DataSpec | None = None, threshold: float = THRESHOLD, gt_points: int = GT_POINTS,
+                   progress: bool = False) -> list[View]:
+    """Render, complete and score one view per (mesh, sensor).
+
+    Parameters
+    ----------
+    completer : prednbv.completion.base.Completer
+        World frame in and out; called once per mesh with :meth:`complete_batch` on its views.
+    meshes : None, sequence of str, or mapping str -> trimesh.Trimesh
+        None: the whole ``real-dev`` suite; names: those real-dev meshes (loaded from the cache, fetched if
+        missing); a mapping: meshes in metres, Z up, by name.
+    sensors : sequence of {'camera', 'lidar'}
+    seed : int
+        Root seed of the viewpoints and surface samples.
+    spec : DataSpec, optional
+        Sensors and viewpoint distribution (default ``DataSpec()``: the training data's).
+    threshold : float
+        F-score threshold in the normalised frame (default 0.01: 1 % of the object's radius).
+    gt_points : int
+        Ground-truth surface samples per mesh.
+    progress : bool
+        Show a tqdm bar over meshes.
+
+    Returns
+    -------
+    list of View, mesh-major, in the order of ``meshes`` then ``sensors``.
+    """
+    from tqdm import tqdm
+
+    from prednbv.scene import real_dev
+
+    spec = spec or DataSpec()
+    for sensor in sensors:
+        make_sensor(sensor, spec)  # raises ConfigError for an unknown sensor before any work
+    out = []
+    for name, kind, mesh in tqdm(_meshes(meshes), desc="real-partial", unit="mesh", disable=not progress):
+        mesh = real_dev.load(name, progress=False) if mesh is None else mesh
+        rendered = render_mesh(name, mesh, sensors, spec, seed, gt_points, threshold)
+        outputs = completer.complete_batch([view.points for view in rendered.views])
+        f_ceiling = _fscore(*_precision_recall(rendered.ceiling, rendered.gt, threshold))
+        centre, radius = mesh.bounds.mean(axis=0), float(np.linalg.norm(mesh.vertices - mesh.bounds.mean(axis=0),
+                                                                         axis=1).max())
+        for view, output in zip(rendered.views, outputs, strict=True):
+            partial = (view.points - rendered.centre) / rendered.scale
+            predicted = (np.asarray(output, dtype=np.float64).reshape(-1, 3) - rendered.centre) / rendered.scale
+            scores = score_view(partial, predicted, rendered.gt, threshold, view.hidden)
+            distance = float(np.linalg.norm(view.eye - centre)) / radius
+            out.append(View(Row(name, kind, view.sensor, distance, scores, f_ceiling), partial,
+                            predicted_only(predicted, partial), rendered.gt,
+                            (view.eye - rendered.centre) / rendered.scale))
+    return out
+
+
+def real_partial_rows(completer, meshes=None, sensors: Sequence[str] = SENSORS, seed: int = 0,
+                      **kwargs) -> list[Row]:
+    """The rows of the real-partial table: :func:`evaluate_views` without the clouds (same arguments)."""
+    return [view.row for view in evaluate_views(completer, meshes, sensors, seed, **kwargs)]
+
+
+# ------------------------------------------------------------------------------------------------------- reports
+MEAN_FIELDS = (*Scores._fields[2:], "delta_f", "f_ceiling")
+
+
+def _value(row: Row, name: str) -> float:
+    """A field of ``row.scores`` (``delta_f`` included) or ``f_ceiling``."""
+    return row.f_ceiling if name == "f_ceiling" else getattr(row.scores, name)
+
+
+def _values(rows: Sequence[Row], name: str) -> np.ndarray:
+    """(len(rows),) float64 of one field (see :func:`_value`)."""
+    return np.array([_value(r, name) for r in rows], dtype=np.float64)
+
+
+def summarise(rows: Sequence[Row]) -> list[Summary]:
+    """One :class:`Summary` per sensor present (in :data:`SENSORS` order) and one over all views (``'all'``)."""
+    groups = [(s, [r for r in rows if r.sensor == s]) for s in SENSORS] + [("all", list(rows))]
+    out = []
+    for sensor, group in groups:
+        if not group:
+            continue
+        means = {name: _nanmean(_values(group, name)) for name in MEAN_FIELDS}
+        improved = float(np.mean(_values(group, "delta_f") > 0))
+        out.append(Summary(sensor, len(group), means, improved))
+    return out
+
+
+def _nanmean(values: np.ndarray) -> float:
+    finite = values[np.isfinite(values)]
+    return float(finite.mean()) if len(finite) else float("nan")
+
+
+def _fmt(value: float, digits: int = 3) -> str:
+    return "—" if not np.isfinite(value) else f"{value:.{digits}f}"
+
+
+TABLE_COLUMNS = {"f_partial": "F partial", "f_union": "F partial+pred", "delta_f": "ΔF",
+                 "precision_predicted": "precision predicted", "unseen_share": "unseen share",
+                 "recall_gained": "recall gained (unseen)", "hidden_share": "hidden share",
+                 "recall_gained_hidden": "recall gained (hidden)", "f_completion": "F completion",
+                 "f_ceiling": "F ceiling"}
+TABLE_HEADER = "| mesh | kind | dist. (radii) | partial pts | " + " | ".join(TABLE_COLUMNS.values()) + " |"
+
+
+def _table_row(label: str, kind: str, distance: str, n_partial: str, values: Sequence[float]) -> str:
+    return "| " + " | ".join([label, kind, distance, n_partial, *(_fmt(v) for v in values)]) + " |"
+
+
+def markdown(rows: Sequence[Row], title: str = "Real partial views (real-dev, one view per sensor)",
+             threshold: float = THRESHOLD, notes: Sequence[str] = ()) -> str:
+    """The real-partial table: per sensor, one line per mesh and the mean; then the issue's targets.
+
+    Parameters
+    ----------
+    rows : sequence of Row
+    title : str
+    threshold : float
+        The threshold the rows were scored at (for the caption).
+    notes : sequence of str
+        Extra lines (command, completer, timing) put under the title.
+    """
+    cols = tuple(TABLE_COLUMNS)
+    lines = [f"# {title}", "", *((*notes, "") if notes else ()),
+             f"Threshold t = {threshold:g} in the ground truth's unit-sphere frame ({threshold:.0%} of the object's "
+             "radius). ΔF = F(partial + predicted) − F(partial). Recall gained = share of the ground truth farther "
+             "than t from the partial cloud (the unseen share) that lies within t of a predicted point. "
+             "Hidden = the part of the ground truth outside the sensor's field of view or out of its line of sight; "
+             "recall gained (hidden) = share of it within t of a predicted point. "
+             "F completion = F-score of the completer's whole output alone (as Table I). "
+             "F ceiling = F-score of an independent perfect sample of the surface (what a perfect completion "
+             "scores at t with this many ground-truth samples).", ""]
+    summaries = {s.sensor: s for s in summarise(rows)}
+    for sensor in SENSORS:
+        group = [r for r in rows if r.sensor == sensor]
+        if not group:
+            continue
+        lines += [f"## {sensor}", "", TABLE_HEADER, "|" + "---|" * (4 + len(cols))]
+        for r in group:
+            lines.append(_table_row(r.mesh, r.kind, f"{r.distance:.2f}", str(r.scores.n_partial),
+                                    [_value(r, c) for c in cols]))
+        s = summaries[sensor]
+        lines.append(_table_row(f"**mean ({s.views} views)**", "", f"{np.mean([r.distance for r in group]):.2f}",
+                                f"{np.mean([r.scores.n_partial for r in group]):.0f}", [s.means[c] for c in cols]))
+        lines.append("")
+    lines += _targets(summaries)
+    return "\n".join(lines) + "\n"
+
+
+def _targets(summaries: dict) -> list[str]:
+    lines = ["## Targets (issue 9)", "",
+             f"partial + prediction has a higher F-score than the partial alone on at least "
+             f"{TARGET_IMPROVED_SHARE:.0%} of views, with mean recall of the unseen surface up by at least "
+             f"{TARGET_RECALL_GAINED:.2f}.", "",
+             "| views | improved share | mean recall gained | improved ≥ 80 % | recall gained ≥ 0.10 |",
+             "|---|---|---|---|---|"]
+    for sensor in (*SENSORS, "all"):
+        if sensor in summaries:
+            s = summaries[sensor]
+            met = ["met" if ok else "**not met**" for ok in s.targets_met]
+            lines.append(f"| {sensor} ({s.views}) | {s.improved:.3f} | {s.means['recall_gained']:.3f} | "
+                         f"{met[0]} | {met[1]} |")
+    return [*lines, ""]
+
+
+CSV_FIELDS = ("mesh", "kind", "sensor", "distance", *Scores._fields, "delta_f", "f_ceiling")
+
+
+def write_csv(rows: Sequence[Row], path) -> Path:
+    """One line per view with every field of :class:`Row` and :class:`Scores` (``delta_f`` included)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(CSV_FIELDS)
+        for r in rows:
+            writer.writerow([r.mesh, r.kind, r.sensor, f"{r.distance:.4f}",
+                             *(v if isinstance(v, int) else f"{v:.6f}" for v in r.scores),
+                             f"{r.scores.delta_f:.6f}", f"{r.f_ceiling:.6f}"])
+    return path
+
+
+# -------------------------------------------------------------------------------------------------------- figure
+def pick_meshes(rows: Sequence[Row], count: int = 3, sensor: str = "camera") -> list[str]:
+    """Up to ``count`` meshes spread over ``sensor``'s ΔF: the best, the worst and evenly spaced between."""
+    ranked = sorted((r for r in rows if r.sensor == sensor), key=lambda r: -r.scores.delta_f)
+    if not ranked:
+        return []
+    picks = np.unique(np.round(np.linspace(0, len(ranked) - 1, min(count, len(ranked)))).astype(int))
+    return [ranked[i].mesh for i in picks]
+
+
+def _subsample(points: np.ndarray, limit: int, rng: np.random.Generator) -> np.ndarray:
+    """Indices of at most ``limit`` of the (N, 3) points, drawn without replacement, sorted."""
+    return np.sort(rng.choice(len(points), limit, replace=False)) if len(points) > limit else np.arange(len(points))
+
+
+def figure(views: Sequence[View], path, meshes: Sequence[str] | None = None, threshold: float = THRESHOLD,
+           max_points: int = 4000, dpi: int = 90) -> Path:
+    """Partial cloud / predicted points / ground truth, one row per (mesh, sensor) of ``meshes``.
+
+    Predicted points are green within t of the ground truth and red otherwise; ground-truth samples are blue where
+    the partial cloud has a point within t, green where only the prediction has one and light grey where neither
+    has. Default meshes: :func:`pick_meshes` on the camera views.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    meshes = list(meshes) if meshes is not None else pick_meshes([v.row for v in views])
+    chosen = [v for name in meshes for v in views if v.row.mesh == name]
+    if not chosen:
+        raise ConfigError(f"no views of {meshes}; choose from {sorted({v.row.mesh for v in views})}")
+    fig = plt.figure(figsize=(12.0, 3.6 * len(chosen)))
+    rng = np.random.default_rng(0)
+    for k, view in enumerate(chosen):
+        for j, (points, colours, label) in enumerate(_panels(view, threshold)):
+            ax = fig.add_subplot(len(chosen), 3, 3 * k + j + 1, projection="3d")
+            idx = _subsample(points, max_points, rng)
+            ax.scatter(*points[idx].T, c=colours[idx], s=1.5, depthshade=False, linewidths=0)
+            _frame(ax, view)
+            ax.set_title(label, fontsize=10)
+    fig.suptitle("blue: partial cloud; predicted points green within t of the true surface, red farther; ground "
+                 "truth: blue seen, green recovered by the prediction only, grey missed", fontsize=9)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=1 - 0.25 / len(chosen), wspace=0, hspace=0.1)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return Path(path)
+
+
+GREY, GREEN, RED, BLUE = ([0.82, 0.82, 0.82], [0.1, 0.65, 0.2], [0.85, 0.15, 0.1], [0.15, 0.35, 0.85])
+
+
+def _panels(view: View, threshold: float):
+    """[(points (N, 3), colours (N, 3), title)] for the partial, predicted and ground-truth panels."""
+    r, s = view.row, view.row.scores
+    good = nearest_distances(view.predicted, view.gt) < threshold
+    seen = nearest_distances(view.gt, view.partial) < threshold
+    recovered = nearest_distances(view.gt, view.predicted) < threshold
+    gt_colours = np.where(seen[:, None], BLUE, np.where(recovered[:, None], GREEN, GREY))
+    return [(view.partial, np.tile(BLUE, (len(view.partial), 1)),
+             f"{r.mesh} ({r.sensor}): partial, {s.n_partial} pts, F {s.f_partial:.3f}"),
+            (view.predicted, np.where(good[:, None], GREEN, RED),
+             f"predicted {s.n_predicted} pts, precision {_fmt(s.precision_predicted)}; F with partial {s.f_union:.3f}"),
+            (view.gt, gt_colours, f"ground truth: unseen {s.unseen_share:.2f}, recall gained {s.recall_gained:.3f}")]
+
+
+def _frame(ax, view: View) -> None:
+    """Equal axes around the ground truth, seen from 60° to the side of the sensor, 25° up."""
+    lo, hi = view.gt.min(axis=0), view.gt.max(axis=0)
+    mid, half = (lo + hi) / 2, (hi - lo).max() / 2 * 1.05
+    ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
+           zlim=(mid[2] - half, mid[2] + half))
+    ax.set_box_aspect((1, 1, 1), zoom=1.3)
+    ax.view_init(elev=25, azim=float(np.degrees(np.arctan2(view.eye[1], view.eye[0]))) + 60)
+    ax.set_axis_off()
