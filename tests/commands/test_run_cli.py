@@ -23,7 +23,7 @@ def test_run_writes_result_report_and_plots(tmp_path, capsys):
         assert key in result
     assert result["planner"] == "random" and result["seed"] == 1 and result["collisions"] == 0
     assert result["experiment"]["scene"] == dict(object_class="rocket", mesh=None, size=10.0, up="z", obstacles=0,
-                                                 seed=1, name=None, category=None)
+                                                 seed=1, family=None, name=None, category=None)
     assert result["experiment"]["sensor"]["camera"] == [32, 24] and result["object_name"] == "rocket-1"
     assert 1 <= len(result["steps"]) == result["views"] <= 3
     assert STEP_FIELDS <= set(result["steps"][0])
@@ -81,6 +81,7 @@ def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
      "PredNBVOptions.prediction_obstacles must be bool, got 'maybe'"),
     (["--object", "rocket", "--planner", "frontier", "--option", "tau=0.5"], "planner frontier takes no options"),
     (["--object", "rocket", "--seed", "-1"], "--seed must be >= 0, got -1"),
+    (["--object", "rocket", "--family", "zeppelin"], "unknown family 'zeppelin' of object class 'rocket'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
     assert cli.main(["run", *argv, "--out", str(tmp_path / "o")]) == 2

@@ -14,6 +14,7 @@ def add_arguments(parser) -> None:
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--mesh", help="a mesh file (OBJ, PLY, STL, OFF, GLB/GLTF) or a ShapeNetCore model folder")
     source.add_argument("--object", metavar="CLASS", help="a procedural object class, e.g. airplane")
+    parser.add_argument("--family", help="the class's family, e.g. fighter or classic (default: drawn from the seed)")
     parser.add_argument("--planner", default="prednbv", metavar="NAME",
                         help=f"one of {', '.join(PLANNERS)} (default prednbv)")
     arguments.add_scene_arguments(parser)

@@ -40,7 +40,7 @@ def experiment_from_args(args) -> Experiment:
     check_whole("--max-steps", args.max_steps)
     scene = SceneConfig(object_class=args.object, mesh=None if args.mesh is None else str(args.mesh),
                         size=check_size(args.size), up=args.up, obstacles=parse_obstacles(args.obstacles),
-                        seed=args.seed)
+                        seed=args.seed, family=args.family)
     planner = PlannerConfig(args.planner, parse_planner_options(args.option, args.release),
                             None if args.checkpoint is None else str(args.checkpoint))
     return Experiment(scene, planner, SensorConfig(parse_camera(args.camera)),

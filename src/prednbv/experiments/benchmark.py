@@ -75,6 +75,8 @@ def is_done(out: Path, experiment: Experiment, warn=None) -> bool:
 def _difference(saved: dict, wanted: dict, prefix: str = "") -> str:
     """The first field where two experiment dicts differ, as 'field: saved -> wanted'."""
     for key in sorted(set(saved) | set(wanted)):
+        if (key in saved) != (key in wanted):
+            return f"{prefix}{key}: {'only in the saved episode' if key in saved else 'not in the saved episode'}"
         a, b = saved.get(key), wanted.get(key)
         if isinstance(a, dict) and isinstance(b, dict):
             if not json_equal(a, b):

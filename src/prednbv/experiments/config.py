@@ -46,6 +46,9 @@ class SceneConfig:
     """Number of random obstacles around the target, or a preset name ('airport': hangar + control tower)."""
     seed: int = 0
     """Seed of the object instance and the obstacle layout."""
+    family: str | None = None
+    """A procedural class's family (e.g. 'airliner'; 'classic': the class as before families existed); None: drawn
+    from the seed."""
     name: str | None = None
     """The object instance's name in tables (None: ``<class>-<seed>`` or the mesh file's stem)."""
     category: str | None = None
@@ -86,7 +89,7 @@ class SceneConfig:
         from prednbv.scene.build import make_scene
 
         return make_scene(object_class=self.object_class, mesh=self.mesh, size=self.size, up=self.up,
-                          obstacles=self.obstacles, seed=self.seed, name=self.label)
+                          obstacles=self.obstacles, seed=self.seed, name=self.label, family=self.family)
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,9 @@
 """Named suites: sets of object instances, the planners compared on them and the settings they share.
 
 One registry, :data:`SUITES`: ``demo`` (the airplane at the airport, Pred-NBV vs frontier), ``paper20`` (the
-paper's 20 objects), ``real-dev`` (real meshes from the robosuite and dm-control wheels, for development and
-evaluation: never trained on) and ``tiny`` (two small objects, for tests). :func:`mesh_folder_suite` makes one from
+paper's 20 objects, of the classes' ``classic`` families, as before families existed), ``real-dev`` (real meshes
+from the robosuite and dm-control wheels, for development and evaluation: never trained on) and ``tiny`` (two
+small objects, for tests). :func:`mesh_folder_suite` makes one from
 a folder of mesh files.
 """
 
@@ -54,8 +55,8 @@ class Suite:
 
 def _paper20() -> tuple[SceneConfig, ...]:
     counts = {"airplane": 5, "rocket": 5, "tower": 5, "train": 2, "watercraft": 3}
-    return tuple(SceneConfig(object_class=cls, obstacles="airport" if cls == "airplane" else 2, seed=k)
-                 for cls, n in counts.items() for k in range(n))
+    return tuple(SceneConfig(object_class=cls, obstacles="airport" if cls == "airplane" else 2, seed=k,
+                             family="classic") for cls, n in counts.items() for k in range(n))
 
 
 def _real_dev() -> tuple[SceneConfig, ...]:
@@ -69,7 +70,7 @@ def _real_dev() -> tuple[SceneConfig, ...]:
 _TINY_EPISODE = EpisodeConfig(max_steps=2, surface_samples=500, map_resolution=0.5, max_free_range=6.0, plan_time=0.2)
 
 SUITES: dict[str, Suite] = {
-    "demo": Suite(lambda: (SceneConfig(object_class="airplane", obstacles="airport", seed=0,
+    "demo": Suite(lambda: (SceneConfig(object_class="airplane", obstacles="airport", seed=0, family="classic",
                                        name="airplane-0-airport"),),
                   planners=("prednbv", "frontier"), episode=EpisodeConfig(max_steps=15),
                   description="an airplane beside a hangar and a control tower (the paper's Fig. 1)"),
@@ -77,8 +78,8 @@ SUITES: dict[str, Suite] = {
                                            "2 trains, 3 watercraft, two obstacles each"),
     "real-dev": Suite(_real_dev, description="real meshes from the robosuite and dm-control wheels (development "
                                              "and evaluation only, never training)"),
-    "tiny": Suite(lambda: (SceneConfig(object_class="rocket", size=10.0, seed=0),
-                           SceneConfig(object_class="tower", size=10.0, obstacles=1, seed=1)),
+    "tiny": Suite(lambda: (SceneConfig(object_class="rocket", size=10.0, seed=0, family="classic"),
+                           SceneConfig(object_class="tower", size=10.0, obstacles=1, seed=1, family="classic")),
                   sensor=SensorConfig((32, 24)), episode=_TINY_EPISODE, description="two small objects, for tests"),
 }
 """Every named suite."""

@@ -2,7 +2,8 @@
 
 Planners (all behind :class:`prednbv.planning.base.Planner`), by name for :func:`make_planner`:
 ``prednbv`` (Pred-NBV with a completer, robust to a wrong prediction), ``prednbv-paper`` (the paper's algorithm
-exactly: :meth:`~prednbv.planning.prednbv_planner.PredNBVOptions.paper`), ``observed`` (Pred-NBV scoring against the observed cloud),
+exactly: :meth:`~prednbv.planning.prednbv_planner.PredNBVOptions.paper`), ``observed`` (Pred-NBV scoring
+against the observed cloud),
 ``oracle`` (Pred-NBV given the true surface), ``frontier`` (frontier voxels weighted toward the target, our
 stronger baseline), ``basic_nbv`` (the paper's baseline: Aleotti et al. 2014 as the authors configured and
 modified it), ``offline`` (the true mesh before take-off: a greedy set cover of views flown as one short tour) and

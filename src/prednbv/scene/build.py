@@ -20,7 +20,8 @@ OBSTACLE_PRESETS = ("airport",)
 
 
 def make_scene(object_class: str | None = None, mesh=None, size: float | None = None, up: str = "z",
-               obstacles: int | str = 0, seed: int | np.random.Generator = 0, name: str | None = None) -> Scene:
+               obstacles: int | str = 0, seed: int | np.random.Generator = 0, name: str | None = None,
+               family: str | None = None) -> Scene:
     """A scene with one target and its obstacles, every random choice drawn from ``seed``.
 
     Parameters
@@ -39,6 +40,9 @@ def make_scene(object_class: str | None = None, mesh=None, size: float | None = 
         One seed (or a Generator), split into the object's and the obstacles' generators by ``spawn``.
     name : str, optional
         The scene's name in reports (default ``<class>-<seed>`` or the file's stem).
+    family : str, optional
+        The procedural class's family (:func:`prednbv.objects.families`; 'classic': the class as it was before
+        families existed); default drawn from the seed.
 
     Raises
     ------
@@ -47,7 +51,7 @@ def make_scene(object_class: str | None = None, mesh=None, size: float | None = 
     """
     object_rng, obstacle_rng = _split(seed)
     label = "" if isinstance(seed, np.random.Generator) else f"-{seed}"
-    target, default_name = _target(object_class, mesh, size, up, object_rng, label)
+    target, default_name = _target(object_class, mesh, size, up, object_rng, label, family)
     return Scene(target, tuple(_obstacles(target, obstacles, obstacle_rng)), name=name or default_name)
 
 
@@ -60,13 +64,13 @@ def _split(seed) -> list[np.random.Generator]:
     return [np.random.default_rng(s) for s in np.random.SeedSequence(int(seed)).spawn(2)]
 
 
-def _target(object_class, mesh, size, up, rng, label):
+def _target(object_class, mesh, size, up, rng, label, family=None):
     if (object_class is None) == (mesh is None):
         raise InvalidSceneConfig("give exactly one of an object class (--object) or a mesh file (--mesh)")
     if object_class is not None:
         from prednbv import objects
 
-        return objects.generate(object_class, rng, size=size), f"{object_class}{label}"
+        return objects.generate(object_class, rng, size=size, family=family), f"{object_class}{label}"
     if isinstance(mesh, (str, Path)):
         from prednbv.io import display
         from prednbv.scene.loading import load_mesh
