@@ -30,7 +30,8 @@ EVAL_PER_CLASS=${EVAL_PER_CLASS:-12}
 SHIP=${SHIP:-src/prednbv/checkpoints/pointr_c_small.pth}
 
 data() {  # 8 classes x 250 objects (200 train / 25 val / 25 test), 8 camera (160x120) + 8 LiDAR partials each
-  $NICE $PREDNBV train --make-data "$DATA" --objects-per-class 250 --camera-views 8 --lidar-views 8 --data-seed 0
+  $NICE $PREDNBV train --make-data "$DATA" --objects-per-class 250 --camera-views 8 --lidar-views 8 --data-seed 0 \
+    --classes airplane rocket tower train watercraft bridge building wind_turbine --families classic
 }
 
 base() {  # PoinTr (pointr_c_small variant, C=96), unperturbed, canonical frame, official recipe

@@ -116,3 +116,15 @@ def test_sensor_noise_moves_partials_not_completes(tiny_spec, tmp_path):
 def test_bad_noise_and_families_are_config_errors(tiny_spec, field, value):
     with pytest.raises(ConfigError, match=field):
         dataclasses.replace(tiny_spec, **{field: value})
+
+
+def test_make_data_flags_reach_the_dataspec(tmp_path):
+    import json
+
+    from prednbv import cli
+
+    argv = ["make-data", str(tmp_path / "d"), "--objects-per-class", "3", "--classes", "rocket", "--camera-views",
+            "1", "--lidar-views", "0", "--families", "classic", "--camera-noise", "0.01", "0.05"]
+    assert cli.main(argv) == 0
+    spec = json.loads((tmp_path / "d" / "dataspec.json").read_text())
+    assert spec["families"] == "classic" and spec["camera_noise"] == [0.01, 0.05] and spec["lidar_noise"] == [0, 0]

@@ -11,6 +11,13 @@ def add_generation_arguments(parser: argparse.ArgumentParser) -> None:
     """The generation flags shared by ``make-data`` and ``train --make-data``."""
     parser.add_argument("--objects-per-class", type=int, default=150, help="procedural objects per class")
     parser.add_argument("--classes", nargs="+", help="procedural classes (default: all)")
+    parser.add_argument("--families", choices=("all", "classic"), default="all",
+                        help="'all': every object draws its sub-family from its seed (default); 'classic': the "
+                             "original classes as before families existed (the shipped v1 data)")
+    parser.add_argument("--camera-noise", type=float, nargs=2, default=(0.0, 0.0), metavar=("STD", "DROPOUT"),
+                        help="depth-camera range noise in metres and dropout probability (default none)")
+    parser.add_argument("--lidar-noise", type=float, nargs=2, default=(0.0, 0.0), metavar=("STD", "DROPOUT"),
+                        help="LiDAR range noise in metres and dropout probability (default none)")
     parser.add_argument("--camera-views", type=int, default=8, help="depth-camera partial views per object")
     parser.add_argument("--lidar-views", type=int, default=4, help="LiDAR partial views per object")
     parser.add_argument("--resolution", type=int, nargs=2, default=(160, 120), metavar=("W", "H"),
@@ -50,7 +57,9 @@ def generate(root: str, args: argparse.Namespace) -> int:
     DepthCamera(width, height)  # InvalidSensorConfig for an impossible resolution, before any work
     if args.processes < 1:
         raise ConfigError(f"--processes must be at least 1, got {args.processes}")
-    spec = DataSpec(classes=tuple(args.classes or ()), objects_per_class=args.objects_per_class,
+    spec = DataSpec(classes=tuple(args.classes or ()), families=args.families,
+                    camera_noise=tuple(args.camera_noise), lidar_noise=tuple(args.lidar_noise),
+                    objects_per_class=args.objects_per_class,
                     camera_views=args.camera_views, lidar_views=args.lidar_views, width=width, height=height,
                     min_partial_points=args.min_view_points, seed=args.data_seed, binary=not args.ascii)
     jobs = mesh_folder_jobs(root, args.meshes, spec, up=args.up) if args.meshes else None

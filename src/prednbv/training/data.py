@@ -208,7 +208,8 @@ def render_partials(scene, sensor, rng: np.random.Generator, count: int, distanc
         if len(views) == count:
             return views
     raise DatasetError(f"only {len(views)} of {spec.max_view_tries} viewpoints of a {type(sensor).__name__} saw at "
-                       f"least {min_points} target points; need {count} (is the mesh degenerate?)")
+                       f"least {min_points} target points; need {count} (it covers too few pixels: raise the "
+                       "resolution or lower min_partial_points)")
 
 
 def object_clouds(mesh: trimesh.Trimesh, spec: DataSpec, rng: np.random.Generator):
