@@ -201,13 +201,6 @@ def test_options_validate_and_release():
 
 
 # ----------------------------------------------------------------------------- the planner in an episode
-@pytest.fixture(scope="module")
-def scene():
-    box = trimesh.creation.box((2.0, 1.0, 1.0))
-    box.apply_translation([0, 0, 0.5])
-    return Scene(box, name="box")
-
-
 CAMERA = DepthCamera(96, 72)
 CONFIG = EpisodeConfig(max_steps=3, seed=1, surface_samples=4000, map_resolution=0.08)
 

@@ -2,23 +2,13 @@ import json
 
 import numpy as np
 import pytest
-import trimesh
 
 from prednbv.errors import ConfigError, PlanningError
 from prednbv.geometry import look_at
 from prednbv.planning import make_planner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner, run_episode
 from prednbv.planning.prednbv_planner import PredNBVOptions, PredNBVPlanner
-from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera
-
-
-@pytest.fixture(scope="module")
-def scene():
-    box = trimesh.creation.box((2.0, 1.0, 1.0))
-    box.apply_translation([0, 0, 0.5])
-    return Scene(box, name="box")
-
 
 CAMERA = DepthCamera(96, 72)
 CONFIG = EpisodeConfig(max_steps=3, seed=1, surface_samples=4000, map_resolution=0.08)
