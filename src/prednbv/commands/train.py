@@ -23,7 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--make-data", metavar="ROOT",
                         help="generate a procedural completion dataset in the PCN layout under ROOT instead of "
                              "training (same as `prednbv make-data ROOT`)")
-    from prednbv.commands.make_data import add_generation_arguments
+    from prednbv.training.generation import add_generation_arguments
 
     add_generation_arguments(parser)
 
@@ -47,7 +47,7 @@ def overrides_of(args: argparse.Namespace) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     if args.make_data:
-        from prednbv.commands.make_data import generate
+        from prednbv.training.generation import generate
 
         return generate(args.make_data, args)
     from prednbv.io import check_output_dir

@@ -177,15 +177,15 @@ def pc_norm(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     return (points - centre) / scale, centre, scale
 
 
-def random_eyes(rng: np.random.Generator, count: int, centre: np.ndarray, radius: float,
+def random_eyes(rng: np.random.Generator, count: int, center: np.ndarray, radius: float,
                 distance: tuple[float, float], elevation_deg: tuple[float, float]) -> np.ndarray:
-    """(count, 3) viewpoints around ``centre``: uniform azimuth, elevation and distance (in bounding radii)."""
+    """(count, 3) viewpoints around ``center``: uniform azimuth, elevation and distance (in bounding radii)."""
     azimuth = rng.uniform(0.0, 2 * np.pi, count)
     elevation = np.radians(rng.uniform(*elevation_deg, count))
     dist = radius * rng.uniform(*distance, count)
     direction = np.stack([np.cos(elevation) * np.cos(azimuth), np.cos(elevation) * np.sin(azimuth),
                           np.sin(elevation)], axis=1)
-    return centre + dist[:, None] * direction
+    return center + dist[:, None] * direction
 
 
 def render_partials(scene, sensor, rng: np.random.Generator, count: int, distance: tuple[float, float],

@@ -343,14 +343,14 @@ class RenderedMesh(NamedTuple):
 
     Attributes
     ----------
-    centre : (3,) float64 and scale : float
-        The ground truth's ``pc_norm`` frame: ``p_normalised = (p_world - centre) / scale``.
+    center : (3,) float64 and scale : float
+        The ground truth's ``pc_norm`` frame: ``p_normalised = (p_world - center) / scale``.
     gt : (G, 3) float64, normalised frame
     ceiling : (G, 3) float64, normalised frame, an independent sample of the same surface
     views : list of SensorView, one per sensor
     """
 
-    centre: np.ndarray
+    center: np.ndarray
     scale: float
     gt: np.ndarray
     ceiling: np.ndarray
@@ -441,13 +441,13 @@ def evaluate_views(completer, meshes=None, sensors: Sequence[str] = SENSORS, see
         centre, radius = mesh.bounds.mean(axis=0), float(np.linalg.norm(mesh.vertices - mesh.bounds.mean(axis=0),
                                                                          axis=1).max())
         for view, output in zip(rendered.views, outputs, strict=True):
-            partial = (view.points - rendered.centre) / rendered.scale
-            predicted = (np.asarray(output, dtype=np.float64).reshape(-1, 3) - rendered.centre) / rendered.scale
+            partial = (view.points - rendered.center) / rendered.scale
+            predicted = (np.asarray(output, dtype=np.float64).reshape(-1, 3) - rendered.center) / rendered.scale
             scores = score_view(partial, predicted, rendered.gt, threshold, view.hidden)
             distance = float(np.linalg.norm(view.eye - centre)) / radius
             out.append(View(Row(name, kind, view.sensor, distance, scores, f_ceiling), partial,
                             predicted_only(predicted, partial), rendered.gt,
-                            (view.eye - rendered.centre) / rendered.scale))
+                            (view.eye - rendered.center) / rendered.scale))
     return out
 
 
