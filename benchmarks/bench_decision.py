@@ -1,4 +1,5 @@
-"""One whole Pred-NBV decision: 36 ring candidates scored against a 16 384-point prediction plus their paths.
+"""One whole Pred-NBV decision: 36 ring candidates scored against a 16 384-point prediction plus their paths,
+for the paper preset and the robust default side by side (the default also scores the map's target frontiers).
 
 The prediction is given (samples of the procedural airplane's surface, as PoinTr outputs; an oracle-style
 planner so the completer's time is not counted), the state is an episode's first step (one 640×480 capture
@@ -10,6 +11,7 @@ Run: OMP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_decision.py
 """
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -32,8 +34,9 @@ def main():
           f"{len(state.observed)} observed points\n")
     print("| visibility | decision median (s) | scoring (s) | paths (s) | paths found / candidates | RRT paths |")
     print("|---|---|---|---|---|---|")
-    for name, options in (("exact HPR (paper default)", PredNBVOptions()),
-                          ("z-buffer (option)", PredNBVOptions(visibility="zbuffer"))):
+    for name, options in (("paper preset (exact HPR)", PredNBVOptions.paper()),
+                          ("default (robust: hybrid gain, HPR on 3000 points)", PredNBVOptions()),
+                          ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer"))):
         planner = OraclePlanner(prediction, options)
         planner.reset(np.random.default_rng(0))
         runs = []

@@ -23,6 +23,9 @@ VARIANTS = {
     "+calibrate+hybrid": (("stop", "paper"), ("min_move", 0.0)),
     "+stop": (("min_move", 0.0),),
     "+move": (("min_move", 0.3),),
+    "stop2.5": (("stop_frontiers", 0.025),),
+    "stop2.5+tau0.8": (("stop_frontiers", 0.025), ("tau", 0.8)),
+    "stop2.5+tau0.6": (("stop_frontiers", 0.025), ("tau", 0.6)),
     "default": (),
 }
 
