@@ -22,6 +22,7 @@ def test_the_paper_preset_turns_every_mechanism_off():
     paper = PredNBVOptions.paper()
     assert paper.paper_algorithm and not PredNBVOptions().paper_algorithm
     assert (paper.calibrate, paper.frontier_gain, paper.stop, paper.min_move) == (False, False, "paper", 0.0)
+    assert paper.fraction == 0.95 and PredNBVOptions().fraction == 0.6
     assert PredNBVOptions.release().paper_algorithm and PredNBVOptions.release().gain == "pixels"
     assert paper.hpr_points is None and PredNBVOptions().hpr_points == 3000
     assert default_options("prednbv-paper") == paper and default_options("prednbv") == PredNBVOptions()
@@ -63,7 +64,7 @@ def test_hybrid_gain_weights_the_map_by_distrust(monkeypatch):
 
 @pytest.mark.parametrize("best, stops", [(0.0, True), (24.0, True), (26.0, False)])
 def test_the_map_stop_goes_on_while_a_view_sees_target_frontiers(monkeypatch, best, stops):
-    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stop_frontiers=0.1))
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stop="map", stop_frontiers=0.1))
     monkeypatch.setattr(planner, "candidates", lambda state: np.zeros((2, 4, 4)))
     monkeypatch.setattr(planner, "frontier_gains", lambda state, poses, target_only: np.array([0.0, best]))
     # 10 points of voxel 0.1 m: 0.1 m² seen; enough = 0.1 × 0.1 m² = 0.01 m² = 25 frontier voxels of 0.02 m
@@ -73,6 +74,17 @@ def test_the_map_stop_goes_on_while_a_view_sees_target_frontiers(monkeypatch, be
     assert planner.stop_reason(state, 1, 0.95) == ""  # it does not: go on whatever the map says
     paper = PredNBVPlanner(IdentityCompleter(), PredNBVOptions.paper())
     assert paper.stop_reason(state, 10, 0.95).startswith("converged")
+
+
+def test_the_patient_stop_waits_for_a_second_quiet_capture_or_a_very_quiet_one():
+    planner = PredNBVPlanner(IdentityCompleter())
+    planner.reset(np.random.default_rng(0))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))  # 100 points after each capture
+    assert planner.stop_reason(state, 60, 0.95) == ""  # added 40 %: go on
+    assert planner.stop_reason(state, 96, 0.95) == ""  # added 4 % (< 5 %): one quiet capture, go on
+    assert "2 capture(s) in a row" in planner.stop_reason(state, 97, 0.95)  # a second one: stop
+    planner.reset(np.random.default_rng(0))
+    assert planner.stop_reason(state, 98, 0.95) != ""  # added 2 % (< 2.5 %): stop at once
 
 
 def test_min_move_drops_views_near_a_visited_position():

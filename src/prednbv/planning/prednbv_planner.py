@@ -9,8 +9,9 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
 - **hybrid gain** (``frontier_gain``): each view's gain is trust × its predicted gain + (1 − trust) × the target
   frontier voxels of the occupancy map it sees (each normalised by its best), so a wrong prediction hands the
   decision to the map;
-- **the map's word on stopping** (``stop='map'``): the paper's ratio rule stops only when the map also shows no
-  target frontier worth a view;
+- **a patient stop** (``stop='patient'``): the paper's ratio rule must hold on two captures in a row, the second
+  chosen with the map's frontiers in its gain, so both the prediction and the map found nothing left;
+- **nearer views** (``tau=0.6``): the shortest path among the views keeping 60 % of the best hybrid gain;
 - **a minimum useful move** (``min_move``): views nearer than this fraction of the target's radius to a visited
   position re-see what was just seen and are not flown to.
 
@@ -35,7 +36,7 @@ from prednbv.sensors.camera import DepthCamera
 
 THRESHOLDS = ("paper", "release")
 COSTS = ("path", "straight")
-STOPS = ("paper", "map")
+STOPS = ("paper", "patient", "map")
 RELEASE_FIELDS = ("gain", "threshold", "tau", "cost", "ring_heights", "revisit_radius", "unobserved_radius",
                   "hpr_radius", "hpr_exponent", "hpr_set", "visibility", "prediction_obstacles")
 """The settings the paper leaves open or the release changes: the paper's algorithm whatever they are."""
@@ -54,8 +55,9 @@ class PredNBVOptions:
     """'points': unobserved visible predicted points (paper); 'pixels': distinct pixels they hit (release)."""
     threshold: str = "paper"
     """'paper': keep views with I >= tau · max I; 'release': keep views with I > 0.90 · (max I + 1)."""
-    tau: float | None = None
-    """The threshold fraction; None: 0.95 for 'paper', 0.90 for 'release'."""
+    tau: float | None = 0.6
+    """The threshold fraction (0.6, the default: nearer views that keep 60 % of the best hybrid gain, fewer metres
+    for more views); None: the paper's 0.95 for 'paper', 0.90 for 'release'."""
     cost: str = "path"
     """'path': RRT-Connect path length (paper); 'straight': straight-line distance, RRT only rejects (release)."""
     ring_heights: str = "paper"
@@ -87,9 +89,12 @@ class PredNBVOptions:
     """Trust the prediction as far as captures confirm what it promised (paper: False, trust always 1)."""
     frontier_gain: bool = True
     """Add the map's target frontiers to each view's gain, weighted by 1 − trust (paper: False)."""
-    stop: str = "map"
-    """'paper': the episode's ratio rule alone; 'map': it stops only when no view sees target frontiers worth
-    ``stop_frontiers`` of the target surface seen so far."""
+    stop: str = "patient"
+    """'paper': the episode's ratio rule (a capture adds < 1 − stop_ratio of the points); 'patient': only once two
+    captures in a row add that little (the second chosen with the map's frontiers in its gain, so the prediction
+    and the map both found nothing left) or one adds under half of it; 'map': the ratio rule, but only once no
+    view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
+    0.025 never stops; benchmarks/RESULTS.md)."""
     stop_frontiers: float = 0.05
     """With ``stop='map'``: go on while the best view sees frontier voxels next to the target whose area (count ×
     map voxel²) is at least this share of the target surface seen (points × point voxel²); the view budget stays
@@ -119,7 +124,7 @@ class PredNBVOptions:
     def paper(cls) -> PredNBVOptions:
         """The paper's algorithm exactly: predicted gain by exact hidden-point removal, the ratio stop rule, no
         minimum move."""
-        return cls(calibrate=False, frontier_gain=False, stop="paper", min_move=0.0, hpr_points=None)
+        return cls(calibrate=False, frontier_gain=False, stop="paper", min_move=0.0, hpr_points=None, tau=None)
 
     @classmethod
     def release(cls) -> PredNBVOptions:
@@ -153,11 +158,11 @@ class PredNBVPlanner(Planner):
             raise ConfigError(f"options must be PredNBVOptions, got {type(options).__name__}")
         self.completer, self.options, self.name = completer, options or PredNBVOptions(), name
         self._cache = (None, None)
-        self.trust, self._promise = 1.0, None
+        self.trust, self._promise, self._quiet = 1.0, None, 0
 
     def reset(self, rng: np.random.Generator) -> None:
         super().reset(rng)
-        self._cache, self.trust, self._promise = (None, None), 1.0, None
+        self._cache, self.trust, self._promise, self._quiet = (None, None), 1.0, None, 0
 
     def predict(self, state: PlannerState) -> np.ndarray:
         """(P, 3) the completer's prediction for ``state`` (cached per step); PlanningError if degenerate."""
@@ -228,11 +233,18 @@ class PredNBVPlanner(Planner):
         return planner.gains(state, poses, voxels, (weights > 1).astype(np.float64) if target_only else weights)
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
-        """The paper's ratio rule; with ``stop='map'`` only once no view sees target frontiers whose area is
-        ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point voxel²)."""
+        """The paper's ratio rule; with ``stop='patient'`` only once it held on two captures in a row (or a capture
+        added under half the ratio's share); with ``stop='map'`` only once no view sees target frontiers whose area
+        is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point voxel²)."""
         reason = super().stop_reason(state, before, ratio)
+        self._quiet = self._quiet + 1 if reason else 0
         if not reason or self.options.stop == "paper":
             return reason
+        if self.options.stop == "patient":
+            after = len(state.observed)
+            if self._quiet >= 2 or (after - before) < (1 - ratio) / 2 * after:
+                return f"{reason}, on {self._quiet} capture(s) in a row"
+            return ""
         best = float(self.frontier_gains(state, self.candidates(state), target_only=True).max(initial=0.0))
         area = best * state.occupancy.resolution ** 2
         enough = self.options.stop_frontiers * len(state.observed) * state.observed.voxel_size ** 2
