@@ -7,7 +7,7 @@ baseline. Prints, per variant: mean points seen / frontier's, the worst per-obje
 distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
-     [--objects N] [--variants paper default ...]
+     [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle]
 """
 
 import argparse
@@ -30,10 +30,10 @@ VARIANTS = {
 }
 
 
-def experiments(suite_name, variants, objects, base="prednbv"):
+def experiments(suite_name, variants, objects, base="prednbv", names=None):
     chosen = suite(suite_name)
     runs = chosen.experiments(["frontier"])
-    scenes = list(dict.fromkeys(e.scene for e in runs))[:objects]
+    scenes = [s for s in dict.fromkeys(e.scene for e in runs) if not names or s.label in names][:objects]
     runs = [e for e in runs if e.scene in scenes]
     template = chosen.experiments([base])
     for name in variants:
@@ -67,8 +67,9 @@ def main():
     parser.add_argument("--objects", type=int, default=100)
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS))
     parser.add_argument("--base", default="prednbv", help="prednbv, or oracle for the perfect-prediction check")
+    parser.add_argument("--names", nargs="+", help="only these objects of the suite")
     args = parser.parse_args()
-    outcome = run_experiments(experiments(args.suite, args.variants, args.objects, args.base), args.out,
+    outcome = run_experiments(experiments(args.suite, args.variants, args.objects, args.base, args.names), args.out,
                               jobs=args.jobs, title=f"ablation on {args.suite}")
     for error in outcome.errors:
         print("failed:", error)

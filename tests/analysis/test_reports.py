@@ -98,3 +98,15 @@ def test_predicted_vs_realised_per_view(tmp_path):
     np.testing.assert_allclose(promised, [0.5, 0.2])
     np.testing.assert_allclose(realised, [0.3, 0.05])
     assert reports.plot_predicted_vs_realised(tmp_path / "g.png", rec).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_calibration_pools_the_views_of_a_suite(tmp_path):
+    first, second = hand_record(), hand_record(planner="frontier")
+    first.steps[1].diagnostics = dict(predicted_share=0.5)
+    first.steps[2].diagnostics = dict(predicted_share=0.1)
+    pooled = reports.calibration([first, second])  # frontier records no prediction: left out
+    assert list(pooled) == ["prednbv"]
+    np.testing.assert_allclose(pooled["prednbv"][0], [0.5, 0.1])
+    np.testing.assert_allclose(pooled["prednbv"][1], [0.3, 0.05])
+    assert "| prednbv | 2 | 0.300 | 0.175 | 0.58 |" in reports.calibration_markdown(pooled)
+    assert reports.plot_calibration(tmp_path / "c.png", pooled).read_bytes()[:4] == b"\x89PNG"

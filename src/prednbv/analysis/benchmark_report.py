@@ -28,7 +28,7 @@ from collections import Counter
 from pathlib import Path
 
 from prednbv.analysis import comparisons, tables
-from prednbv.analysis.reports import plot_comparison
+from prednbv.analysis.reports import calibration, calibration_markdown, plot_calibration, plot_comparison
 
 TABLE2_NAMES = {"prednbv": "Pred-NBV", "prednbv-paper": "Pred-NBV with the paper's settings",
                 "oracle": "Pred-NBV with the true surface (oracle)",
@@ -160,6 +160,11 @@ def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
              "\n![coverage vs distance](coverage_vs_distance.png)\n\n" if records else "")
     if offline:
         text += f"## Metres to 95 % coverage as a ratio to the offline planner's\n\n{offline}"
+    pooled = calibration(records)
+    if pooled:
+        plot_calibration(out / "calibration.png", pooled)
+        text += ("\n## Calibration: what the prediction promised vs what each view added\n\n"
+                 f"{calibration_markdown(pooled)}\n![calibration](calibration.png)\n")
     if errors:
         text += "\n## Episodes that failed\n\n" + "".join(f"- {e}\n" for e in errors)
     (out / "benchmark.md").write_text(text)

@@ -23,8 +23,8 @@ from prednbv.errors import OutputError
 from prednbv.io import check_output_dir
 from prednbv.planning.base import STAGES
 
-PLANNER_COLORS = {"prednbv": "#d62728", "frontier": "#1f77b4", "oracle": "#2ca02c", "observed": "#ff7f0e",
-                  "random": "#7f7f7f"}
+PLANNER_COLORS = {"prednbv": "#d62728", "prednbv-paper": "#9467bd", "frontier": "#1f77b4", "basic_nbv": "#17becf",
+                  "oracle": "#2ca02c", "observed": "#ff7f0e", "random": "#7f7f7f", "offline": "#8c564b"}
 
 
 class ReportFiles(NamedTuple):
@@ -103,6 +103,49 @@ def predicted_vs_realised(record) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     c = episode_curves(record)
     promised = np.array([s.diagnostics.get("predicted_share", np.nan) for s in record.steps[1:]], np.float64)
     return c.views[1:], promised, np.diff(c.coverage)
+
+
+def calibration(records) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Per planner that records predicted shares: (V,) promised and (V,) realised gain of every flown view of
+    ``records`` (EpisodeRecords), pooled over the suite."""
+    pooled: dict[str, list] = {}
+    for record in records:
+        _, promised, realised = predicted_vs_realised(record)
+        keep = np.isfinite(promised)
+        if keep.any():
+            pooled.setdefault(record.planner, []).append((promised[keep], realised[keep]))
+    return {name: (np.concatenate([a for a, _ in parts]), np.concatenate([b for _, b in parts]))
+            for name, parts in pooled.items()}
+
+
+def calibration_markdown(pooled) -> str:
+    """Per planner: views, mean promised and realised gain, and realised / promised (1 is a calibrated prediction)."""
+    lines = ["| planner | views | promised (share of prediction) | realised (coverage added) | realised / promised |",
+             "|---|---:|---:|---:|---:|"]
+    for name, (promised, realised) in pooled.items():
+        ratio = realised.sum() / promised.sum() if promised.sum() > 0 else np.nan
+        lines.append(f"| {name} | {len(promised)} | {promised.mean():.3f} | {realised.mean():.3f} | {ratio:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_calibration(path, pooled) -> Path:
+    """A PNG scatter of realised against promised gain per flown view, one colour per planner, and y = x."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5, 4), dpi=110)
+    top = 0.0
+    for name, (promised, realised) in pooled.items():
+        ax.scatter(promised, realised, s=8, alpha=0.6, color=PLANNER_COLORS.get(name), label=name)
+        top = max(top, float(promised.max(initial=0)), float(realised.max(initial=0)))
+    ax.plot([0, top], [0, top], color="#333333", lw=0.8, ls="--", label="calibrated")
+    ax.set(xlabel="promised: share of the prediction the view should see", ylabel="realised: coverage added",
+           title="predicted vs realised gain, every flown view")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return Path(path)
 
 
 def plot_predicted_vs_realised(path, record) -> Path:
