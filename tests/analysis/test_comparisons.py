@@ -171,3 +171,9 @@ def test_mean_curves_in_object_sizes_and_the_plot(tmp_path):
     path = cmp.plot_suite_curves(tmp_path / "suite" / "coverage_vs_distance.png",
                                  [*records, record("q", "a", [0, 20], [0.4, 0.8])], title="tiny")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_level_reached_at_the_start_view_by_both_is_ratio_one():
+    records = [_reaching("offline", "a", 0), _reaching("prednbv", "a", 0)]
+    got = {r.planner: r.ratio for r in cmp.offline_ratios(cmp.flight_summaries(records))}
+    assert got == {"offline": 1.0, "prednbv": 1.0}

@@ -316,7 +316,8 @@ def offline_ratios(summaries, reference: str = "offline", level: float = RATIO_L
 def _ratio_row(planner: str, own, ref, level: float) -> OfflineRatio:
     d = np.array([s.distance_to[level] for s in own])
     r = np.array([s.distance_to[level] for s in ref])
-    ratios = np.where(r > 0, d / np.where(r > 0, r, 1.0), math.nan)
+    # both at 0 m: the shared start view already covers the level, no flying needed by either (ratio 1)
+    ratios = np.where(r > 0, d / np.where(r > 0, r, 1.0), np.where(d == 0, 1.0, math.nan))
     return OfflineRatio(own[0].object_class, own[0].object_name, planner, level, len(own),
                         int(np.isfinite(d).sum()), nanmean(d), nanmean(r), nanmean(ratios))
 
