@@ -76,15 +76,15 @@ def test_the_map_stop_goes_on_while_a_view_sees_target_frontiers(monkeypatch, be
     assert paper.stop_reason(state, 10, 0.95).startswith("converged")
 
 
-def test_the_patient_stop_waits_for_a_second_quiet_capture_or_a_very_quiet_one():
+def test_the_patient_stop_waits_for_a_second_quiet_capture():
     planner = PredNBVPlanner(IdentityCompleter())
     planner.reset(np.random.default_rng(0))
     state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))  # 100 points after each capture
     assert planner.stop_reason(state, 60, 0.95) == ""  # added 40 %: go on
-    assert planner.stop_reason(state, 96, 0.95) == ""  # added 4 % (< 5 %): one quiet capture, go on
-    assert "2 capture(s) in a row" in planner.stop_reason(state, 97, 0.95)  # a second one: stop
-    planner.reset(np.random.default_rng(0))
-    assert planner.stop_reason(state, 98, 0.95) != ""  # added 2 % (< 2.5 %): stop at once
+    assert planner.stop_reason(state, 99, 0.95) == ""  # added 1 % (< 5 %): one quiet capture, go on
+    assert planner.stop_reason(state, 70, 0.95) == ""  # a loud one resets the count
+    assert planner.stop_reason(state, 96, 0.95) == ""
+    assert "2 captures in a row" in planner.stop_reason(state, 97, 0.95)  # two quiet ones in a row: stop
 
 
 def test_min_move_drops_views_near_a_visited_position():

@@ -92,7 +92,7 @@ class PredNBVOptions:
     stop: str = "patient"
     """'paper': the episode's ratio rule (a capture adds < 1 − stop_ratio of the points); 'patient': only once two
     captures in a row add that little (the second chosen with the map's frontiers in its gain, so the prediction
-    and the map both found nothing left) or one adds under half of it; 'map': the ratio rule, but only once no
+    and the map both found nothing left); 'map': the ratio rule, but only once no
     view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
     0.025 never stops; benchmarks/RESULTS.md)."""
     stop_frontiers: float = 0.05
@@ -233,18 +233,15 @@ class PredNBVPlanner(Planner):
         return planner.gains(state, poses, voxels, (weights > 1).astype(np.float64) if target_only else weights)
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
-        """The paper's ratio rule; with ``stop='patient'`` only once it held on two captures in a row (or a capture
-        added under half the ratio's share); with ``stop='map'`` only once no view sees target frontiers whose area
+        """The paper's ratio rule; with ``stop='patient'`` only once it held on two captures in a row; with
+        ``stop='map'`` only once no view sees target frontiers whose area
         is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point voxel²)."""
         reason = super().stop_reason(state, before, ratio)
         self._quiet = self._quiet + 1 if reason else 0
         if not reason or self.options.stop == "paper":
             return reason
         if self.options.stop == "patient":
-            after = len(state.observed)
-            if self._quiet >= 2 or (after - before) < (1 - ratio) / 2 * after:
-                return f"{reason}, on {self._quiet} capture(s) in a row"
-            return ""
+            return f"{reason}, on {self._quiet} captures in a row" if self._quiet >= 2 else ""
         best = float(self.frontier_gains(state, self.candidates(state), target_only=True).max(initial=0.0))
         area = best * state.occupancy.resolution ** 2
         enough = self.options.stop_frontiers * len(state.observed) * state.observed.voxel_size ** 2
