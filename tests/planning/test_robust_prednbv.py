@@ -100,3 +100,17 @@ def test_bad_robust_options_are_config_errors():
     for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan"))):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
+
+
+def test_rotations_weigh_predicted_points_by_agreement():
+    from prednbv.planning.oracle import FixedCompleter
+
+    cloud = np.random.default_rng(0).normal(size=(400, 3)) * [4.0, 1.0, 1.0] + [0, 0, 5.0]
+    state = SimpleNamespace(step=0, observed=observed(cloud))
+    agreeing = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(rotations=4))  # turned and back: the same cloud
+    np.testing.assert_allclose(agreeing.agreement(state), 1.0)
+    fixed = PredNBVPlanner(FixedCompleter(cloud), PredNBVOptions(rotations=4))  # ignores the turn: turned back, off
+    assert fixed.agreement(state).mean() < 0.5 and fixed.predict(state).shape == cloud.shape
+    assert PredNBVPlanner(IdentityCompleter()).agreement(state) is None
+    with pytest.raises(ConfigError, match="needs gain='points'"):
+        PredNBVOptions(rotations=2, gain="pixels")

@@ -27,7 +27,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from prednbv.completion.base import Completer, IdentityCompleter
+from prednbv.completion.base import Completer, IdentityCompleter, RotationEnsemble
 from prednbv.errors import ConfigError
 from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
@@ -102,6 +102,10 @@ class PredNBVOptions:
     min_move: float = 0.0
     """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
+    rotations: int = 1
+    """Test-time rotations of the completer's input about z (>= 2: :class:`~prednbv.completion.base.RotationEnsemble`);
+    each predicted point then counts by its agreement, the share of the other predictions with a point near it
+    (points the predictions agree on count more; ``gain='points'`` only). 1: one prediction, every point counts 1."""
 
     def __post_init__(self):
         for name, allowed in (("gain", GAINS), ("threshold", THRESHOLDS), ("cost", COSTS),
@@ -115,6 +119,10 @@ class PredNBVOptions:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be positive metres or None, got {value}")
+        if isinstance(self.rotations, bool) or not isinstance(self.rotations, int) or self.rotations < 1:
+            raise ConfigError(f"PredNBVOptions.rotations must be a whole number >= 1, got {self.rotations!r}")
+        if self.rotations > 1 and self.gain != "points":
+            raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
         for name in ("stop_frontiers", "min_move"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
@@ -166,9 +174,20 @@ class PredNBVPlanner(Planner):
 
     def predict(self, state: PlannerState) -> np.ndarray:
         """(P, 3) the completer's prediction for ``state`` (cached per step); PlanningError if degenerate."""
+        return self._predictions(state)[0]
+
+    def agreement(self, state: PlannerState) -> np.ndarray | None:
+        """(P,) agreement of the predicted points across test-time rotations (None with ``rotations`` 1)."""
+        return self._predictions(state)[1]
+
+    def _predictions(self, state: PlannerState) -> tuple[np.ndarray, np.ndarray | None]:
         key = (state.step, len(state.observed))
         if self._cache[0] != key:
-            self._cache = (key, validate_prediction(self.completer.complete(state.observed.points)))
+            if self.options.rotations > 1:
+                many = RotationEnsemble(self.completer, self.options.rotations).complete_many(state.observed.points)
+                self._cache = (key, (validate_prediction(many.cloud), many.agreement))
+            else:
+                self._cache = (key, (validate_prediction(self.completer.complete(state.observed.points)), None))
         return self._cache[1]
 
     def candidates(self, state: PlannerState) -> np.ndarray:
@@ -191,6 +210,9 @@ class PredNBVPlanner(Planner):
         self._update_trust(state)
         poses = ring_candidates(prediction, o.ring_heights, bounds=state.bounds).poses
         scores = self.scorer(state).score(prediction, state.observed.points, poses)
+        agreement = self.agreement(state)
+        if agreement is not None:
+            scores = scores._replace(gains=scores.counted.astype(np.float64) @ agreement)
         gains, frontier = self.hybrid_gains(state, poses, scores.gains)
         t2 = time.perf_counter()
         obstacles = np.concatenate([state.observed.points, prediction]) if o.prediction_obstacles \
