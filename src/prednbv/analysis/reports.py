@@ -53,12 +53,12 @@ def write_report(out_dir, record, scene=None, title: str | None = None) -> Repor
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
         record.save(staging / "result.json", arrays=True)
-        write_plots(staging, record)
+        plots = write_plots(staging, record)
         write_html_report(staging / "report.html", record, scene, title)
         _replace_folder(staging, out)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
-    return ReportFiles(out / "result.json", out / "report.html", tuple(out / name for name in RUN_FILES[2:]))
+    return ReportFiles(out / "result.json", out / "report.html", tuple(out / p.name for p in plots))
 
 
 def check_run_folder(out: Path) -> None:

@@ -240,6 +240,8 @@ class PredNBVPlanner(Planner):
         trust × predicted / max + (1 − trust) × frontier / max, or the predicted gains alone."""
         if not self.options.frontier_gain:
             return predicted, None
+        if self.trust == 1.0:  # the map's weight is 0: the same ranking without scoring its frontiers
+            return _unit(predicted), None
         frontier = self.frontier_gains(state, poses)
         return self.trust * _unit(predicted) + (1 - self.trust) * _unit(frontier), frontier
 
@@ -315,5 +317,5 @@ def _unit(values: np.ndarray) -> np.ndarray:
 
 def _radius(points: np.ndarray) -> float:
     """Bounding radius of (N, 3) points about their box centre."""
-    centre = (points.min(axis=0) + points.max(axis=0)) / 2
-    return float(np.linalg.norm(points - centre, axis=1).max())
+    center = (points.min(axis=0) + points.max(axis=0)) / 2
+    return float(np.linalg.norm(points - center, axis=1).max())

@@ -139,6 +139,18 @@ class DataSpec:
         std, dropout = self.camera_noise if sensor == "camera" else self.lidar_noise
         return Noise(range_std=float(std), dropout=float(dropout))
 
+    def sensor(self, kind: str):
+        """The data's depth camera or LiDAR (``kind`` 'camera' or 'lidar'): resolution, field of view and noise."""
+        from prednbv.sensors import DepthCamera, Lidar
+
+        if kind == "camera":
+            return DepthCamera(self.width, self.height, self.fov_deg, min_range=1e-3, max_range=1e9,
+                               noise=self.noise("camera"))
+        if kind == "lidar":
+            return Lidar(self.lidar_channels, azimuth_step_deg=self.lidar_azimuth_step_deg, min_range=1e-3,
+                         max_range=1e9, noise=self.noise("lidar"))
+        raise ConfigError(f"unknown sensor {kind!r}; choose from camera, lidar")
+
 
 class ObjectRecord(NamedTuple):
     """One generated object: where it went and how many points each view kept."""
@@ -222,15 +234,11 @@ def object_clouds(mesh: trimesh.Trimesh, spec: DataSpec, rng: np.random.Generato
     lidar : list of (L_i, 3) float64, ``spec.lidar_views`` of them
     """
     from prednbv.scene.scene import Scene
-    from prednbv.sensors import DepthCamera, Lidar
 
     scene = Scene(mesh, name="object")
     surface, _ = trimesh.sample.sample_surface(mesh, spec.complete_points, seed=int(rng.integers(2**31)))
     complete, centre, scale = pc_norm(surface)
-    camera = DepthCamera(spec.width, spec.height, spec.fov_deg, min_range=1e-3, max_range=1e9,
-                         noise=spec.noise("camera"))
-    lidar = Lidar(spec.lidar_channels, azimuth_step_deg=spec.lidar_azimuth_step_deg, min_range=1e-3, max_range=1e9,
-                  noise=spec.noise("lidar"))
+    camera, lidar = spec.sensor("camera"), spec.sensor("lidar")
     partial = render_partials(scene, camera, rng, spec.camera_views, spec.camera_distance, spec,
                               spec.min_partial_points)
     sparse = (render_partials(scene, lidar, rng, spec.lidar_views, spec.lidar_distance, spec, spec.min_lidar_points)

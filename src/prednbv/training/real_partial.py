@@ -252,19 +252,6 @@ def score_view(partial: np.ndarray, output: np.ndarray, gt: np.ndarray, threshol
 
 
 # ----------------------------------------------------------------------------------------------------- rendering
-def make_sensor(sensor: str, spec: DataSpec):
-    """The training data's depth camera or LiDAR (``spec``'s resolution, field of view and noise)."""
-    from prednbv.sensors import DepthCamera, Lidar
-
-    if sensor == "camera":
-        return DepthCamera(spec.width, spec.height, spec.fov_deg, min_range=1e-3, max_range=1e9,
-                           noise=spec.noise("camera"))
-    if sensor == "lidar":
-        return Lidar(spec.lidar_channels, azimuth_step_deg=spec.lidar_azimuth_step_deg, min_range=1e-3,
-                     max_range=1e9, noise=spec.noise("lidar"))
-    raise ConfigError(f"unknown sensor {sensor!r}; choose from {', '.join(SENSORS)}")
-
-
 def first_view(scene, sensor: str, spec: DataSpec, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """The first of ``spec.max_view_tries`` viewpoints (drawn as the training data draws them) that sees enough.
 
@@ -278,7 +265,7 @@ def first_view(scene, sensor: str, spec: DataSpec, rng: np.random.Generator) -> 
     DatasetError
         No viewpoint saw ``spec.min_partial_points`` (LiDAR: ``spec.min_lidar_points``) target points.
     """
-    device = make_sensor(sensor, spec)
+    device = spec.sensor(sensor)
     distance = spec.camera_distance if sensor == "camera" else spec.lidar_distance
     needed = spec.min_partial_points if sensor == "camera" else spec.min_lidar_points
     eyes = random_eyes(rng, spec.max_view_tries, scene.target_center, scene.target_radius, distance,
@@ -314,7 +301,7 @@ def hidden_samples(scene, sensor: str, spec: DataSpec, eye: np.ndarray, samples:
     from prednbv.geometry import invert, transform_points
     from prednbv.sensors.lidar import R_OPTICAL_LIDAR
 
-    device = make_sensor(sensor, spec)
+    device = spec.sensor(sensor)
     points_sensor = transform_points(samples, invert(look_at_many(eye[None], scene.target_center)[0]))
     if sensor == "camera":
         in_view = device.in_image(points_sensor)
@@ -431,7 +418,7 @@ def evaluate_views(completer, meshes=None, sensors: Sequence[str] = SENSORS, see
 
     spec = spec or DataSpec()
     for sensor in sensors:
-        make_sensor(sensor, spec)  # raises ConfigError for an unknown sensor before any work
+        spec.sensor(sensor)  # raises ConfigError for an unknown sensor before any work
     out = []
     for name, kind, mesh in tqdm(_meshes(meshes), desc="real-partial", unit="mesh", disable=not progress):
         mesh = real_dev.load(name, progress=False) if mesh is None else mesh
