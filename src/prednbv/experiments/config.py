@@ -13,6 +13,7 @@ import numbers
 import types
 import typing
 from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -75,8 +76,6 @@ class SceneConfig:
             return self.name
         if self.object_class is not None:
             return f"{self.object_class}-{self.seed}"
-        from pathlib import Path
-
         return Path(self.mesh).stem
 
     @property
