@@ -5,7 +5,11 @@ The prediction is given (samples of the procedural airplane's surface, as PoinTr
 planner so the completer's time is not counted), the state is an episode's first step (one 640×480 capture
 in the OctoMap and the observed cloud). Paths go only to the candidates that can win (``plan_winners``: the views
 with at least τ of the best reachable gain): straight segments checked for them at once, RRT-Connect only for
-blocked ones. Median of RUNS decisions per setting, in one process.
+blocked ones, and only while a blocked view's straight-line distance (a lower bound of its path) beats the
+cheapest path found. Median of RUNS decisions per setting, in one process, after a first decision that sets the
+robust default's trust below 1 (so its decisions score the map's frontiers too, as every later step does).
+Side by side: the hulls in one thread (``scorer.HULL_THREADS = 1``, the loop before), and RRT-Connect for every
+eligible view (what ``plan_winners`` planned before it skipped runs that cannot win).
 
 Run: OMP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_decision.py
 """
@@ -16,6 +20,8 @@ from dataclasses import replace
 import numpy as np
 
 from prednbv.objects import generate
+from prednbv.planning import scorer
+from prednbv.planning.base import eligible
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
 from prednbv.planning.oracle import OraclePlanner
 from prednbv.planning.prednbv_planner import PredNBVOptions
@@ -32,36 +38,52 @@ def main():
     state = EpisodeRunner(scene, OraclePlanner(prediction), DepthCamera(640, 480), EpisodeConfig(seed=0)).reset()
     print(f"episode reset (first capture + map insert): {time.perf_counter() - t0:.2f} s; "
           f"{len(state.observed)} observed points\n")
-    print("| visibility | decision median (s) | scoring (s) | paths (s) | paths found / candidates | RRT paths |")
-    print("|---|---|---|---|---|---|")
-    for name, options in (("paper preset (exact HPR)", PredNBVOptions.paper()),
-                          ("default (robust: hybrid gain, HPR on 3000 points)", PredNBVOptions()),
-                          ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer"))):
-        planner = OraclePlanner(prediction, options)
-        planner.reset(np.random.default_rng(0))
-        runs = []
-        for _ in range(RUNS):
-            t = time.perf_counter()
-            decision = planner.select(state)
-            runs.append((time.perf_counter() - t, decision.timings["scoring"], decision.timings["path_planning"]))
-        total, scoring, paths = np.median(np.array(runs), axis=0)
-        rrt = sum(1 for p in decision.paths if p is not None and len(p.waypoints) > 2)
-        print(f"| {name} | {total:.3f} | {scoring:.3f} | {paths:.3f} | {int(decision.reachable.sum())}/"
-              f"{len(decision.reachable)} | {rrt} |")
-    every_candidate(state, prediction, decision)
+    print("| planner | hull threads | decision median (s) | scoring (s) | paths (s) | paths found / candidates "
+          "| RRT runs |")
+    print("|---|---|---|---|---|---|---|")
+    settings = (("paper preset (exact HPR)", PredNBVOptions.paper()),
+                ("default (robust: hybrid gain, HPR on 3000 points)", PredNBVOptions()),
+                ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer")))
+    threads, decisions = scorer.HULL_THREADS, {}
+    for name, options in settings:
+        for scorer.HULL_THREADS in sorted({threads, 1}, reverse=True):
+            decisions[name] = decide(name, options, state, prediction)
+    scorer.HULL_THREADS = threads
+    every_candidate(state, prediction, decisions[settings[1][0]])
 
 
-def every_candidate(state, prediction, decision):
-    """Side by side: paths to all 36 candidates (what a decision planned before plan_winners)."""
-    obstacles = np.concatenate([state.observed.points, prediction])
+def decide(name, options, state, prediction):
+    """Print one row: RUNS decisions of ``options`` on ``state`` after a first one; return the last decision."""
+    planner = OraclePlanner(prediction, options)
+    planner.reset(np.random.default_rng(0))
+    planner.select(state)  # the first decision: the robust default's later ones score the map's frontiers too
     runs = []
     for _ in range(RUNS):
         t = time.perf_counter()
-        paths = state.path_planner(obstacles).plan_many(state.position, decision.candidates[:, :3, 3],
-                                                        state.plan_time)
-        runs.append(time.perf_counter() - t)
-    found = sum(p is not None for p in paths)
-    print(f"\npaths to every candidate instead (median of {RUNS}): {np.median(runs):.3f} s, {found}/{len(paths)} found")
+        decision = planner.select(state)
+        runs.append((time.perf_counter() - t, decision.timings["scoring"], decision.timings["path_planning"]))
+    total, scoring, paths = np.median(np.array(runs), axis=0)
+    rrt = sum(1 for p in decision.paths if p is not None and len(p.waypoints) > 2)
+    print(f"| {name} | {scorer.HULL_THREADS} | {total:.3f} | {scoring:.3f} | {paths:.3f} | "
+          f"{int(decision.reachable.sum())}/{len(decision.reachable)} | {rrt} |")
+    return decision
+
+
+def every_candidate(state, prediction, decision):
+    """Side by side: RRT-Connect for every eligible view of the default's last decision (``plan_winners`` before
+    it skipped runs that cannot win), and paths to all 36 candidates (before ``plan_winners``)."""
+    obstacles = np.concatenate([state.observed.points, prediction])
+    goals = decision.candidates[:, :3, 3]
+    for name, chosen in (("every eligible view (tau 0.6)", eligible(decision.gains, np.ones(len(goals), bool),
+                                                                    "paper", 0.6)),
+                         ("every candidate", np.ones(len(goals), bool))):
+        runs = []
+        for _ in range(RUNS):
+            t = time.perf_counter()
+            paths = state.path_planner(obstacles).plan_many(state.position, goals[chosen], state.plan_time)
+            runs.append(time.perf_counter() - t)
+        found = sum(p is not None for p in paths)
+        print(f"\npaths to {name} (median of {RUNS}): {np.median(runs):.3f} s, {found}/{len(paths)} found")
 
 
 if __name__ == "__main__":

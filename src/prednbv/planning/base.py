@@ -178,7 +178,8 @@ class Winners(NamedTuple):
     """What :func:`plan_winners` found.
 
     paths : K paths, None where unreachable or not planned (a candidate that cannot win is not planned).
-    keep : (K,) bool the reachable open candidates with enough of the best reachable gain.
+    keep : (K,) bool the reachable open candidates with enough of the best reachable gain that were planned (the
+        cheapest of them is the cheapest of all such candidates).
     best : the best gain among the open candidates not found unreachable (when ``keep`` is not empty, the best
         reachable gain), or None when every open candidate is unreachable.
     """
@@ -189,23 +190,53 @@ class Winners(NamedTuple):
 
 
 def plan_winners(path_planner: PathPlanner, start: np.ndarray, goals: np.ndarray, gains: np.ndarray,
-                 open_: np.ndarray, rule: str = "paper", fraction: float = 1.0, time_limit: float = 0.6) -> Winners:
-    """Paths only to the candidates that can win "among the reachable ``open_`` goals, those with enough of the
-    best reachable gain" (:func:`eligible`): the same set as planning every goal, for a fraction of the planning.
+                 open_: np.ndarray, rule: str = "paper", fraction: float = 1.0, time_limit: float = 0.6,
+                 costs: np.ndarray | None = None) -> Winners:
+    """Paths only to the candidates that can win "the cheapest of the reachable ``open_`` goals with enough of
+    the best reachable gain" (:func:`eligible`; cost: path length, or the given (K,) ``costs``), and the same winner
+    as planning every goal, for a fraction of the planning.
 
-    Plans the eligible goals of the best gains not yet known unreachable, and again with the best lowered while
-    the best ones turn out unreachable. ``fraction`` 1 keeps only the ties of the best gain (the frontier rule).
+    Rounds plan the eligible goals not planned yet, with the best lowered while the best ones turn out
+    unreachable; straight segments are checked at once. RRT-Connect runs only where its answer matters: for a
+    blocked goal above every other possible gain (it decides the best), and, once the eligible set is settled, for
+    blocked goals in order of their straight-line distance (a lower bound of their path) while that bound is below
+    the cheapest path found. Each run keeps the seed it would have had if every blocked goal were planned in
+    round order, so skipping runs never changes the others. ``fraction`` 1 keeps only the ties of the best gain.
     """
-    paths: list = [None] * len(goals)
-    planned = np.zeros(len(goals), dtype=bool)
+    k = len(goals)
+    paths: list = [None] * k
+    planned, calls = np.zeros(k, dtype=bool), np.zeros(k, dtype=np.int64)  # calls: reserved RRT run, 0 = none due
+
+    def run(i: int) -> bool:
+        paths[i], calls[i] = path_planner.rrt_connect(start, goals[i], int(calls[i]), time_limit), 0
+        return paths[i] is not None
+
     while True:
-        found = np.array([p is not None for p in paths], dtype=bool)
-        possible = open_ & (found | ~planned)
+        found, pending = np.array([p is not None for p in paths], dtype=bool), calls > 0
+        settled = open_ & (found | ~planned) & ~pending
+        top = gains[settled].max() if settled.any() else -np.inf
+        if (pending & (gains > top)).any():  # a blocked goal may be the best: its answer decides the eligible set
+            run(int(np.flatnonzero(pending)[np.argmax(gains[pending])]))
+            continue
+        possible = settled | pending
         keep = eligible(gains, possible, rule, fraction)
         todo = keep & ~planned
         if not todo.any():
-            return Winners(paths, keep, float(gains[possible].max()) if possible.any() else None)
-        planned_paths = path_planner.plan_many(start, goals[todo], time_limit)
-        for k, path in zip(np.flatnonzero(todo), planned_paths, strict=True):
-            paths[k] = path
+            break
+        straight, blocked = path_planner.straight_paths(start, goals[todo])
+        for i, path in zip(np.flatnonzero(todo), straight, strict=True):
+            paths[i] = path
+        calls[np.flatnonzero(todo)[blocked]] = path_planner.reserve_rrt(int(blocked.sum()))
         planned |= todo
+    best = float(gains[possible].max()) if possible.any() else None
+    # the eligible set is settled: the cheapest of it, running RRT only while a path's lower bound can beat it
+    fixed = costs is not None
+    bounds = np.asarray(costs, np.float64) if fixed else np.linalg.norm(np.asarray(goals) - start, axis=1)
+    cheapest = min(((bounds[i] if fixed else paths[i].length, i) for i in np.flatnonzero(keep & found)),
+                   default=(np.inf, k))
+    for i in sorted(np.flatnonzero(pending & keep).tolist(), key=lambda i: (bounds[i], i)):
+        if (bounds[i], i) > cheapest:
+            break
+        if run(i):
+            cheapest = min(cheapest, (bounds[i] if fixed else paths[i].length, i))
+    return Winners(paths, keep & np.array([p is not None for p in paths], dtype=bool), best)

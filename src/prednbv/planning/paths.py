@@ -159,8 +159,16 @@ class PathPlanner:
             return False
         if not all(check.clear_one(x, y, z) for check in self._checks):
             return False
-        position = np.array([[x, y, z]])
-        return not self._needs_known(position)[0] or bool(self.occupancy.is_free(position)[0])
+        return not self._needs_known_one(x, y, z) or bool(self.occupancy.is_free(np.array([[x, y, z]]))[0])
+
+    def _needs_known_one(self, x: float, y: float, z: float) -> bool:
+        """Scalar form of :meth:`_needs_known` for OMPL's per-state callback."""
+        if not self.unknown_traversable or self.occupancy is None:
+            return not self.unknown_traversable
+        if self.known_only_box is None:
+            return False
+        (x0, y0, z0), (x1, y1, z1) = self.known_only_box
+        return x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1
 
     def segments_valid(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
         """(S,) bool: every position along each straight segment (sampled at half the safety radius) is valid."""
@@ -176,36 +184,39 @@ class PathPlanner:
         otherwise RRT-Connect runs for at most ``rrt_iterations`` iterations (``10 * time_limit`` seconds is only a
         safety net) and its path is simplified.
         """
-        start, goal = np.asarray(start, np.float64), np.asarray(goal, np.float64)
-        if not self.valid(goal[None])[0] or not self.valid(start[None])[0]:
-            return None
-        if self.segments_valid(start, goal)[0]:
-            return Path(np.stack([start, goal]), float(np.linalg.norm(goal - start)))
-        return self._rrt_connect(start, goal, time_limit)
+        return self.plan_many(start, np.asarray(goal, np.float64)[None], time_limit)[0]
 
     def plan_many(self, start: np.ndarray, goals: np.ndarray, time_limit: float = 1.0) -> list[Path | None]:
-        """Paths from ``start`` (3,) to each of (K, 3) ``goals`` within ``time_limit`` seconds in all.
+        """Paths from ``start`` (3,) to each of (K, 3) ``goals``: :meth:`straight_paths`, then RRT-Connect for the
+        blocked ones in order, each capped by ``rrt_iterations`` (``time_limit`` seconds is a safety net only)."""
+        start = np.asarray(start, np.float64)
+        paths, blocked = self.straight_paths(start, goals)
+        for k, call in zip(np.flatnonzero(blocked), self.reserve_rrt(int(blocked.sum())), strict=True):
+            paths[k] = self.rrt_connect(start, goals[k], call, time_limit)
+        return paths
 
-        Straight segments are checked for all goals at once; RRT-Connect runs for the rest, each capped by
-        ``rrt_iterations`` (``time_limit`` is a safety net only).
-        """
+    def straight_paths(self, start: np.ndarray, goals: np.ndarray) -> tuple[list[Path | None], np.ndarray]:
+        """Straight paths from ``start`` (3,) to those of (K, 3) ``goals`` they reach (all checked at once; None
+        elsewhere) and (K,) bool the goals that need RRT-Connect (valid, but the straight segment is blocked)."""
         start, goals = np.asarray(start, np.float64), np.asarray(goals, np.float64).reshape(-1, 3)
         paths: list[Path | None] = [None] * len(goals)
-        if len(goals) == 0 or not self.valid(start[None])[0]:
-            return paths
-        ok = self.valid(goals)
+        ok = self.valid(goals) if len(goals) and self.valid(start[None])[0] else np.zeros(len(goals), dtype=bool)
         straight = np.zeros(len(goals), dtype=bool)
         straight[ok] = self.segments_valid(np.repeat(start[None], ok.sum(), 0), goals[ok])
         for k in np.flatnonzero(straight):
             paths[k] = Path(np.stack([start, goals[k]]), float(np.linalg.norm(goals[k] - start)))
-        pending = np.flatnonzero(ok & ~straight)
-        for k in pending:
-            paths[k] = self._rrt_connect(start, goals[k], time_limit)
-        return paths
+        return paths, ok & ~straight
 
-    def _rrt_connect(self, start: np.ndarray, goal: np.ndarray, time_limit: float) -> Path | None:
-        self.rrt_calls += 1
-        ou.RNG.setSeed(self.seed + self.rrt_calls)
+    def reserve_rrt(self, count: int) -> range:
+        """The next ``count`` RRT-Connect call numbers (each seeds its run: ``seed`` + call number), so a run
+        gets the same seed whether or not the runs numbered before it were made."""
+        calls = range(self.rrt_calls + 1, self.rrt_calls + 1 + count)
+        self.rrt_calls += count
+        return calls
+
+    def rrt_connect(self, start: np.ndarray, goal: np.ndarray, call: int, time_limit: float) -> Path | None:
+        """RRT-Connect from ``start`` to ``goal`` seeded by ``call`` (from :meth:`reserve_rrt`), simplified."""
+        ou.RNG.setSeed(self.seed + call)
         space = ob.RealVectorStateSpace(3)
         bounds = ob.RealVectorBounds(3)
         for axis in range(3):

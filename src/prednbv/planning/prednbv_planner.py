@@ -218,10 +218,11 @@ class PredNBVPlanner(Planner):
         obstacles = np.concatenate([state.observed.points, prediction]) if o.prediction_obstacles \
             else state.observed.points
         open_ = self._not_revisited(poses, state, prediction)
+        costs = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) if o.cost == "straight" else None
         winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], gains, open_,
-                               o.threshold, o.fraction, state.plan_time)
+                               o.threshold, o.fraction, state.plan_time, costs)
         timings.update(prediction=t1 - t0, scoring=t2 - t1, path_planning=time.perf_counter() - t2)
-        decision = self.decide(state, poses, gains, winners, open_, prediction, timings)
+        decision = self.decide(poses, gains, winners, open_, costs, prediction, timings)
         if decision.index is not None:
             self._promise = (prediction[scores.counted[decision.index]], len(state.observed))
         return decision._replace(diagnostics=self.diagnostics(decision.index, scores, frontier, len(prediction)))
@@ -288,17 +289,16 @@ class PredNBVPlanner(Planner):
             confirmed = float(np.mean(distance <= self.unobserved_radius(state)))
         self.trust = TRUST_MEMORY * self.trust + (1 - TRUST_MEMORY) * confirmed
 
-    def decide(self, state, poses, gains, winners, open_, prediction, timings) -> ViewDecision:
+    def decide(self, poses, gains, winners, open_, costs, prediction, timings) -> ViewDecision:
         """The cheapest reachable view among the :func:`~prednbv.planning.base.plan_winners` ones (path length,
-        or straight-line distance under the release cost)."""
-        straight = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1)
+        or the given ``costs``: straight-line distance under the release cost)."""
         if winners.best is not None and not winners.keep.any():
             reason = f"no candidate passes the release threshold (max gain {winners.best:g})"
         else:
             why = "unreachable" if open_.all() else "unreachable or too near a visited pose"
             reason = f"all {len(poses)} candidates {why}"
         return self.choose(poses, gains, winners.paths, winners.keep, reason,
-                           costs=straight if self.options.cost == "straight" else None,
+                           costs=costs,
                            prediction=prediction, timings=timings)
 
     def _not_revisited(self, poses: np.ndarray, state: PlannerState, prediction: np.ndarray) -> np.ndarray:

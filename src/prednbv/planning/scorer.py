@@ -14,7 +14,8 @@ The authors' release counts instead the distinct pixels those points hit on a 48
 Hidden-point removal flips the cloud about a sphere of radius R centred on the camera (p -> p + 2 (R - |p|) p/|p|)
 and keeps the points on the convex hull of the flipped cloud and the camera centre. The hull per candidate is the
 one step that cannot be vectorised (scipy's Qhull, about as fast as Open3D's); everything else is numpy over
-(K, N). ``hpr_points`` draws fewer points per hull (the rest take the visibility of their nearest drawn point):
+(K, N); the hulls run in threads (Qhull releases the GIL for part of its work: 1.3-1.7x on 2 cores, the same
+hulls). ``hpr_points`` draws fewer points per hull (the rest take the visibility of their nearest drawn point):
 faster, but HPR is density-sensitive and gains then come out too high (see benchmarks/RESULTS.md).
 
 ``visibility='zbuffer'`` replaces hidden-point removal by a point z-buffer for all candidates at once (not the
@@ -25,6 +26,8 @@ the nearest depth in its cell. Its gains differ from HPR's (benchmarks/RESULTS.m
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
@@ -37,6 +40,8 @@ GAINS = ("points", "pixels")
 HPR_RADII = ("katz", "release")
 HPR_SETS = ("unobserved", "prediction")
 VISIBILITIES = ("hpr", "zbuffer")
+HULL_THREADS = min(4, len(os.sched_getaffinity(0)))
+"""Threads computing the candidates' hulls (a pool per call, so forked workers never inherit a dead one)."""
 
 
 class Scores(NamedTuple):
@@ -213,11 +218,17 @@ class ViewScorer:
             return zbuffer_visible(self.camera, cam, inside, point_spacing(prediction), self.zbuffer_splat,
                                    self.zbuffer_tolerance)
         drawn, owner = self.hpr_subset(prediction)
-        visible = np.zeros(cam.shape[:2], dtype=bool)
-        for k in np.flatnonzero(wanted.any(axis=1)):
+
+        def hull(k: int) -> np.ndarray:
             radius = self.radius(cam[k], prediction if diameter is None else diameter)
             centred = cam[k, drawn] if eyes is None else prediction[drawn] - eyes[k]
-            visible[k] = hpr_visible(centred, radius)[owner]
+            return hpr_visible(centred, radius)[owner]
+
+        visible = np.zeros(cam.shape[:2], dtype=bool)
+        scored = np.flatnonzero(wanted.any(axis=1))
+        with ThreadPoolExecutor(HULL_THREADS) as pool:
+            for k, seen in zip(scored, pool.map(hull, scored), strict=True):
+                visible[k] = seen
         return visible
 
     def hpr_subset(self, prediction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
