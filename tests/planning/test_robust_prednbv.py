@@ -77,7 +77,7 @@ def test_the_map_stop_goes_on_while_a_view_sees_target_frontiers(monkeypatch, be
 
 
 def test_the_patient_stop_waits_for_a_second_quiet_capture():
-    planner = PredNBVPlanner(IdentityCompleter())
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stop="patient"))
     planner.reset(np.random.default_rng(0))
     state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))  # 100 points after each capture
     assert planner.stop_reason(state, 60, 0.95) == ""  # added 40 %: go on
@@ -85,6 +85,40 @@ def test_the_patient_stop_waits_for_a_second_quiet_capture():
     assert planner.stop_reason(state, 70, 0.95) == ""  # a loud one resets the count
     assert planner.stop_reason(state, 96, 0.95) == ""
     assert "2 captures in a row" in planner.stop_reason(state, 97, 0.95)  # two quiet ones in a row: stop
+
+
+@pytest.mark.parametrize("last, disagrees", [(800.0, True), (700.0, True), (600.0, False)])
+def test_the_consensus_stop_asks_the_map_and_then_the_best_view(last, disagrees):
+    planner = PredNBVPlanner(IdentityCompleter())  # the default: stop='consensus', map_remaining 0.7
+    planner.reset(np.random.default_rng(0))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))  # 100 points after each capture
+    planner._frontiers = [1000.0, last]  # the last chosen view expected last / 1000 of the episode's most frontier
+    assert planner.stop_reason(state, 99, 0.95) == ""  # one quiet capture
+    second = planner.stop_reason(state, 99, 0.95)  # two in a row: the patient stop would end here
+    assert (second == "") == disagrees and planner._best_view == disagrees
+    if disagrees:  # the best view (tau = 1) was taken next; it expected all the frontier but adds 1 % too: stop
+        planner._best_view = False
+        planner._frontiers.append(1000.0)
+        assert "3 captures in a row" in planner.stop_reason(state, 99, 0.95)
+        assert planner.stop_reason(state, 50, 0.95) == "" and not planner._escalated  # a loud one: start again
+
+
+def test_the_best_view_is_taken_at_tau_one_once(scene, monkeypatch):
+    from prednbv.planning import prednbv_planner
+    from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
+    from prednbv.planning.oracle import OraclePlanner
+    from prednbv.sensors import DepthCamera
+
+    fractions, plan_winners = [], prednbv_planner.plan_winners
+    monkeypatch.setattr(prednbv_planner, "plan_winners",
+                        lambda *args: fractions.append(args[6]) or plan_winners(*args))
+    planner = OraclePlanner(scene.surface_samples(2000, seed=0))
+    config = EpisodeConfig(max_steps=3, seed=1, surface_samples=2000, map_resolution=0.08)
+    state = EpisodeRunner(scene, planner, DepthCamera(96, 72), config).reset()
+    planner._best_view = True
+    first, second = planner.select(state), planner.select(state)
+    assert fractions == [1.0, 0.6]
+    assert first.diagnostics["best_view"] and "best_view" not in second.diagnostics
 
 
 def test_min_move_drops_views_near_a_visited_position():
@@ -97,7 +131,8 @@ def test_min_move_drops_views_near_a_visited_position():
 
 
 def test_bad_robust_options_are_config_errors():
-    for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan"))):
+    for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan")),
+                   dict(map_remaining=-0.1)):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

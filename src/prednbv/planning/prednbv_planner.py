@@ -9,8 +9,10 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
 - **hybrid gain** (``frontier_gain``): each view's gain is trust × its predicted gain + (1 − trust) × the target
   frontier voxels of the occupancy map it sees (each normalised by its best), so a wrong prediction hands the
   decision to the map;
-- **a patient stop** (``stop='patient'``): the paper's ratio rule must hold on two captures in a row, the second
-  chosen with the map's frontiers in its gain, so both the prediction and the map found nothing left;
+- **a consensus stop** (``stop='consensus'``): the paper's ratio rule must hold on two captures in a row, and the
+  map must agree: while the last view still expected at least ``map_remaining`` of the most frontier any view of
+  the episode expected, the next view is the best one (τ = 1) rather than a near one, and only if its capture adds
+  little too does the episode stop;
 - **nearer views** (``tau=0.6``): the shortest path among the views keeping 60 % of the best hybrid gain;
 - **a minimum useful move** (``min_move``): views nearer than this fraction of the target's radius to a visited
   position re-see what was just seen and are not flown to.
@@ -36,7 +38,7 @@ from prednbv.sensors.camera import DepthCamera
 
 THRESHOLDS = ("paper", "release")
 COSTS = ("path", "straight")
-STOPS = ("paper", "patient", "map")
+STOPS = ("paper", "patient", "consensus", "map")
 RELEASE_FIELDS = ("gain", "threshold", "tau", "cost", "ring_heights", "revisit_radius", "unobserved_radius",
                   "hpr_radius", "hpr_exponent", "hpr_set", "visibility", "prediction_obstacles")
 """The settings the paper leaves open or the release changes: the paper's algorithm whatever they are."""
@@ -89,16 +91,22 @@ class PredNBVOptions:
     """Trust the prediction as far as captures confirm what it promised (paper: False, trust always 1)."""
     frontier_gain: bool = True
     """Add the map's target frontiers to each view's gain, weighted by 1 − trust (paper: False)."""
-    stop: str = "patient"
+    stop: str = "consensus"
     """'paper': the episode's ratio rule (a capture adds < 1 − stop_ratio of the points); 'patient': only once two
-    captures in a row add that little (the second chosen with the map's frontiers in its gain, so the prediction
-    and the map both found nothing left); 'map': the ratio rule, but only once no
+    captures in a row add that little (the second chosen with the map's frontiers in its gain); 'consensus' (the
+    default): 'patient', but while the map disagrees (the last view's frontier gain is at least ``map_remaining``
+    of the largest a chosen view had in the episode) the next view is the best one (τ = 1), and the episode stops
+    when its capture adds little too; 'map': the ratio rule, but only once no
     view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
     0.025 never stops; benchmarks/RESULTS.md)."""
     stop_frontiers: float = 0.05
     """With ``stop='map'``: go on while the best view sees frontier voxels next to the target whose area (count ×
     map voxel²) is at least this share of the target surface seen (points × point voxel²); the view budget stays
     the hard limit. 0.05 matches the paper's 5 % ratio rule."""
+    map_remaining: float = 0.7
+    """With ``stop='consensus'``: the map disagrees with a stop while the last chosen view's frontier gain is at
+    least this share of the largest frontier gain of the episode's chosen views (measured on paper20 and real-dev:
+    where the patient stop collapsed, 0.78 and 0.88; at the other stops 0.08-0.59; benchmarks/RESULTS.md)."""
     min_move: float = 0.0
     """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
@@ -123,7 +131,7 @@ class PredNBVOptions:
             raise ConfigError(f"PredNBVOptions.rotations must be a whole number >= 1, got {self.rotations!r}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
-        for name in ("stop_frontiers", "min_move"):
+        for name in ("stop_frontiers", "min_move", "map_remaining"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
         ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
@@ -165,12 +173,16 @@ class PredNBVPlanner(Planner):
         if options is not None and not isinstance(options, PredNBVOptions):
             raise ConfigError(f"options must be PredNBVOptions, got {type(options).__name__}")
         self.completer, self.options, self.name = completer, options or PredNBVOptions(), name
-        self._cache = (None, None)
-        self.trust, self._promise, self._quiet = 1.0, None, 0
+        self._forget()
 
     def reset(self, rng: np.random.Generator) -> None:
         super().reset(rng)
+        self._forget()
+
+    def _forget(self) -> None:
         self._cache, self.trust, self._promise, self._quiet = (None, None), 1.0, None, 0
+        self._frontiers: list[float] = []  # the frontier gain of each chosen view (with the map scored)
+        self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
 
     def predict(self, state: PlannerState) -> np.ndarray:
         """(P, 3) the completer's prediction for ``state`` (cached per step); PlanningError if degenerate."""
@@ -219,17 +231,22 @@ class PredNBVPlanner(Planner):
             else state.observed.points
         open_ = self._not_revisited(poses, state, prediction)
         costs = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) if o.cost == "straight" else None
+        best_view, self._best_view = self._best_view, False
         winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], gains, open_,
-                               o.threshold, o.fraction, state.plan_time, costs)
+                               o.threshold, 1.0 if best_view else o.fraction, state.plan_time, costs)
         timings.update(prediction=t1 - t0, scoring=t2 - t1, path_planning=time.perf_counter() - t2)
         decision = self.decide(poses, gains, winners, open_, costs, prediction, timings)
         if decision.index is not None:
             self._promise = (prediction[scores.counted[decision.index]], len(state.observed))
-        return decision._replace(diagnostics=self.diagnostics(decision.index, scores, frontier, len(prediction)))
+            if frontier is not None:
+                self._frontiers.append(float(frontier[decision.index]))
+        diagnostics = self.diagnostics(decision.index, scores, frontier, len(prediction))
+        return decision._replace(diagnostics=diagnostics | ({"best_view": True} if best_view else {}))
 
     def diagnostics(self, index, scores, frontier, predicted_points: int) -> dict:
         """Per-step figures: the trust, the chosen view's predicted gain (and as a share of the prediction, which
-        compares with the coverage the capture then adds) and its frontier gain."""
+        compares with the coverage the capture then adds) and its frontier gain; ``best_view`` marks a view taken
+        at τ = 1 because the map disagreed with a stop."""
         if index is None:
             return dict(trust=self.trust)
         gain = float(scores.gains[index])
@@ -258,21 +275,34 @@ class PredNBVPlanner(Planner):
         return planner.gains(state, poses, voxels, (weights > 1).astype(np.float64) if target_only else weights)
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
-        """The paper's ratio rule; with ``stop='patient'`` only once it held on two captures in a row; with
-        ``stop='map'`` only once no view sees target frontiers whose area
+        """The paper's ratio rule; with ``stop='patient'`` only once it held on two captures in a row, with
+        ``stop='consensus'`` besides only once the map agrees or the best view taken since it disagreed added
+        little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers whose area
         is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point voxel²)."""
         reason = super().stop_reason(state, before, ratio)
         self._quiet = self._quiet + 1 if reason else 0
+        self._escalated = self._escalated and self._quiet > 0
         if not reason or self.options.stop == "paper":
             return reason
-        if self.options.stop == "patient":
-            return f"{reason}, on {self._quiet} captures in a row" if self._quiet >= 2 else ""
+        if self.options.stop in ("patient", "consensus"):
+            if self._quiet < 2:
+                return ""
+            if self.options.stop == "consensus" and not self._escalated and self.map_disagrees():
+                self._best_view = self._escalated = True
+                return ""
+            return f"{reason}, on {self._quiet} captures in a row"
         best = float(self.frontier_gains(state, self.candidates(state), target_only=True).max(initial=0.0))
         area = best * state.occupancy.resolution ** 2
         enough = self.options.stop_frontiers * len(state.observed) * state.observed.voxel_size ** 2
         if area >= enough:
             return ""
         return f"{reason}, and no view sees enough target frontier ({area:.3g} < {enough:.3g} m²)"
+
+    def map_disagrees(self) -> bool:
+        """Whether the last chosen view's frontier gain is at least ``map_remaining`` of the episode's largest."""
+        if not self._frontiers or max(self._frontiers) <= 0:
+            return False
+        return self._frontiers[-1] >= self.options.map_remaining * max(self._frontiers)
 
     def _update_trust(self, state: PlannerState) -> None:
         """Trust <- average of itself and the share of the last view's promised points the capture confirmed."""
