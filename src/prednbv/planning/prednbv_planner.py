@@ -181,7 +181,7 @@ class PredNBVPlanner(Planner):
 
     def _forget(self) -> None:
         self._cache, self.trust, self._promise, self._quiet = (None, None), 1.0, None, 0
-        self._frontiers: list[float] = []  # the frontier gain of each chosen view (with the map scored)
+        self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
         self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
 
     def predict(self, state: PlannerState) -> np.ndarray:
@@ -238,8 +238,7 @@ class PredNBVPlanner(Planner):
         decision = self.decide(poses, gains, winners, open_, costs, prediction, timings)
         if decision.index is not None:
             self._promise = (prediction[scores.counted[decision.index]], len(state.observed))
-            if frontier is not None:
-                self._frontiers.append(float(frontier[decision.index]))
+            self._frontiers.append(None if frontier is None else float(frontier[decision.index]))
         diagnostics = self.diagnostics(decision.index, scores, frontier, len(prediction))
         return decision._replace(diagnostics=diagnostics | ({"best_view": True} if best_view else {}))
 
@@ -300,9 +299,10 @@ class PredNBVPlanner(Planner):
 
     def map_disagrees(self) -> bool:
         """Whether the last chosen view's frontier gain is at least ``map_remaining`` of the episode's largest."""
-        if not self._frontiers or max(self._frontiers) <= 0:
+        scored = [gain for gain in self._frontiers if gain is not None]
+        if not self._frontiers or self._frontiers[-1] is None or max(scored) <= 0:
             return False
-        return self._frontiers[-1] >= self.options.map_remaining * max(self._frontiers)
+        return self._frontiers[-1] >= self.options.map_remaining * max(scored)
 
     def _update_trust(self, state: PlannerState) -> None:
         """Trust <- average of itself and the share of the last view's promised points the capture confirmed."""
