@@ -203,40 +203,66 @@ def plan_winners(path_planner: PathPlanner, start: np.ndarray, goals: np.ndarray
     the cheapest path found. Each run keeps the seed it would have had if every blocked goal were planned in
     round order, so skipping runs never changes the others. ``fraction`` 1 keeps only the ties of the best gain.
     """
-    k = len(goals)
-    paths: list = [None] * k
-    planned, calls = np.zeros(k, dtype=bool), np.zeros(k, dtype=np.int64)  # calls: reserved RRT run, 0 = none due
-
-    def run(i: int) -> bool:
-        paths[i], calls[i] = path_planner.rrt_connect(start, goals[i], int(calls[i]), time_limit), 0
-        return paths[i] is not None
-
+    lazy = _LazyPaths(path_planner, start, goals, time_limit)
     while True:
-        found, pending = np.array([p is not None for p in paths], dtype=bool), calls > 0
-        settled = open_ & (found | ~planned) & ~pending
+        pending = lazy.pending
+        settled = open_ & (lazy.found | ~lazy.planned) & ~pending
         top = gains[settled].max() if settled.any() else -np.inf
         if (pending & (gains > top)).any():  # a blocked goal may be the best: its answer decides the eligible set
-            run(int(np.flatnonzero(pending)[np.argmax(gains[pending])]))
+            lazy.run(int(np.flatnonzero(pending)[np.argmax(gains[pending])]))
             continue
         possible = settled | pending
         keep = eligible(gains, possible, rule, fraction)
-        todo = keep & ~planned
+        todo = keep & ~lazy.planned
         if not todo.any():
             break
-        straight, blocked = path_planner.straight_paths(start, goals[todo])
+        lazy.plan(todo)
+    lazy.run_while_cheaper(keep, costs)
+    return Winners(lazy.paths, keep & lazy.found, float(gains[possible].max()) if possible.any() else None)
+
+
+class _LazyPaths:
+    """Paths to goals, planned when asked: straight segments at once, RRT-Connect runs reserved in round order and
+    run only when :func:`plan_winners` needs their answer (each with its reserved seed)."""
+
+    def __init__(self, path_planner: PathPlanner, start: np.ndarray, goals: np.ndarray, time_limit: float):
+        self.planner, self.start, self.goals, self.time_limit = path_planner, start, np.asarray(goals), time_limit
+        self.paths: list = [None] * len(goals)
+        self.planned = np.zeros(len(goals), dtype=bool)
+        self.calls = np.zeros(len(goals), dtype=np.int64)  # the reserved RRT run of a blocked goal; 0: none due
+
+    @property
+    def found(self) -> np.ndarray:
+        return np.array([p is not None for p in self.paths], dtype=bool)
+
+    @property
+    def pending(self) -> np.ndarray:
+        return self.calls > 0
+
+    def plan(self, todo: np.ndarray) -> None:
+        """Straight paths to the ``todo`` goals; RRT runs reserved for the blocked ones."""
+        straight, blocked = self.planner.straight_paths(self.start, self.goals[todo])
         for i, path in zip(np.flatnonzero(todo), straight, strict=True):
-            paths[i] = path
-        calls[np.flatnonzero(todo)[blocked]] = path_planner.reserve_rrt(int(blocked.sum()))
-        planned |= todo
-    best = float(gains[possible].max()) if possible.any() else None
-    # the eligible set is settled: the cheapest of it, running RRT only while a path's lower bound can beat it
-    fixed = costs is not None
-    bounds = np.asarray(costs, np.float64) if fixed else np.linalg.norm(np.asarray(goals) - start, axis=1)
-    cheapest = min(((bounds[i] if fixed else paths[i].length, i) for i in np.flatnonzero(keep & found)),
-                   default=(np.inf, k))
-    for i in sorted(np.flatnonzero(pending & keep).tolist(), key=lambda i: (bounds[i], i)):
-        if (bounds[i], i) > cheapest:
-            break
-        if run(i):
-            cheapest = min(cheapest, (bounds[i] if fixed else paths[i].length, i))
-    return Winners(paths, keep & np.array([p is not None for p in paths], dtype=bool), best)
+            self.paths[i] = path
+        self.calls[np.flatnonzero(todo)[blocked]] = self.planner.reserve_rrt(int(blocked.sum()))
+        self.planned |= todo
+
+    def run(self, i: int) -> Path | None:
+        self.paths[i] = self.planner.rrt_connect(self.start, self.goals[i], int(self.calls[i]), self.time_limit)
+        self.calls[i] = 0
+        return self.paths[i]
+
+    def run_while_cheaper(self, keep: np.ndarray, costs: np.ndarray | None) -> None:
+        """Run the pending ``keep`` goals in order of their lower bound (the straight-line distance, or the given
+        fixed ``costs``) while it beats the cheapest kept path found (ties: the lower index, as ``choose``)."""
+        bounds = np.linalg.norm(self.goals - self.start, axis=1) if costs is None else np.asarray(costs, np.float64)
+
+        def cost(i: int) -> tuple[float, int]:
+            return (self.paths[i].length if costs is None else bounds[i], i)
+
+        cheapest = min((cost(i) for i in np.flatnonzero(keep & self.found)), default=(np.inf, len(self.goals)))
+        for i in sorted(np.flatnonzero(keep & self.pending).tolist(), key=lambda i: (bounds[i], i)):
+            if (bounds[i], i) > cheapest:
+                break
+            if self.run(i) is not None:
+                cheapest = min(cheapest, cost(i))
