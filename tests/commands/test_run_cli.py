@@ -167,6 +167,7 @@ def test_demo_small(tmp_path, capsys):
     assert cli.main(["demo", "--out", str(out), "--size", "10", "--camera", "32x24", "--max-steps", "1"]) == 0
     printed = capsys.readouterr().out
     assert "| prednbv |" in printed and "| frontier |" in printed and str(out / "prednbv" / "report.html") in printed
+    assert "| prednbv-paper |" in printed and "Pred-NBV with the paper's settings saw" in printed
     assert (out / "frontier" / "result.json").is_file() and (out / "coverage_vs_distance.png").is_file()
 
 

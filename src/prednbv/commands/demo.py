@@ -1,6 +1,6 @@
-"""``prednbv demo`` (what ``make demo`` runs): the ``demo`` suite, Pred-NBV and the frontier baseline around an
-airplane parked beside a hangar and a control tower, as in the paper's Fig. 1; prints a short table and where the
-reports are."""
+"""``prednbv demo`` (what ``make demo`` runs): the ``demo`` suite, Pred-NBV, the frontier baseline and Pred-NBV with
+the paper's settings around an airplane parked beside a hangar and a control tower, as in the paper's Fig. 1; prints
+a short table and where the reports are."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from pathlib import Path
 
 from prednbv.experiments import DEFAULT_CAMERA, arguments
 
-HELP = "Pred-NBV vs the frontier baseline on a built-in airplane scene (hangar + tower); reports in --out"
+HELP = ("Pred-NBV vs the frontier baseline (and the paper's Pred-NBV) on a built-in airplane scene (hangar + tower); "
+        "reports in --out")
 
 
 def add_arguments(parser) -> None:
@@ -56,10 +57,12 @@ def run(args) -> int:
     summaries = tables.summarize(records)
     print()
     print(short_table(tables.planner_table(summaries)), end="")
-    rows = tables.table2(summaries)
-    if rows:
-        print(f"\nPred-NBV saw {rows[0].improvement:+.1f} % points compared with the frontier baseline "
-              f"({rows[0].ours:.0f} vs {rows[0].baseline:.0f}); completer: {records[0].completer}")
+    print()
+    for ours, name in (("prednbv", "Pred-NBV"), ("prednbv-paper", "Pred-NBV with the paper's settings")):
+        for row in tables.table2(summaries, ours=ours):
+            print(f"{name} saw {row.improvement:+.1f} % points compared with the frontier baseline "
+                  f"({row.ours:.0f} vs {row.baseline:.0f})")
+    print(f"completer: {records[0].completer}")
     print("\ninteractive reports (open in a browser):", *lines, f"comparison plot: {comparison}", sep="\n")
     return 0
 
