@@ -1,0 +1,61 @@
+"""Earlier stops simulated exactly on benchmark episodes: could a stop rule buy back distance without a collapse?
+
+A stop rule only truncates an episode (no decision depends on it before it fires), so "the default's stop, or
+RULE, whichever fires first" is exact on the default's recorded episodes. Per suite folder and rule: mean points
+seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's (mean of the per-object
+ratios). Rules: together the last 2 or 3 captures add less than a share of the points seen; the last 2 hops' new
+points per metre are below a share of the episode's.
+
+Run: .venv/bin/python benchmarks/sim_stop_rules.py runs/paper20_v7 runs/realdev_v7
+"""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from prednbv.planning.episode import EpisodeRecord
+
+
+def episodes(folder):
+    """(prednbv steps' points, coverage, distance arrays; frontier's final points, coverage, distance) per object."""
+    out = []
+    for directory in sorted(Path(folder, "episodes").iterdir()):
+        ours, frontier = (EpisodeRecord.load(directory / f"{p}-s0.json") for p in ("prednbv", "frontier"))
+        steps = np.array([(s.points_seen, s.coverage, s.distance) for s in ours.steps], dtype=np.float64)
+        out.append((directory.name, steps, (frontier.points_seen, frontier.coverage, frontier.distance)))
+    return out
+
+
+def truncated(suite, rule):
+    """Mean points ratio, (worst coverage ratio, object), mean distance ratio when ``rule`` may stop earlier."""
+    ratios = []
+    for name, steps, frontier in suite:
+        stop = next((t for t in range(2, len(steps)) if rule(steps[:t + 1, 0], steps[:t + 1, 2])), len(steps) - 1)
+        ratios.append((*(steps[stop] / frontier), name))
+    worst = min(ratios, key=lambda r: r[1])
+    return np.mean([r[0] for r in ratios]), (worst[1], worst[3]), np.mean([r[2] for r in ratios])
+
+
+RULES = {"the default's stop alone": lambda p, d: False}
+for share in (0.05, 0.08, 0.10):
+    RULES[f"last 2 captures add < {share:.0%}"] = lambda p, d, s=share: p[-1] - p[-3] < s * p[-1]
+    RULES[f"last 3 captures add < {1.5 * share:.1%}"] = lambda p, d, s=share: (
+        len(p) > 3 and p[-1] - p[-4] < 1.5 * s * p[-1])
+for share in (0.2, 0.4):
+    RULES[f"last 2 hops' points/m < {share} x the episode's"] = lambda p, d, s=share: (
+        (p[-1] - p[-3]) / max(d[-1] - d[-3], 1e-9) < s * (p[-1] - p[0]) / max(d[-1], 1e-9))
+
+
+def main(folders):
+    suites = {folder: episodes(folder) for folder in folders}
+    print("| rule | " + " | ".join(f"{Path(f).name}: points / worst coverage (object) / distance" for f in folders)
+          + " |")
+    print("|---|" + "---|" * len(folders))
+    for label, rule in RULES.items():
+        cells = [truncated(suite, rule) for suite in suites.values()]
+        print(f"| {label} | " + " | ".join(f"{p:.3f} / {w:.3f} ({n}) / {d:.3f}" for p, (w, n), d in cells) + " |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
