@@ -5,6 +5,7 @@ Protocol and metrics: :mod:`prednbv.training.real_partial`. Writes ``real_partia
 
     OMP_NUM_THREADS=1 nice -n 5 .venv/bin/python benchmarks/bench_real_partial.py               # shipped PoinTr-C
     .venv/bin/python benchmarks/bench_real_partial.py --checkpoint runs/pointr_c/ckpt-last.pth --out runs/rp
+    .venv/bin/python benchmarks/bench_real_partial.py --rotations 4 --min-agreement 1 --out runs/rp_agreed
 """
 
 import argparse
@@ -13,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+from prednbv.completion.base import RotationEnsemble
 from prednbv.completion.shipped import default_completer
 from prednbv.errors import PredNBVError
 from prednbv.training import real_partial as rp
@@ -27,6 +29,10 @@ def parse(argv=None) -> argparse.Namespace:
     parser.add_argument("--seed", type=int, default=0, help="root seed of the viewpoints and surface samples")
     parser.add_argument("--meshes", nargs="*", default=None, help="real-dev meshes (default: all 20)")
     parser.add_argument("--sensors", nargs="*", default=list(rp.SENSORS), choices=rp.SENSORS)
+    parser.add_argument("--rotations", type=int, default=1,
+                        help="test-time rotations about z (>= 2 with --min-agreement: keep agreed points only)")
+    parser.add_argument("--min-agreement", type=float, default=None,
+                        help="keep the predicted points at least this share of the other rotations agree on")
     parser.add_argument("--figure-meshes", nargs="*", default=None,
                         help="meshes in the figure (default: best, median and worst camera ΔF)")
     return parser.parse_args(argv)
@@ -37,7 +43,11 @@ def main(argv=None) -> int:
     start = time.perf_counter()
     try:
         choice = default_completer(args.checkpoint)
-        views = rp.evaluate_views(choice.completer, args.meshes, args.sensors, args.seed, progress=True)
+        completer, description = choice.completer, choice.description
+        if args.min_agreement is not None:
+            completer = RotationEnsemble(completer, args.rotations, min_agreement=args.min_agreement)
+            description += f", points >= {args.min_agreement:g} of {args.rotations - 1} turned predictions agree on"
+        views = rp.evaluate_views(completer, args.meshes, args.sensors, args.seed, progress=True)
     except PredNBVError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -47,7 +57,7 @@ def main(argv=None) -> int:
     seconds = time.perf_counter() - start
     command = "OMP_NUM_THREADS=1 nice -n 5 .venv/bin/python benchmarks/bench_real_partial.py " + shlex.join(
         sys.argv[1:] if argv is None else argv)
-    notes = [f"Completer: {choice.description}. Seed {args.seed}. {len(rows)} views in {seconds:.0f} s "
+    notes = [f"Completer: {description}. Seed {args.seed}. {len(rows)} views in {seconds:.0f} s "
              f"(rendering, completion and scoring on CPU).", "", f"    {command.strip()}"]
     (out / "real_partial.md").write_text(rp.markdown(rows, notes=notes))
     rp.write_csv(rows, out / "real_partial.csv")

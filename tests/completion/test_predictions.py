@@ -72,6 +72,7 @@ def test_rotated_predictions_are_deterministic_and_validate(cloud):
     ({"rotations": 0}, "rotations must be an integer >= 1"),
     ({"rotations": 2.5}, "rotations must be an integer >= 1"),
     ({"agreement_radius": 0.0}, "agreement_radius must be > 0"),
+    ({"min_agreement": 1.5}, "min_agreement must be in"),
 ])
 def test_bad_ensemble_options_are_config_errors(kwargs, message):
     with pytest.raises(ConfigError, match=message):
@@ -84,3 +85,11 @@ def test_ensemble_wraps_only_a_completer_and_keeps_complete(cloud):
     ensemble = RotationEnsemble(WorldFin())
     np.testing.assert_array_equal(ensemble.complete(cloud), WorldFin().complete(cloud))
     np.testing.assert_array_equal(ensemble.complete_batch([cloud])[0], WorldFin().complete(cloud))
+
+
+def test_min_agreement_keeps_the_points_the_turned_predictions_agree_on(cloud):
+    agreed = RotationEnsemble(WorldFin(), rotations=4, min_agreement=1.0)
+    np.testing.assert_array_equal(agreed.complete(cloud), WorldFin().complete(cloud)[:300])  # the fin disagrees
+    assert [c.shape for c in agreed.complete_batch([cloud, cloud[:200]])] == [(300, 3), (200, 3)]
+    every = RotationEnsemble(WorldFin(), rotations=4, min_agreement=0.0)
+    assert every.complete(cloud).shape == (320, 3)

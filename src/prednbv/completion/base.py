@@ -186,7 +186,9 @@ class IdentityCompleter(Completer):
 class RotationEnsemble(Completer):
     """Test-time rotations of any completer: :meth:`complete_many` turns the cloud about the world z axis.
 
-    :meth:`complete` and :meth:`complete_batch` are the wrapped completer's, unchanged.
+    :meth:`complete` and :meth:`complete_batch` are the wrapped completer's, unchanged, unless ``min_agreement``
+    is given: then they keep only the reference prediction's points that at least that share of the other
+    predictions agree on (fewer points, more of them on the surface: ``benchmarks/RESULTS.md``, real partial views).
 
     Parameters
     ----------
@@ -195,19 +197,31 @@ class RotationEnsemble(Completer):
         Number of evenly spaced turns about the z axis through the cloud's centroid (the first is no turn), >= 1.
     agreement_radius : float
         Agreement radius as a fraction of the first prediction's radius, > 0 (default 2 %).
+    min_agreement : float or None
+        In [0, 1]: :meth:`complete` returns the points of agreement >= this (None: every point).
     """
 
-    def __init__(self, completer: Completer, rotations: int = 4, agreement_radius: float = AGREEMENT_RADIUS):
+    def __init__(self, completer: Completer, rotations: int = 4, agreement_radius: float = AGREEMENT_RADIUS,
+                 min_agreement: float | None = None):
         if not isinstance(completer, Completer):
             raise ConfigError(f"RotationEnsemble wraps a Completer, got {type(completer).__name__}")
         check_ensemble(rotations, agreement_radius)
+        if min_agreement is not None and not (isinstance(min_agreement, numbers.Real) and 0 <= min_agreement <= 1):
+            raise ConfigError(f"min_agreement must be in [0, 1] (a share of the other predictions) or None, got "
+                              f"{min_agreement!r}")
         self.completer, self.rotations, self.agreement_radius = completer, rotations, agreement_radius
+        self.min_agreement = min_agreement
 
     def complete(self, points: np.ndarray) -> np.ndarray:
-        return self.completer.complete(points)
+        if self.min_agreement is None:
+            return self.completer.complete(points)
+        many = self.complete_many(points)
+        return many.cloud[many.agreement >= self.min_agreement]
 
     def complete_batch(self, clouds: Sequence[np.ndarray]) -> list[np.ndarray]:
-        return self.completer.complete_batch(clouds)
+        if self.min_agreement is None:
+            return self.completer.complete_batch(clouds)
+        return [self.complete(cloud) for cloud in clouds]
 
     def complete_many(self, points: np.ndarray) -> Predictions:
         """``rotations`` predictions turned back to the world frame, and agreement (:func:`rotated_predictions`)."""
