@@ -85,6 +85,9 @@ def test_the_patient_stop_waits_for_a_second_quiet_capture():
     assert planner.stop_reason(state, 70, 0.95) == ""  # a loud one resets the count
     assert planner.stop_reason(state, 96, 0.95) == ""
     assert "2 captures in a row" in planner.stop_reason(state, 97, 0.95)  # two quiet ones in a row: stop
+    three = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stop="patient", quiet_captures=3))
+    three.reset(np.random.default_rng(0))
+    assert [bool(three.stop_reason(state, 99, 0.95)) for _ in range(3)] == [False, False, True]
 
 
 @pytest.mark.parametrize("last, disagrees", [(800.0, True), (700.0, True), (600.0, False)])
@@ -132,7 +135,7 @@ def test_min_move_drops_views_near_a_visited_position():
 
 def test_bad_robust_options_are_config_errors():
     for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan")),
-                   dict(map_remaining=-0.1)):
+                   dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5)):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

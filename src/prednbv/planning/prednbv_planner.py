@@ -103,6 +103,8 @@ class PredNBVOptions:
     """With ``stop='map'``: go on while the best view sees frontier voxels next to the target whose area (count ×
     map voxel²) is at least this share of the target surface seen (points × point voxel²); the view budget stays
     the hard limit. 0.05 matches the paper's 5 % ratio rule."""
+    quiet_captures: int = 2
+    """With ``stop='patient'`` or ``'consensus'``: how many captures in a row must add little (2: the default)."""
     map_remaining: float = 0.7
     """With ``stop='consensus'``: the map disagrees with a stop while the last chosen view's frontier gain is at
     least this share of the largest frontier gain of the episode's chosen views (measured on paper20 and real-dev:
@@ -127,6 +129,8 @@ class PredNBVOptions:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be positive metres or None, got {value}")
+        if isinstance(self.quiet_captures, bool) or not isinstance(self.quiet_captures, int) or self.quiet_captures < 1:
+            raise ConfigError(f"PredNBVOptions.quiet_captures must be a whole number >= 1, got {self.quiet_captures!r}")
         if isinstance(self.rotations, bool) or not isinstance(self.rotations, int) or self.rotations < 1:
             raise ConfigError(f"PredNBVOptions.rotations must be a whole number >= 1, got {self.rotations!r}")
         if self.rotations > 1 and self.gain != "points":
@@ -274,7 +278,7 @@ class PredNBVPlanner(Planner):
         return planner.gains(state, poses, voxels, (weights > 1).astype(np.float64) if target_only else weights)
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
-        """The paper's ratio rule; with ``stop='patient'`` only once it held on two captures in a row, with
+        """The paper's ratio rule; with ``stop='patient'`` only once it held on ``quiet_captures`` in a row, with
         ``stop='consensus'`` besides only once the map agrees or the best view taken since it disagreed added
         little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers whose area
         is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point voxel²)."""
@@ -284,7 +288,7 @@ class PredNBVPlanner(Planner):
         if not reason or self.options.stop == "paper":
             return reason
         if self.options.stop in ("patient", "consensus"):
-            if self._quiet < 2:
+            if self._quiet < self.options.quiet_captures:
                 return ""
             if self.options.stop == "consensus" and not self._escalated and self.map_disagrees():
                 self._best_view = self._escalated = True
