@@ -9,7 +9,7 @@ frontier's, the worst per-object coverage / frontier's, mean distance / frontier
 tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
-     [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle]
+     [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
 """
 
 import argparse
@@ -36,12 +36,12 @@ VARIANTS = {
 }
 
 
-def experiments(suite_name, variants, objects, base="prednbv", names=None):
+def experiments(suite_name, variants, objects, base="prednbv", names=None, seeds=1):
     chosen = suite(suite_name)
-    runs = chosen.experiments(["frontier"])
+    runs = chosen.experiments(["frontier"], seeds)
     scenes = [s for s in dict.fromkeys(e.scene for e in runs) if not names or s.label in names][:objects]
     runs = [e for e in runs if e.scene in scenes]
-    template = chosen.experiments([base])
+    template = chosen.experiments([base], seeds)
     for name in variants:
         runs += [replace(e, planner=PlannerConfig(base, VARIANTS[name], label=name)) for e in template
                  if e.scene in scenes]
@@ -49,10 +49,10 @@ def experiments(suite_name, variants, objects, base="prednbv", names=None):
 
 
 def figures(records, variants):
-    by = {(r.planner, r.object_name): r for r in records}
-    names = list(dict.fromkeys(r.object_name for r in records))
+    by = {(r.planner, (r.object_name, r.experiment["episode"]["seed"])): r for r in records}
+    names = list(dict.fromkeys(name for _, name in by))
     print("| variant | points / frontier (mean) | worst coverage / frontier | distance / frontier (mean) | "
-          "collisions | objects |")
+          "collisions | episodes |")
     print("|---|---:|---:|---:|---:|---:|")
     for v in variants:
         pairs = [(by[(v, n)], by[("frontier", n)]) for n in names if (v, n) in by and ("frontier", n) in by]
@@ -74,8 +74,10 @@ def main():
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS))
     parser.add_argument("--base", default="prednbv", help="prednbv, or oracle for the perfect-prediction check")
     parser.add_argument("--names", nargs="+", help="only these objects of the suite")
+    parser.add_argument("--seeds", type=int, default=1, help="episodes per object (seeds 0 .. N-1)")
     args = parser.parse_args()
-    outcome = run_experiments(experiments(args.suite, args.variants, args.objects, args.base, args.names), args.out,
+    outcome = run_experiments(experiments(args.suite, args.variants, args.objects, args.base, args.names, args.seeds),
+                              args.out,
                               jobs=args.jobs, title=f"ablation on {args.suite}")
     for error in outcome.errors:
         print("failed:", error)
