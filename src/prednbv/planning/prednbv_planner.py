@@ -278,10 +278,11 @@ class PredNBVPlanner(Planner):
         return planner.gains(state, poses, voxels, (weights > 1).astype(np.float64) if target_only else weights)
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
-        """The paper's ratio rule; with ``stop='patient'`` only once it held on ``quiet_captures`` in a row, with
-        ``stop='consensus'`` besides only once the map agrees or the best view taken since it disagreed added
-        little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers whose area
-        is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point voxel²)."""
+        """The paper's ratio rule; with ``stop='patient'`` only once it held on ``quiet_captures`` captures in a
+        row, with ``stop='consensus'`` besides only once the map agrees or the best view taken since it disagreed
+        added little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers
+        whose area is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point
+        voxel²)."""
         reason = super().stop_reason(state, before, ratio)
         self._quiet = self._quiet + 1 if reason else 0
         self._escalated = self._escalated and self._quiet > 0
