@@ -3,10 +3,10 @@
 Variants (labels in the tables): ``paper`` (PredNBVOptions.paper(): the paper's algorithm), ``release`` (the
 authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain), ``+stop`` (the map's word on
 stopping), ``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three
-quiet captures), ``tau0.45``, ``rotations4`` (test-time rotations, predicted points weighted by agreement),
-``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Prints, per variant: mean points seen /
-frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the episodes and
-tables land in OUT (resumable).
+quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``, ``rotations4`` (test-time
+rotations, predicted points weighted by agreement), ``default`` (PredNBVOptions(), every mechanism), and the
+frontier baseline. Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's,
+mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
@@ -30,6 +30,7 @@ VARIANTS = {
     "stop2.5+tau0.6": (("stop_frontiers", 0.025), ("tau", 0.6)),
     "patient": (("stop", "patient"),),
     "patient3": (("stop", "patient"), ("quiet_captures", 3)),
+    "best_always": (("map_remaining", 0.0),),
     "tau0.45": (("tau", 0.45),),
     "rotations4": (("rotations", 4),),
     "default": (),
