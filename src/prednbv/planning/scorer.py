@@ -40,7 +40,7 @@ GAINS = ("points", "pixels")
 HPR_RADII = ("katz", "release")
 HPR_SETS = ("unobserved", "prediction")
 VISIBILITIES = ("hpr", "zbuffer")
-HULL_THREADS = min(4, len(os.sched_getaffinity(0)))
+HULL_THREADS = min(4, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 """Threads computing the candidates' hulls (a pool per call, so forked workers never inherit a dead one)."""
 
 
