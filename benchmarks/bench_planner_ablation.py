@@ -3,7 +3,7 @@
 Variants (labels in the tables): ``paper`` (PredNBVOptions.paper(): the paper's algorithm), ``release`` (the
 authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain), ``+stop`` (the map's word on
 stopping), ``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three
-quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``, ``rotations4`` (test-time
+quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``, ``tau0.8``, ``rotations4`` (test-time
 rotations, predicted points weighted by agreement), ``default`` (PredNBVOptions(), every mechanism), and the
 frontier baseline. Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's,
 mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
@@ -32,6 +32,7 @@ VARIANTS = {
     "patient3": (("stop", "patient"), ("quiet_captures", 3)),
     "best_always": (("map_remaining", 0.0),),
     "tau0.45": (("tau", 0.45),),
+    "tau0.8": (("tau", 0.8),),
     "rotations4": (("rotations", 4),),
     "default": (),
 }
