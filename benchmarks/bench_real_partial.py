@@ -16,7 +16,7 @@ from pathlib import Path
 
 from prednbv.completion.base import RotationEnsemble
 from prednbv.completion.shipped import default_completer
-from prednbv.errors import PredNBVError
+from prednbv.errors import ConfigError, PredNBVError
 from prednbv.training import real_partial as rp
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "docs" / "training_results"
@@ -42,6 +42,10 @@ def main(argv=None) -> int:
     args = parse(argv)
     start = time.perf_counter()
     try:
+        if (args.rotations >= 2) != (args.min_agreement is not None):
+            raise ConfigError("--rotations N (>= 2) and --min-agreement A go together: the agreed points of N "
+                              f"turned predictions; got --rotations {args.rotations}, --min-agreement "
+                              f"{args.min_agreement}")
         choice = default_completer(args.checkpoint)
         completer, description = choice.completer, choice.description
         if args.min_agreement is not None:
