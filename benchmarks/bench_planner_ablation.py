@@ -34,6 +34,11 @@ VARIANTS = {
     "tau0.45": (("tau", 0.45),),
     "tau0.8": (("tau", 0.8),),
     "rotations4": (("rotations", 4),),
+    "exact_hpr": (("hpr_points", None), ("frontier_hpr_points", None)),
+    "exact_map": (("frontier_hpr_points", None),),
+    "map_finish": (("map_view", True),),
+    "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
+    "finish0.95": (("map_view", True), ("map_remaining", 0.0), ("finish_ratio", 0.95)),
     "default": (),
 }
 

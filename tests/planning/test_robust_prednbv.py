@@ -124,6 +124,37 @@ def test_the_best_view_is_taken_at_tau_one_once(scene, monkeypatch):
     assert first.diagnostics["best_view"] and "best_view" not in second.diagnostics
 
 
+def test_the_frontier_finish_takes_over_when_the_map_disagrees_and_stops_on_its_own_ratio():
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_view=True, map_remaining=0.0))
+    planner.reset(np.random.default_rng(0))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))  # 100 points after each capture
+    planner._frontiers = [1000.0, 10.0]  # the map expects little, but with map_remaining 0 it always disagrees
+    assert planner.stop_reason(state, 99, 0.95) == "" and planner.stop_reason(state, 99, 0.95) == ""
+    assert planner._map_mode and not planner._best_view  # the frontier baseline finishes, no best hybrid view
+    assert planner.stop_reason(state, 85, 0.95) == ""  # 85 / 100 < finish_ratio 0.9: go on
+    assert planner.stop_reason(state, 92, 0.95).startswith("converged: points seen before/after = 92/100 >= 0.9")
+    gated = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_view=True))  # map_remaining 0.7
+    gated.reset(np.random.default_rng(0))
+    gated._frontiers = [1000.0, 10.0]
+    assert gated.stop_reason(state, 99, 0.95) == "" and "2 captures in a row" in gated.stop_reason(state, 99, 0.95)
+    assert not gated._map_mode
+
+
+def test_the_frontier_finish_flies_the_frontier_baselines_view(scene):
+    from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
+    from prednbv.planning.frontier import FrontierPlanner
+    from prednbv.planning.oracle import OraclePlanner
+    from prednbv.sensors import DepthCamera
+
+    planner = OraclePlanner(scene.surface_samples(2000, seed=0), PredNBVOptions(map_view=True))
+    config = EpisodeConfig(max_steps=3, seed=1, surface_samples=2000, map_resolution=0.08)
+    state = EpisodeRunner(scene, planner, DepthCamera(96, 72), config).reset()
+    planner._map_mode = True
+    ours, frontier = planner.select(state), FrontierPlanner().select(state)
+    np.testing.assert_array_equal(ours.pose, frontier.pose)
+    assert ours.diagnostics["map_view"] and planner._frontiers == [None]
+
+
 def test_min_move_drops_views_near_a_visited_position():
     planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(min_move=0.5))
     prediction = np.array([[-2, 0, 0], [2, 0, 0.0]])  # bounding radius 2: views within 1 m are dropped
@@ -135,7 +166,8 @@ def test_min_move_drops_views_near_a_visited_position():
 
 def test_bad_robust_options_are_config_errors():
     for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan")),
-                   dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5)):
+                   dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5),
+                   dict(finish_ratio=0.0), dict(finish_ratio=1.5)):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

@@ -13,6 +13,9 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   map must agree: while the last view still expected at least ``map_remaining`` of the most frontier any view of
   the episode expected, the next view is the best one (τ = 1) rather than a near one, and only if its capture adds
   little too does the episode stop;
+- **a frontier finish** (``map_view``, off by default): where the map disagrees with a stop, the frontier
+  baseline takes over until its own capture adds little; with ``map_remaining=0`` every episode ends so (no
+  coverage collapse measured on any seed, for about 30 % more flying; benchmarks/RESULTS.md);
 - **nearer views** (``tau=0.6``): the shortest path among the views keeping 60 % of the best hybrid gain;
 - **a minimum useful move** (``min_move``): views nearer than this fraction of the target's radius to a visited
   position re-see what was just seen and are not flown to.
@@ -78,6 +81,8 @@ class PredNBVOptions:
     """Points drawn per candidate hull (None: the whole prediction, exact HPR, the paper's operator). 3000 (the
     default) is 4x faster and closer to what a capture really adds (30 % error against exact HPR's 48 %, the best
     view as good; benchmarks/RESULTS.md, '## Planner speed'), though its gains differ from exact HPR's by 35 %."""
+    frontier_hpr_points: int | None = 3000
+    """Points drawn per hull when scoring the map's frontiers (None: every point, as the frontier baseline)."""
     hpr_set: str = "prediction"
     """'prediction': hidden-point removal on the whole prediction, so observed surfaces occlude too (default);
     'unobserved': on the unobserved predicted points only, a literal reading of the paper's sentence, under which
@@ -112,6 +117,14 @@ class PredNBVOptions:
     min_move: float = 0.0
     """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
+    map_view: bool = False
+    """With ``stop='consensus'``: once the map disagrees with a stop, the frontier baseline finishes the episode
+    (its views: rings around the observed cloud, the map's target frontiers by exact hidden-point removal) until a
+    capture adds less than 1 − ``finish_ratio`` of the points seen, instead of one best hybrid view. With
+    ``map_remaining=0`` the map always disagrees: every episode ends so (no collapse in the measurements, for more
+    flying; benchmarks/RESULTS.md)."""
+    finish_ratio: float = 0.9
+    """With ``map_view``: the frontier finish stops once a capture's points seen before / after are at least this."""
     rotations: int = 1
     """Test-time rotations of the completer's input about z (>= 2: :class:`~prednbv.completion.base.RotationEnsemble`);
     each predicted point then counts by its agreement, the share of the other predictions with a point near it
@@ -135,10 +148,13 @@ class PredNBVOptions:
             raise ConfigError(f"PredNBVOptions.rotations must be a whole number >= 1, got {self.rotations!r}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
+        if not 0 < self.finish_ratio <= 1:
+            raise ConfigError(f"PredNBVOptions.finish_ratio must be in (0, 1], got {self.finish_ratio}")
         for name in ("stop_frontiers", "min_move", "map_remaining"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
         ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
+        ViewScorer(hpr_points=self.frontier_hpr_points)
 
     @classmethod
     def paper(cls) -> PredNBVOptions:
@@ -187,6 +203,7 @@ class PredNBVPlanner(Planner):
         self._cache, self.trust, self._promise, self._quiet = (None, None), 1.0, None, 0
         self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
         self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
+        self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
     def predict(self, state: PlannerState) -> np.ndarray:
         """(P, 3) the completer's prediction for ``state`` (cached per step); PlanningError if degenerate."""
@@ -220,6 +237,8 @@ class PredNBVPlanner(Planner):
 
     def select(self, state: PlannerState) -> ViewDecision:
         o, timings = self.options, {}
+        if self._map_mode:
+            return self._map_view(state)
         t0 = time.perf_counter()
         prediction = self.predict(state)
         t1 = time.perf_counter()
@@ -246,6 +265,16 @@ class PredNBVPlanner(Planner):
         diagnostics = self.diagnostics(decision.index, scores, frontier, len(prediction))
         return decision._replace(diagnostics=diagnostics | ({"best_view": True} if best_view else {}))
 
+    def _map_view(self, state: PlannerState) -> ViewDecision:
+        """The frontier baseline's decision, taken when the map disagrees with a stop (``map_view``)."""
+        from prednbv.planning.frontier import FrontierPlanner
+
+        decision = FrontierPlanner().select(state)
+        if decision.index is not None:
+            self._frontiers.append(None)  # the baseline's exact gains do not compare with the hybrid's
+        return decision._replace(diagnostics=dict(trust=self.trust, frontier_gain=decision.gain, best_view=True,
+                                                  map_view=True))
+
     def diagnostics(self, index, scores, frontier, predicted_points: int) -> dict:
         """Per-step figures: the trust, the chosen view's predicted gain (and as a share of the prediction, which
         compares with the coverage the capture then adds) and its frontier gain; ``best_view`` marks a view taken
@@ -271,7 +300,7 @@ class PredNBVPlanner(Planner):
         ``target_only`` the number of frontier voxels next to the observed target it sees."""
         from prednbv.planning.frontier import FrontierPlanner
 
-        planner = FrontierPlanner(hpr_points=self.options.hpr_points)
+        planner = FrontierPlanner(hpr_points=self.options.frontier_hpr_points)
         voxels, weights = planner.frontiers(state)
         if len(voxels) == 0:
             return np.zeros(len(poses))
@@ -283,16 +312,17 @@ class PredNBVPlanner(Planner):
         added little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers
         whose area is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point
         voxel²)."""
-        reason = super().stop_reason(state, before, ratio)
+        reason = super().stop_reason(state, before, self.options.finish_ratio if self._map_mode else ratio)
         self._quiet = self._quiet + 1 if reason else 0
         self._escalated = self._escalated and self._quiet > 0
-        if not reason or self.options.stop == "paper":
+        if not reason or self.options.stop == "paper" or self._map_mode:
             return reason
         if self.options.stop in ("patient", "consensus"):
             if self._quiet < self.options.quiet_captures:
                 return ""
             if self.options.stop == "consensus" and not self._escalated and self.map_disagrees():
-                self._best_view = self._escalated = True
+                self._escalated = True
+                self._map_mode, self._best_view = self.options.map_view, not self.options.map_view
                 return ""
             return f"{reason}, on {self._quiet} captures in a row"
         best = float(self.frontier_gains(state, self.candidates(state), target_only=True).max(initial=0.0))
