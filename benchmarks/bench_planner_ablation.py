@@ -4,7 +4,9 @@ Variants (labels in the tables): ``paper`` (PredNBVOptions.paper(): the paper's 
 authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain), ``+stop`` (the map's word on
 stopping), ``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three
 quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``, ``tau0.8``, ``rotations4`` (test-time
-rotations, predicted points weighted by agreement), ``default`` (PredNBVOptions(), every mechanism), and the
+rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's frontier
+gains by exact hidden-point removal), ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the
+map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and the
 frontier baseline. Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's,
 mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
 
@@ -38,7 +40,6 @@ VARIANTS = {
     "exact_map": (("frontier_hpr_points", None),),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
-    "finish0.95": (("map_view", True), ("map_remaining", 0.0), ("finish_ratio", 0.95)),
     "default": (),
 }
 

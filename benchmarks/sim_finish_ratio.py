@@ -1,14 +1,15 @@
-"""The frontier finish's own stop, simulated exactly on recorded episodes: how much flying does a laxer finish save?
+"""The frontier finish's stop, simulated exactly on recorded episodes: how much flying would a laxer one save?
 
 With ``map_view`` the frontier baseline finishes an episode from the first time the map disagrees with a stop
-(the first step with ``map_view`` in its diagnostics) until a capture adds less than 1 − ``finish_ratio`` of the
-points seen. A laxer ratio only truncates that finish (no view depends on it), so it is exact on episodes recorded
-with a stricter one; so is a gate on the map's share at the first stop (``map_remaining`` > 0: below it the episode
-ends where the finish would have begun). Per folder: mean points seen / frontier's, the worst coverage / frontier's,
-episodes below 0.97x, distance / frontier's (mean of the per-episode ratios, and the ratio of the mean distances).
+(the first step with ``map_view`` in its diagnostics) until a capture adds less than 5 % of the points seen (the
+episode's ratio rule, 0.95). A laxer ratio only truncates that finish (no view depends on it), so it is exact on
+the recorded episodes; so is a gate on the map's share at the first stop (``map_remaining`` > 0: below it the
+episode ends where the finish would have begun). Per folder: mean points seen / frontier's, the worst coverage /
+frontier's, episodes below 0.97x, distance / frontier's (mean of the per-episode ratios; the ratio of the mean
+distances in brackets).
 
-Run: .venv/bin/python benchmarks/sim_finish_ratio.py LABEL FOLDER [FOLDER ...]
-     (LABEL: the variant's episodes, e.g. finish0.95 of bench_planner_ablation.py)
+Run: .venv/bin/python benchmarks/sim_finish_ratio.py map_finish_always FOLDER [FOLDER ...]
+     (the label of bench_planner_ablation.py's variant; its frontier episodes in the same folder)
 """
 
 import sys
@@ -19,7 +20,7 @@ import numpy as np
 from prednbv.planning.episode import EpisodeRecord
 
 RULES = [(0.0, ratio) for ratio in (0.95, 0.92, 0.9, 0.85, 0.8, 0.0)] + [(gate, 0.95) for gate in (0.3, 0.5)]
-"""(map_remaining, finish_ratio) pairs; finish_ratio 0: the finish takes one view and stops."""
+"""(map_remaining, finish ratio) pairs; ratio 0: the finish takes one view and stops."""
 
 
 def outcome(record: EpisodeRecord, gate: float, ratio: float):

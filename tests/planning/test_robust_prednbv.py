@@ -131,8 +131,8 @@ def test_the_frontier_finish_takes_over_when_the_map_disagrees_and_stops_on_its_
     planner._frontiers = [1000.0, 10.0]  # the map expects little, but with map_remaining 0 it always disagrees
     assert planner.stop_reason(state, 99, 0.95) == "" and planner.stop_reason(state, 99, 0.95) == ""
     assert planner._map_mode and not planner._best_view  # the frontier baseline finishes, no best hybrid view
-    assert planner.stop_reason(state, 85, 0.95) == ""  # 85 / 100 < finish_ratio 0.9: go on
-    assert planner.stop_reason(state, 92, 0.95).startswith("converged: points seen before/after = 92/100 >= 0.9")
+    assert planner.stop_reason(state, 94, 0.95) == ""  # the frontier's own rule: 94 / 100 < 0.95, go on
+    assert planner.stop_reason(state, 96, 0.95).startswith("converged: points seen before/after = 96/100 >= 0.95")
     gated = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_view=True))  # map_remaining 0.7
     gated.reset(np.random.default_rng(0))
     gated._frontiers = [1000.0, 10.0]
@@ -166,8 +166,7 @@ def test_min_move_drops_views_near_a_visited_position():
 
 def test_bad_robust_options_are_config_errors():
     for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan")),
-                   dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5),
-                   dict(finish_ratio=0.0), dict(finish_ratio=1.5)):
+                   dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5)):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

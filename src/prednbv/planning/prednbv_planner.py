@@ -14,8 +14,8 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   the episode expected, the next view is the best one (τ = 1) rather than a near one, and only if its capture adds
   little too does the episode stop;
 - **a frontier finish** (``map_view``, off by default): where the map disagrees with a stop, the frontier
-  baseline takes over until its own capture adds little; with ``map_remaining=0`` every episode ends so (no
-  coverage collapse measured on any seed, for about 30 % more flying; benchmarks/RESULTS.md);
+  baseline takes over until its own capture adds little; with ``map_remaining=0`` every episode ends so (on 100
+  episodes 1 coverage collapse instead of 8, for about 30 % more flying; benchmarks/RESULTS.md);
 - **nearer views** (``tau=0.6``): the shortest path among the views keeping 60 % of the best hybrid gain;
 - **a minimum useful move** (``min_move``): views nearer than this fraction of the target's radius to a visited
   position re-see what was just seen and are not flown to.
@@ -119,12 +119,9 @@ class PredNBVOptions:
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
     map_view: bool = False
     """With ``stop='consensus'``: once the map disagrees with a stop, the frontier baseline finishes the episode
-    (its views: rings around the observed cloud, the map's target frontiers by exact hidden-point removal) until a
-    capture adds less than 1 − ``finish_ratio`` of the points seen, instead of one best hybrid view. With
-    ``map_remaining=0`` the map always disagrees: every episode ends so (no collapse in the measurements, for more
-    flying; benchmarks/RESULTS.md)."""
-    finish_ratio: float = 0.9
-    """With ``map_view``: the frontier finish stops once a capture's points seen before / after are at least this."""
+    (its views: rings around the observed cloud, the map's target frontiers by exact hidden-point removal; its stop:
+    the episode's ratio rule on one capture) instead of one best hybrid view. With ``map_remaining=0`` the map
+    always disagrees and every episode ends so (benchmarks/RESULTS.md: fewer coverage collapses, more flying)."""
     rotations: int = 1
     """Test-time rotations of the completer's input about z (>= 2: :class:`~prednbv.completion.base.RotationEnsemble`);
     each predicted point then counts by its agreement, the share of the other predictions with a point near it
@@ -148,8 +145,6 @@ class PredNBVOptions:
             raise ConfigError(f"PredNBVOptions.rotations must be a whole number >= 1, got {self.rotations!r}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
-        if not 0 < self.finish_ratio <= 1:
-            raise ConfigError(f"PredNBVOptions.finish_ratio must be in (0, 1], got {self.finish_ratio}")
         for name in ("stop_frontiers", "min_move", "map_remaining"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
@@ -312,7 +307,7 @@ class PredNBVPlanner(Planner):
         added little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers
         whose area is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point
         voxel²)."""
-        reason = super().stop_reason(state, before, self.options.finish_ratio if self._map_mode else ratio)
+        reason = super().stop_reason(state, before, ratio)
         self._quiet = self._quiet + 1 if reason else 0
         self._escalated = self._escalated and self._quiet > 0
         if not reason or self.options.stop == "paper" or self._map_mode:
