@@ -143,6 +143,10 @@ class PredNBVOptions:
             raise ConfigError(f"PredNBVOptions.quiet_captures must be a whole number >= 1, got {self.quiet_captures!r}")
         if isinstance(self.rotations, bool) or not isinstance(self.rotations, int) or self.rotations < 1:
             raise ConfigError(f"PredNBVOptions.rotations must be a whole number >= 1, got {self.rotations!r}")
+        if self.map_view and (self.stop != "consensus" or not self.frontier_gain):
+            raise ConfigError("PredNBVOptions.map_view finishes where the map disagrees with the consensus stop: "
+                              f"needs stop='consensus' and frontier_gain=True, got stop={self.stop!r}, "
+                              f"frontier_gain={self.frontier_gain}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
         for name in ("stop_frontiers", "min_move", "map_remaining"):
