@@ -36,6 +36,7 @@ from prednbv.completion.base import Completer, IdentityCompleter, RotationEnsemb
 from prednbv.errors import ConfigError
 from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
+from prednbv.planning.frontier import FrontierPlanner
 from prednbv.planning.scorer import GAINS, HPR_RADII, HPR_SETS, VISIBILITIES, ViewScorer
 from prednbv.sensors.camera import DepthCamera
 
@@ -139,10 +140,10 @@ class PredNBVOptions:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be positive metres or None, got {value}")
-        if isinstance(self.quiet_captures, bool) or not isinstance(self.quiet_captures, int) or self.quiet_captures < 1:
-            raise ConfigError(f"PredNBVOptions.quiet_captures must be a whole number >= 1, got {self.quiet_captures!r}")
-        if isinstance(self.rotations, bool) or not isinstance(self.rotations, int) or self.rotations < 1:
-            raise ConfigError(f"PredNBVOptions.rotations must be a whole number >= 1, got {self.rotations!r}")
+        for name in ("quiet_captures", "rotations"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(f"PredNBVOptions.{name} must be a whole number >= 1, got {value!r}")
         if self.map_view and (self.stop != "consensus" or not self.frontier_gain):
             raise ConfigError("PredNBVOptions.map_view finishes where the map disagrees with the consensus stop: "
                               f"needs stop='consensus' and frontier_gain=True, got stop={self.stop!r}, "
@@ -266,8 +267,6 @@ class PredNBVPlanner(Planner):
 
     def _map_view(self, state: PlannerState) -> ViewDecision:
         """The frontier baseline's decision, taken when the map disagrees with a stop (``map_view``)."""
-        from prednbv.planning.frontier import FrontierPlanner
-
         decision = FrontierPlanner().select(state)
         if decision.index is not None:
             self._frontiers.append(None)  # the baseline's exact gains do not compare with the hybrid's
@@ -297,8 +296,6 @@ class PredNBVPlanner(Planner):
     def frontier_gains(self, state: PlannerState, poses: np.ndarray, target_only: bool = False) -> np.ndarray:
         """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain), or with
         ``target_only`` the number of frontier voxels next to the observed target it sees."""
-        from prednbv.planning.frontier import FrontierPlanner
-
         planner = FrontierPlanner(hpr_points=self.options.frontier_hpr_points)
         voxels, weights = planner.frontiers(state)
         if len(voxels) == 0:
