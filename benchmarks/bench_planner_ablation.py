@@ -5,8 +5,9 @@ authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain)
 stopping), ``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three
 quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``, ``tau0.8``, ``rotations4`` (test-time
 rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's frontier
-gains by exact hidden-point removal), ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the
-map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and the
+gains by exact hidden-point removal), ``rays_map`` (the map's frontier gains by lines of sight through its occupied
+voxels), ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop /
+every episode), ``default`` (PredNBVOptions(), every mechanism), and the
 frontier baseline. Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's,
 mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
 
@@ -38,6 +39,7 @@ VARIANTS = {
     "rotations4": (("rotations", 4),),
     "exact_hpr": (("hpr_points", None), ("frontier_hpr_points", None)),
     "exact_map": (("frontier_hpr_points", None),),
+    "rays_map": (("frontier_visibility", "rays"),),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

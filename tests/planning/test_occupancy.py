@@ -29,3 +29,47 @@ def test_frontier_is_free_next_to_unknown():
     m.insert(_frame())
     frontier = m.frontier_voxels(np.array([[-2.0, -2, -2], [2, 2, 2]]))
     assert len(frontier) > 0 and m.is_free(frontier).all()
+
+
+def _wall_map():
+    """1 m voxels; an occupied wall filling x in [5, 6), y and z in [-2, 3), seen from the origin."""
+    m = OccupancyMap(1.0)
+    y, z = np.meshgrid(np.arange(-2, 3) + 0.1, np.arange(-2, 3) + 0.1)
+    m.insert_hits(np.stack([np.full(y.size, 5.5), y.ravel(), z.ravel()], axis=1), np.zeros(3))
+    return m
+
+
+def test_line_of_sight_is_blocked_by_occupied_voxels_only():
+    m = _wall_map()
+    start = np.full(3, 0.5)
+    ends = np.array([[10.5, 0.5, 0.5],   # behind the wall
+                     [4.5, 0.5, 0.5],    # in front of it
+                     [5.2, 0.5, 0.5],    # 0.2 m into the wall's voxel: within half a voxel of the end
+                     [6.5, 0.5, 0.5],    # past the wall's voxel
+                     [10.5, 10.5, 0.5],  # beside the wall
+                     [-8.5, 0.5, 0.5]])  # the other way, through unknown space
+    assert m.line_of_sight(np.tile(start, (len(ends), 1)), ends).tolist() == [False, True, True, False, True, True]
+    assert m.line_of_sight(start[None], ends[:1], tolerance=6.0).tolist() == [True]
+
+
+def test_line_of_sight_sees_everything_in_an_empty_map_and_follows_updates():
+    m = OccupancyMap(1.0)
+    start, end = np.full((1, 3), 0.5), np.array([[10.5, 0.5, 0.5]])
+    assert m.line_of_sight(start, end).tolist() == [True]
+    m.insert_hits(np.array([[5.5, 0.5, 0.5]]), np.zeros(3))  # a new occupied voxel on the segment
+    assert m.line_of_sight(start, end).tolist() == [False]
+
+
+def test_frontier_gains_by_line_of_sight_count_the_weights_in_view():
+    from types import SimpleNamespace
+
+    from prednbv.planning.frontier import FrontierPlanner
+
+    m = _wall_map()
+    frontier = np.array([[4.5, 0.5, 0.5], [4.5, 1.5, 0.5], [7.5, 0.5, 0.5], [-4.5, 0.5, 0.5]])
+    weights = np.array([10.0, 1.0, 10.0, 1.0])
+    poses = np.stack([look_at([0.5, 0.5, 0.5], [5.5, 0.5, 0.5]),  # sees the two in front; the wall hides one
+                      look_at([12.5, 0.5, 0.5], [5.5, 0.5, 0.5])])  # from behind: only the one behind the wall
+    state = SimpleNamespace(sensor=DepthCamera(64, 48, fov_deg=60), occupancy=m)
+    gains = FrontierPlanner(visibility="rays").gains(state, poses, frontier, weights)
+    assert gains.tolist() == [11.0, 10.0]

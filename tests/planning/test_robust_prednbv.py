@@ -167,7 +167,8 @@ def test_min_move_drops_views_near_a_visited_position():
 def test_bad_robust_options_are_config_errors():
     for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan")),
                    dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5),
-                   dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False)):
+                   dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
+                   dict(frontier_visibility="zbuffer")):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

@@ -5,6 +5,11 @@ frontiers next to observed target voxels (the segmentation) weigh ``target_weigh
 same three rings, about the observed cloud, each camera aimed at the observed centre; a view's gain is the weighted
 number of frontier voxels it sees (inside the image, not hidden behind observed points), and the reachable view
 with the highest gain is taken (ties: the shorter path). The episode's stop rule is the same as Pred-NBV's.
+
+"Not hidden" is hidden-point removal over the observed cloud and the frontier voxels (the paper's operator,
+``visibility='hpr'``), or a line of sight in the map (``visibility='rays'``: the segment from the view to the
+voxel crosses no occupied voxel), which predicts what a capture adds better and is several times faster
+(benchmarks/RESULTS.md); Pred-NBV's hybrid gain scores the map's frontiers so by default.
 """
 
 from __future__ import annotations
@@ -20,6 +25,8 @@ from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates
 from prednbv.planning.scorer import ViewScorer, to_camera
 from prednbv.sensors.camera import DepthCamera
 
+VISIBILITIES = ("hpr", "rays")
+
 
 class FrontierPlanner(Planner):
     """Frontier-based NBV weighted toward the target.
@@ -28,19 +35,24 @@ class FrontierPlanner(Planner):
         (others weigh 1).
     margin : the frontier search box is the observed cloud's box grown by ``margin`` × its largest extent.
     near_target : in map voxels.
+    hpr_points : points drawn per hull with ``visibility='hpr'`` (None: all, exact).
+    visibility : 'hpr' (the paper's: hidden-point removal over observed and frontier points) or 'rays' (a line
+        of sight through the map's occupied voxels).
     """
 
     name = "frontier"
 
     def __init__(self, target_weight: float = 10.0, margin: float = 0.25, near_target: float = 2.0,
-                 ring_heights: str = "paper", hpr_points: int | None = None):
+                 ring_heights: str = "paper", hpr_points: int | None = None, visibility: str = "hpr"):
         if not (target_weight >= 1 and margin >= 0 and near_target > 0):
             raise ConfigError(f"need target_weight >= 1, margin >= 0, near_target > 0; got {target_weight}, "
                               f"{margin}, {near_target}")
         if ring_heights not in RING_HEIGHTS:
             raise ConfigError(f"ring_heights must be one of {RING_HEIGHTS}, got {ring_heights!r}")
+        if visibility not in VISIBILITIES:
+            raise ConfigError(f"visibility must be one of {VISIBILITIES}, got {visibility!r}")
         self.target_weight, self.margin, self.near_target = target_weight, margin, near_target
-        self.ring_heights, self.hpr_points = ring_heights, hpr_points
+        self.ring_heights, self.hpr_points, self.visibility = ring_heights, hpr_points, visibility
 
     def candidates(self, state: PlannerState) -> np.ndarray:
         return ring_candidates(state.observed.points, self.ring_heights, bounds=state.bounds).poses
@@ -59,8 +71,13 @@ class FrontierPlanner(Planner):
         return frontier, np.where(near, self.target_weight, 1.0)
 
     def gains(self, state: PlannerState, poses: np.ndarray, frontier: np.ndarray, weights: np.ndarray):
-        """(K,) weighted frontier voxels seen by each candidate (hidden-point removal over observed + frontier)."""
+        """(K,) weighted frontier voxels seen by each candidate (inside the image and not hidden, see
+        ``visibility``)."""
         camera = state.sensor if isinstance(state.sensor, DepthCamera) else DepthCamera(480, 480, 90.0)
+        if self.visibility == "rays":
+            k, f = np.nonzero(camera.in_image(to_camera(frontier, poses)))
+            seen = state.occupancy.line_of_sight(poses[k, :3, 3], frontier[f])
+            return np.bincount(k, weights=weights[f] * seen, minlength=len(poses))
         scorer = ViewScorer(camera, hpr_points=self.hpr_points)
         cloud = np.concatenate([state.observed.points, frontier])
         cam = to_camera(cloud, poses)

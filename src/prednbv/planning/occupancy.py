@@ -2,13 +2,15 @@
 
 Each capture is inserted with its sensor origin: voxels along every ray become free, voxels at hits occupied.
 Rays that hit nothing free space up to ``max_free_range`` (the whole sensor range is far more than planning
-needs and costs ~1 µs per voxel stepped). Queries are vectorised over (N, 3) world-frame points.
+needs and costs ~1 µs per voxel stepped). Queries are vectorised over (N, 3) world-frame points; lines of sight
+are cast with Open3D against the occupied voxels as cubes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import octomap
+import open3d as o3d
 
 from prednbv.errors import ConfigError
 from prednbv.io import validate_points
@@ -16,6 +18,9 @@ from prednbv.observation import pack_voxel_keys, voxel_keys
 
 UNKNOWN, FREE, OCCUPIED = -1, 0, 1
 _NEIGHBOURS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
+_CUBE_CORNERS = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=np.float64) - 0.5
+_CUBE_TRIANGLES = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+                            [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
 
 
 class OccupancyMap:
@@ -36,7 +41,7 @@ class OccupancyMap:
         self.tree = octomap.OcTree(self.resolution)
         self._hit_keys = np.zeros(0, dtype=np.int64)
         self._hit_centers = np.zeros((0, 3))
-        self._occupied = None
+        self._occupied = self._caster = None
 
     def insert(self, frame) -> None:
         """Insert one :class:`prednbv.sensors.Frame`: its hits (all labels) and its missed rays."""
@@ -60,7 +65,7 @@ class OccupancyMap:
         self._hit_keys = np.concatenate([self._hit_keys, keys[new]])
         centers = (voxel_keys(points[first[new]], self.resolution) + 0.5) * self.resolution
         self._hit_centers = np.concatenate([self._hit_centers, centers])
-        self._occupied = None
+        self._occupied = self._caster = None
 
     def insert_misses(self, endpoints: np.ndarray, origin: np.ndarray, lazy: bool = False) -> None:
         """Rays from ``origin`` towards (M, 3) max-range endpoints that hit nothing: free space only.
@@ -81,7 +86,7 @@ class OccupancyMap:
         unit = delta / length[:, None]
         _, first = np.unique(pack_voxel_keys(voxel_keys(origin + reach * unit, self.resolution)), return_index=True)
         self.tree.insertPointCloud(origin + 2 * reach * unit[first], origin, maxrange=reach, lazy_eval=lazy)
-        self._occupied = None
+        self._occupied = self._caster = None
 
     def labels(self, points: np.ndarray) -> np.ndarray:
         """(N,) int: -1 unknown, 0 free, 1 occupied for (N, 3) world-frame points."""
@@ -110,6 +115,33 @@ class OccupancyMap:
         if self._occupied is None:
             self._occupied = self._hit_centers[self.is_occupied(self._hit_centers)]
         return self._occupied
+
+    def line_of_sight(self, starts: np.ndarray, ends: np.ndarray, tolerance: float = 0.5) -> np.ndarray:
+        """(R,) bool: the segment from each of (R, 3) ``starts`` to (R, 3) ``ends`` crosses no occupied voxel,
+        except within ``tolerance`` voxels of its end (an end beside a surface is still in sight).
+
+        Unknown voxels do not block: what lies there is not known. Segments are cast all at once with Open3D
+        against the occupied voxels as cubes (built once per map update).
+        """
+        starts = np.asarray(starts, np.float64).reshape(-1, 3)
+        delta = np.asarray(ends, np.float64).reshape(-1, 3) - starts
+        length = np.linalg.norm(delta, axis=1)
+        if len(starts) == 0 or len(self.occupied_centers()) == 0:
+            return np.ones(len(starts), dtype=bool)
+        rays = np.concatenate([starts, delta / np.maximum(length, 1e-12)[:, None]], axis=1)
+        hit = self._occupied_caster().cast_rays(o3d.core.Tensor(rays.astype(np.float32)))["t_hit"].numpy()
+        return hit >= length - tolerance * self.resolution
+
+    def _occupied_caster(self):
+        """Open3D ``RaycastingScene`` of the occupied voxels as cubes (12 triangles each)."""
+        if self._caster is None:
+            centers = self.occupied_centers()
+            corners = (centers[:, None, :] + self.resolution * _CUBE_CORNERS).reshape(-1, 3)
+            triangles = (8 * np.arange(len(centers))[:, None, None] + _CUBE_TRIANGLES).reshape(-1, 3)
+            self._caster = o3d.t.geometry.RaycastingScene()
+            self._caster.add_triangles(o3d.core.Tensor(corners.astype(np.float32)),
+                                       o3d.core.Tensor(triangles.astype(np.uint32)))
+        return self._caster
 
     def frontier_voxels(self, bounds: np.ndarray) -> np.ndarray:
         """(F, 3) centres of free voxels with at least one unknown 6-neighbour, inside ``bounds`` (2, 3).

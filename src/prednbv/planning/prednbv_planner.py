@@ -36,6 +36,7 @@ from prednbv.completion.base import Completer, IdentityCompleter, RotationEnsemb
 from prednbv.errors import ConfigError
 from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
+from prednbv.planning.frontier import VISIBILITIES as FRONTIER_VISIBILITIES
 from prednbv.planning.frontier import FrontierPlanner
 from prednbv.planning.scorer import GAINS, HPR_RADII, HPR_SETS, VISIBILITIES, ViewScorer
 from prednbv.sensors.camera import DepthCamera
@@ -82,8 +83,11 @@ class PredNBVOptions:
     """Points drawn per candidate hull (None: the whole prediction, exact HPR, the paper's operator). 3000 (the
     default) is 4x faster and closer to what a capture really adds (30 % error against exact HPR's 48 %, the best
     view as good; benchmarks/RESULTS.md, '## Planner speed'), though its gains differ from exact HPR's by 35 %."""
+    frontier_visibility: str = "hpr"
+    """How the map's frontiers are found visible from a view: 'hpr' (hidden-point removal over the observed cloud
+    and the frontier voxels, as the frontier baseline) or 'rays' (a line of sight through the occupied voxels)."""
     frontier_hpr_points: int | None = 3000
-    """Points drawn per hull when scoring the map's frontiers (None: every point, as the frontier baseline)."""
+    """With ``frontier_visibility='hpr'``: points drawn per hull (None: every point, as the frontier baseline)."""
     hpr_set: str = "prediction"
     """'prediction': hidden-point removal on the whole prediction, so observed surfaces occlude too (default);
     'unobserved': on the unobserved predicted points only, a literal reading of the paper's sentence, under which
@@ -131,7 +135,8 @@ class PredNBVOptions:
     def __post_init__(self):
         for name, allowed in (("gain", GAINS), ("threshold", THRESHOLDS), ("cost", COSTS),
                               ("ring_heights", RING_HEIGHTS), ("hpr_radius", HPR_RADII),
-                              ("hpr_set", HPR_SETS), ("visibility", VISIBILITIES), ("stop", STOPS)):
+                              ("hpr_set", HPR_SETS), ("visibility", VISIBILITIES), ("stop", STOPS),
+                              ("frontier_visibility", FRONTIER_VISIBILITIES)):
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"PredNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.tau is not None and not 0 < self.tau <= 1:
@@ -296,7 +301,8 @@ class PredNBVPlanner(Planner):
     def frontier_gains(self, state: PlannerState, poses: np.ndarray, target_only: bool = False) -> np.ndarray:
         """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain), or with
         ``target_only`` the number of frontier voxels next to the observed target it sees."""
-        planner = FrontierPlanner(hpr_points=self.options.frontier_hpr_points)
+        planner = FrontierPlanner(hpr_points=self.options.frontier_hpr_points,
+                                  visibility=self.options.frontier_visibility)
         voxels, weights = planner.frontiers(state)
         if len(voxels) == 0:
             return np.zeros(len(poses))
