@@ -44,6 +44,8 @@ def main():
     settings = (("paper preset (exact HPR)", PredNBVOptions.paper()),
                 ("default (robust: hybrid gain, HPR on 3000 points)", PredNBVOptions()),
                 ("default, the map's frontiers by exact HPR (option)", PredNBVOptions(frontier_hpr_points=None)),
+                ("default, the map's frontiers by lines of sight (option)",
+                 PredNBVOptions(frontier_visibility="rays")),
                 ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer")))
     threads, decisions = scorer.HULL_THREADS, {}
     for name, options in settings:

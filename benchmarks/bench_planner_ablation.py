@@ -5,11 +5,12 @@ authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain)
 stopping), ``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three
 quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``, ``tau0.8``, ``rotations4`` (test-time
 rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's frontier
-gains by exact hidden-point removal), ``rays_map`` (the map's frontier gains by lines of sight through its occupied
-voxels), ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop /
-every episode), ``default`` (PredNBVOptions(), every mechanism), and the
-frontier baseline. Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's,
-mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
+gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the map's frontier gains by HPR on 3000 points,
+the default before the fourth sitting / by lines of sight through its occupied voxels, the default since),
+``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop / every
+episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Prints, per variant: mean
+points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the
+episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
@@ -37,9 +38,11 @@ VARIANTS = {
     "tau0.45": (("tau", 0.45),),
     "tau0.8": (("tau", 0.8),),
     "rotations4": (("rotations", 4),),
-    "exact_hpr": (("hpr_points", None), ("frontier_hpr_points", None)),
-    "exact_map": (("frontier_hpr_points", None),),
+    "exact_hpr": (("hpr_points", None), ("frontier_visibility", "hpr"), ("frontier_hpr_points", None)),
+    "exact_map": (("frontier_visibility", "hpr"), ("frontier_hpr_points", None)),
+    "hpr_map": (("frontier_visibility", "hpr"),),
     "rays_map": (("frontier_visibility", "rays"),),
+    "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45)),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

@@ -6,10 +6,12 @@ seen / frontier's, the worst per-object coverage / frontier's, mean distance / f
 ratios). Rules: together the last 2 or 3 captures add less than a share of the points seen; the last 2 hops' new
 points per metre are below a share of the episode's.
 
-Run: .venv/bin/python benchmarks/sim_stop_rules.py runs/paper20_v7 runs/realdev_v7
+Every seed a folder holds counts, each paired with frontier's episode of the same seed.
+
+Run: .venv/bin/python benchmarks/sim_stop_rules.py runs/paper20_v7 runs/realdev_v7 [--planner LABEL]
 """
 
-import sys
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -17,13 +19,16 @@ import numpy as np
 from prednbv.planning.episode import EpisodeRecord
 
 
-def episodes(folder):
-    """(prednbv steps' points, coverage, distance arrays; frontier's final points, coverage, distance) per object."""
+def episodes(folder, planner="prednbv"):
+    """(planner's steps' points, coverage, distance arrays; frontier's final points, coverage, distance) per
+    object and seed."""
     out = []
-    for directory in sorted(Path(folder, "episodes").iterdir()):
-        ours, frontier = (EpisodeRecord.load(directory / f"{p}-s0.json") for p in ("prednbv", "frontier"))
+    for path in sorted(Path(folder, "episodes").glob(f"*/{planner}-s*.json")):
+        ours = EpisodeRecord.load(path)
+        frontier = EpisodeRecord.load(path.with_name(path.name.replace(planner, "frontier", 1)))
         steps = np.array([(s.points_seen, s.coverage, s.distance) for s in ours.steps], dtype=np.float64)
-        out.append((directory.name, steps, (frontier.points_seen, frontier.coverage, frontier.distance)))
+        name = f"{path.parent.name} {path.stem.rsplit('-', 1)[1]}"
+        out.append((name, steps, (frontier.points_seen, frontier.coverage, frontier.distance)))
     return out
 
 
@@ -47,8 +52,13 @@ for share in (0.2, 0.4):
         (p[-1] - p[-3]) / max(d[-1] - d[-3], 1e-9) < s * (p[-1] - p[0]) / max(d[-1], 1e-9))
 
 
-def main(folders):
-    suites = {folder: episodes(folder) for folder in folders}
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("folders", nargs="+")
+    parser.add_argument("--planner", default="prednbv", help="the planner label whose episodes are truncated")
+    args = parser.parse_args()
+    folders = args.folders
+    suites = {folder: episodes(folder, args.planner) for folder in folders}
     print("| rule | " + " | ".join(f"{Path(f).name}: points / worst coverage (object) / distance" for f in folders)
           + " |")
     print("|---|" + "---|" * len(folders))
@@ -58,4 +68,4 @@ def main(folders):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main()

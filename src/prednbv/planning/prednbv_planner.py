@@ -7,8 +7,8 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
 - **calibration** (``calibrate``): after each capture, the share of the predicted points the chosen view promised
   that the capture really confirmed (observed points now lie near them) updates a trust in [0, 1];
 - **hybrid gain** (``frontier_gain``): each view's gain is trust × its predicted gain + (1 − trust) × the target
-  frontier voxels of the occupancy map it sees (each normalised by its best), so a wrong prediction hands the
-  decision to the map;
+  frontier voxels of the occupancy map it has a line of sight to (each normalised by its best), so a wrong
+  prediction hands the decision to the map;
 - **a consensus stop** (``stop='consensus'``): the paper's ratio rule must hold on two captures in a row, and the
   map must agree: while the last view still expected at least ``map_remaining`` of the most frontier any view of
   the episode expected, the next view is the best one (τ = 1) rather than a near one, and only if its capture adds
@@ -83,9 +83,12 @@ class PredNBVOptions:
     """Points drawn per candidate hull (None: the whole prediction, exact HPR, the paper's operator). 3000 (the
     default) is 4x faster and closer to what a capture really adds (30 % error against exact HPR's 48 %, the best
     view as good; benchmarks/RESULTS.md, '## Planner speed'), though its gains differ from exact HPR's by 35 %."""
-    frontier_visibility: str = "hpr"
-    """How the map's frontiers are found visible from a view: 'hpr' (hidden-point removal over the observed cloud
-    and the frontier voxels, as the frontier baseline) or 'rays' (a line of sight through the occupied voxels)."""
+    frontier_visibility: str = "rays"
+    """How the map's frontiers are found visible from a view: 'rays' (the default: a line of sight through the
+    map's occupied voxels) or 'hpr' (hidden-point removal over the observed cloud and the frontier voxels, as the
+    frontier baseline). Lines of sight predict what a capture adds far better than HPR on 3000 points (rank
+    correlation 0.8 against 0.4) at a sixth of its time, and remove most coverage collapses, for more flying
+    (benchmarks/RESULTS.md, 'fourth sitting')."""
     frontier_hpr_points: int | None = 3000
     """With ``frontier_visibility='hpr'``: points drawn per hull (None: every point, as the frontier baseline)."""
     hpr_set: str = "prediction"
