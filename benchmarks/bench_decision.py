@@ -1,5 +1,6 @@
 """One whole Pred-NBV decision: 36 ring candidates scored against a 16 384-point prediction plus their paths,
-for the paper preset and the robust default side by side (the default also scores the map's target frontiers).
+for the paper preset and the robust default side by side (the default also scores the map's target frontiers, by
+lines of sight; the rows after it score them by hidden-point removal, as before).
 
 The prediction is given (samples of the procedural airplane's surface, as PoinTr outputs; an oracle-style
 planner so the completer's time is not counted), the state is an episode's first step (one 640×480 capture
@@ -42,10 +43,11 @@ def main():
           "| RRT runs |")
     print("|---|---|---|---|---|---|---|")
     settings = (("paper preset (exact HPR)", PredNBVOptions.paper()),
-                ("default (robust: hybrid gain, HPR on 3000 points)", PredNBVOptions()),
-                ("default, the map's frontiers by exact HPR (option)", PredNBVOptions(frontier_hpr_points=None)),
-                ("default, the map's frontiers by lines of sight (option)",
-                 PredNBVOptions(frontier_visibility="rays")),
+                ("default (robust: hybrid gain, the map's frontiers by lines of sight)", PredNBVOptions()),
+                ("default, the map's frontiers by HPR on 3000 points (option; the default before)",
+                 PredNBVOptions(frontier_visibility="hpr")),
+                ("default, the map's frontiers by exact HPR (option)",
+                 PredNBVOptions(frontier_visibility="hpr", frontier_hpr_points=None)),
                 ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer")))
     threads, decisions = scorer.HULL_THREADS, {}
     for name, options in settings:

@@ -86,9 +86,9 @@ class PredNBVOptions:
     frontier_visibility: str = "rays"
     """How the map's frontiers are found visible from a view: 'rays' (the default: a line of sight through the
     map's occupied voxels) or 'hpr' (hidden-point removal over the observed cloud and the frontier voxels, as the
-    frontier baseline). Lines of sight predict what a capture adds far better than HPR on 3000 points (rank
-    correlation 0.8 against 0.4) at a sixth of its time, and remove most coverage collapses, for more flying
-    (benchmarks/RESULTS.md, 'fourth sitting')."""
+    frontier baseline). Lines of sight rank views by what a capture adds better than HPR on 3000 points or exact
+    HPR (rank correlation 0.70 against 0.46 and 0.53, `bench_map_gain.py`) in a ninth of the time, and remove
+    most coverage collapses, for more flying (benchmarks/RESULTS.md, 'fourth sitting')."""
     frontier_hpr_points: int | None = 3000
     """With ``frontier_visibility='hpr'``: points drawn per hull (None: every point, as the frontier baseline)."""
     hpr_set: str = "prediction"
