@@ -5,8 +5,8 @@ authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain)
 stopping), ``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three
 quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``, ``tau0.8``, ``rotations4`` (test-time
 rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's frontier
-gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the map's frontier gains by HPR on 3000 points,
-the default before the fourth sitting / by lines of sight through its occupied voxels, the default since),
+gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting / in it: the
+map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
 ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop / every
 episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Prints, per variant: mean
 points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the
@@ -38,11 +38,12 @@ VARIANTS = {
     "tau0.45": (("tau", 0.45),),
     "tau0.8": (("tau", 0.8),),
     "rotations4": (("rotations", 4),),
-    "exact_hpr": (("hpr_points", None), ("frontier_visibility", "hpr"), ("frontier_hpr_points", None)),
-    "exact_map": (("frontier_visibility", "hpr"), ("frontier_hpr_points", None)),
-    "hpr_map": (("frontier_visibility", "hpr"),),
-    "rays_map": (("frontier_visibility", "rays"),),
-    "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45)),
+    "exact_hpr": (("hpr_points", None), ("frontier_visibility", "hpr"), ("frontier_hpr_points", None),
+                  ("map_exhausted", 0.0)),
+    "exact_map": (("frontier_visibility", "hpr"), ("frontier_hpr_points", None), ("map_exhausted", 0.0)),
+    "hpr_map": (("frontier_visibility", "hpr"), ("map_exhausted", 0.0)),
+    "rays_map": (("frontier_visibility", "rays"), ("map_exhausted", 0.0)),
+    "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

@@ -106,6 +106,24 @@ def test_the_consensus_stop_asks_the_map_and_then_the_best_view(last, disagrees)
         assert planner.stop_reason(state, 50, 0.95) == "" and not planner._escalated  # a loud one: start again
 
 
+@pytest.mark.parametrize("best, stops", [(150.0, True), (250.0, False)])
+def test_one_quiet_capture_stops_once_the_map_sees_little_left(best, stops):
+    planner = PredNBVPlanner(IdentityCompleter())  # the default: map_exhausted 0.2
+    planner.reset(np.random.default_rng(0))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))
+    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
+    planner.frontier_gains = lambda state, poses: np.array([best, 10.0, 0.0])  # the next views' frontier gains
+    assert planner.stop_reason(state, 99, 0.95) == ""  # the map not scored yet: the patient rule alone
+    planner._frontier_best = [1000.0, 400.0]  # the largest frontier gain of each decision so far
+    assert planner.stop_reason(state, 60, 0.95) == ""  # not quiet: the map is not asked
+    reason = planner.stop_reason(state, 99, 0.95)  # quiet; best / 1000 is 0.15 or 0.25 of the episode's largest
+    assert ("the map sees little left" in reason) == stops and (reason == "") == (not stops)
+    off = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_exhausted=0.0))
+    off.reset(np.random.default_rng(0))
+    off._frontier_best = [1000.0]
+    assert off.stop_reason(state, 99, 0.95) == ""
+
+
 def test_the_best_view_is_taken_at_tau_one_once(scene, monkeypatch):
     from prednbv.planning import prednbv_planner
     from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
@@ -168,7 +186,7 @@ def test_bad_robust_options_are_config_errors():
     for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan")),
                    dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5),
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
-                   dict(frontier_visibility="zbuffer")):
+                   dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2)):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

@@ -12,7 +12,8 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
 - **a consensus stop** (``stop='consensus'``): the paper's ratio rule must hold on two captures in a row, and the
   map must agree: while the last view still expected at least ``map_remaining`` of the most frontier any view of
   the episode expected, the next view is the best one (τ = 1) rather than a near one, and only if its capture adds
-  little too does the episode stop;
+  little too does the episode stop; where no next view sees ``map_exhausted`` of the most frontier any decision
+  saw, one quiet capture is enough;
 - **a frontier finish** (``map_view``, off by default): where the map disagrees with a stop, the frontier
   baseline takes over until its own capture adds little; with ``map_remaining=0`` every episode ends so (on 100
   episodes 1 coverage collapse instead of 8, for about 30 % more flying; benchmarks/RESULTS.md);
@@ -31,6 +32,7 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from prednbv.completion.base import Completer, IdentityCompleter, RotationEnsemble
 from prednbv.errors import ConfigError
@@ -109,7 +111,8 @@ class PredNBVOptions:
     captures in a row add that little (the second chosen with the map's frontiers in its gain); 'consensus' (the
     default): 'patient', but while the map disagrees (the last view's frontier gain is at least ``map_remaining``
     of the largest a chosen view had in the episode) the next view is the best one (τ = 1), and the episode stops
-    when its capture adds little too; 'map': the ratio rule, but only once no
+    when its capture adds little too, and one quiet capture stops it where the map sees little left
+    (``map_exhausted``); 'map': the ratio rule, but only once no
     view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
     0.025 never stops; benchmarks/RESULTS.md)."""
     stop_frontiers: float = 0.05
@@ -122,6 +125,11 @@ class PredNBVOptions:
     """With ``stop='consensus'``: the map disagrees with a stop while the last chosen view's frontier gain is at
     least this share of the largest frontier gain of the episode's chosen views (measured on paper20 and real-dev:
     where the patient stop collapsed, 0.78 and 0.88; at the other stops 0.08-0.59; benchmarks/RESULTS.md)."""
+    map_exhausted: float = 0.2
+    """With ``stop='consensus'``: one quiet capture ends the episode when no candidate's frontier gain is at
+    least this share of the largest the episode's decisions saw (the map sees little left to look at; 0: off,
+    only the patient rule stops). Simulated exactly on 100 episodes before it was chosen: distance 0.93 → 0.87
+    (paper20) and 0.81 → 0.69 (real-dev) of frontier's, one new coverage collapse (benchmarks/RESULTS.md)."""
     min_move: float = 0.0
     """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
@@ -158,7 +166,7 @@ class PredNBVOptions:
                               f"frontier_gain={self.frontier_gain}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
-        for name in ("stop_frontiers", "min_move", "map_remaining"):
+        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
         ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
@@ -210,6 +218,8 @@ class PredNBVPlanner(Planner):
     def _forget(self) -> None:
         self._cache, self.trust, self._promise, self._quiet = (None, None), 1.0, None, 0
         self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
+        self._frontier_best: list[float] = []  # each decision's largest frontier gain (where the map was scored)
+        self._frontier_cache = (None, None)
         self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
@@ -270,6 +280,8 @@ class PredNBVPlanner(Planner):
         if decision.index is not None:
             self._promise = (prediction[scores.counted[decision.index]], len(state.observed))
             self._frontiers.append(None if frontier is None else float(frontier[decision.index]))
+        if frontier is not None:
+            self._frontier_best.append(float(frontier.max(initial=0.0)))
         diagnostics = self.diagnostics(decision.index, scores, frontier, len(prediction))
         return decision._replace(diagnostics=diagnostics | ({"best_view": True} if best_view else {}))
 
@@ -283,13 +295,14 @@ class PredNBVPlanner(Planner):
 
     def diagnostics(self, index, scores, frontier, predicted_points: int) -> dict:
         """Per-step figures: the trust, the chosen view's predicted gain (and as a share of the prediction, which
-        compares with the coverage the capture then adds) and its frontier gain; ``best_view`` marks a view taken
-        at τ = 1 because the map disagreed with a stop."""
+        compares with the coverage the capture then adds), its frontier gain and the largest frontier gain of the
+        candidates; ``best_view`` marks a view taken at τ = 1 because the map disagreed with a stop."""
         if index is None:
             return dict(trust=self.trust)
         gain = float(scores.gains[index])
         return dict(trust=self.trust, predicted_gain=gain, predicted_share=gain / max(predicted_points, 1),
-                    frontier_gain=None if frontier is None else float(frontier[index]))
+                    frontier_gain=None if frontier is None else float(frontier[index]),
+                    frontier_best=None if frontier is None else float(frontier.max(initial=0.0)))
 
     def hybrid_gains(self, state: PlannerState, poses: np.ndarray, predicted: np.ndarray):
         """(K,) gains to rank views by and (K,) map frontier gains (None without ``frontier_gain``):
@@ -303,7 +316,13 @@ class PredNBVPlanner(Planner):
 
     def frontier_gains(self, state: PlannerState, poses: np.ndarray, target_only: bool = False) -> np.ndarray:
         """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain), or with
-        ``target_only`` the number of frontier voxels next to the observed target it sees."""
+        ``target_only`` the number of frontier voxels next to the observed target it sees (cached per step)."""
+        key = (state.step, len(state.observed), np.asarray(poses).tobytes(), target_only)
+        if self._frontier_cache[0] != key:
+            self._frontier_cache = (key, self._score_frontiers(state, poses, target_only))
+        return self._frontier_cache[1]
+
+    def _score_frontiers(self, state: PlannerState, poses: np.ndarray, target_only: bool) -> np.ndarray:
         planner = FrontierPlanner(hpr_points=self.options.frontier_hpr_points,
                                   visibility=self.options.frontier_visibility)
         voxels, weights = planner.frontiers(state)
@@ -322,6 +341,8 @@ class PredNBVPlanner(Planner):
         self._escalated = self._escalated and self._quiet > 0
         if not reason or self.options.stop == "paper" or self._map_mode:
             return reason
+        if self.options.stop == "consensus" and self.map_exhausted(state):
+            return f"{reason}, and the map sees little left"
         if self.options.stop in ("patient", "consensus"):
             if self._quiet < self.options.quiet_captures:
                 return ""
@@ -336,6 +357,14 @@ class PredNBVPlanner(Planner):
         if area >= enough:
             return ""
         return f"{reason}, and no view sees enough target frontier ({area:.3g} < {enough:.3g} m²)"
+
+    def map_exhausted(self, state: PlannerState) -> bool:
+        """Whether no candidate's frontier gain is ``map_exhausted`` of the largest any decision of the episode
+        saw (False before the map was first scored, or with ``map_exhausted`` 0)."""
+        if self.options.map_exhausted <= 0 or not self._frontier_best:
+            return False
+        best = float(self.frontier_gains(state, self.candidates(state)).max(initial=0.0))
+        return best < self.options.map_exhausted * max(*self._frontier_best, best)
 
     def map_disagrees(self) -> bool:
         """Whether the last chosen view's frontier gain is at least ``map_remaining`` of the episode's largest."""
@@ -353,8 +382,6 @@ class PredNBVPlanner(Planner):
         if len(state.observed) == before or len(promised) == 0:
             confirmed = 0.0 if len(promised) else 1.0
         else:
-            from scipy.spatial import cKDTree
-
             distance, _ = cKDTree(state.observed.points).query(promised, k=1)
             confirmed = float(np.mean(distance <= self.unobserved_radius(state)))
         self.trust = TRUST_MEMORY * self.trust + (1 - TRUST_MEMORY) * confirmed
