@@ -110,7 +110,7 @@ def test_the_consensus_stop_asks_the_map_and_then_the_best_view(last, disagrees)
 def test_one_quiet_capture_stops_once_the_map_sees_little_left(best, stops):
     planner = PredNBVPlanner(IdentityCompleter())  # the default: map_exhausted 0.2
     planner.reset(np.random.default_rng(0))
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
     planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
     planner.frontier_gains = lambda state, poses: np.array([best, 10.0, 0.0])  # the next views' frontier gains
     assert planner.stop_reason(state, 99, 0.95) == ""  # the map not scored yet: the patient rule alone

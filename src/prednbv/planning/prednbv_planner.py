@@ -219,7 +219,7 @@ class PredNBVPlanner(Planner):
         self._cache, self.trust, self._promise, self._quiet = (None, None), 1.0, None, 0
         self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
         self._frontier_best: list[float] = []  # each decision's largest frontier gain (where the map was scored)
-        self._frontier_cache = (None, None)
+        self._handed = (None, None)  # the stop rule's frontier gains of the next candidates, for the next decision
         self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
@@ -316,13 +316,11 @@ class PredNBVPlanner(Planner):
 
     def frontier_gains(self, state: PlannerState, poses: np.ndarray, target_only: bool = False) -> np.ndarray:
         """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain), or with
-        ``target_only`` the number of frontier voxels next to the observed target it sees (cached per step)."""
-        key = (state.step, len(state.observed), np.asarray(poses).tobytes(), target_only)
-        if self._frontier_cache[0] != key:
-            self._frontier_cache = (key, self._score_frontiers(state, poses, target_only))
-        return self._frontier_cache[1]
-
-    def _score_frontiers(self, state: PlannerState, poses: np.ndarray, target_only: bool) -> np.ndarray:
+        ``target_only`` the number of frontier voxels next to the observed target it sees. Gains the stop rule
+        scored for the next candidates (:meth:`map_exhausted`) are handed to the decision that follows, once."""
+        handed, self._handed = self._handed, (None, None)
+        if handed[0] == _frontier_key(state, poses, target_only):
+            return handed[1]
         planner = FrontierPlanner(hpr_points=self.options.frontier_hpr_points,
                                   visibility=self.options.frontier_visibility)
         voxels, weights = planner.frontiers(state)
@@ -363,7 +361,10 @@ class PredNBVPlanner(Planner):
         saw (False before the map was first scored, or with ``map_exhausted`` 0)."""
         if self.options.map_exhausted <= 0 or not self._frontier_best:
             return False
-        best = float(self.frontier_gains(state, self.candidates(state)).max(initial=0.0))
+        poses = self.candidates(state)
+        gains = self.frontier_gains(state, poses)
+        self._handed = (_frontier_key(state, poses, False), gains)
+        best = float(gains.max(initial=0.0))
         return best < self.options.map_exhausted * max(*self._frontier_best, best)
 
     def map_disagrees(self) -> bool:
@@ -404,6 +405,11 @@ class PredNBVPlanner(Planner):
         radius = max(self.options.revisit_radius or state.safety_radius, self.options.min_move * _radius(prediction))
         d = np.linalg.norm(poses[:, None, :3, 3] - state.visited[None], axis=2).min(axis=1)
         return d > radius
+
+
+def _frontier_key(state: PlannerState, poses: np.ndarray, target_only: bool) -> tuple:
+    """What the map's frontier gains of ``poses`` depend on in an episode: the step, the points seen, the views."""
+    return state.step, len(state.observed), np.asarray(poses).tobytes(), target_only
 
 
 def _unit(values: np.ndarray) -> np.ndarray:
