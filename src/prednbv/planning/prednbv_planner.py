@@ -220,6 +220,7 @@ class PredNBVPlanner(Planner):
         self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
         self._frontier_best: list[float] = []  # each decision's largest frontier gain (where the map was scored)
         self._handed = (None, None)  # the stop rule's frontier gains of the next candidates, for the next decision
+        self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
         self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
@@ -275,7 +276,9 @@ class PredNBVPlanner(Planner):
         best_view, self._best_view = self._best_view, False
         winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], gains, open_,
                                o.threshold, 1.0 if best_view else o.fraction, state.plan_time, costs)
-        timings.update(prediction=t1 - t0, scoring=t2 - t1, path_planning=time.perf_counter() - t2)
+        carried, self._carried = self._carried, {"prediction": 0.0, "scoring": 0.0}
+        timings.update(prediction=t1 - t0 + carried["prediction"], scoring=t2 - t1 + carried["scoring"],
+                       path_planning=time.perf_counter() - t2)
         decision = self.decide(poses, gains, winners, open_, costs, prediction, timings)
         if decision.index is not None:
             self._promise = (prediction[scores.counted[decision.index]], len(state.observed))
@@ -361,9 +364,12 @@ class PredNBVPlanner(Planner):
         saw (False before the map was first scored, or with ``map_exhausted`` 0)."""
         if self.options.map_exhausted <= 0 or not self._frontier_best:
             return False
+        t0 = time.perf_counter()
         poses = self.candidates(state)
+        t1 = time.perf_counter()
         gains = self.frontier_gains(state, poses)
         self._handed = (_frontier_key(state, poses, False), gains)
+        self._carried = {"prediction": t1 - t0, "scoring": time.perf_counter() - t1}  # counted in the next step
         best = float(gains.max(initial=0.0))
         return best < self.options.map_exhausted * max(*self._frontier_best, best)
 
