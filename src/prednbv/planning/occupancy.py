@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import octomap
-import open3d as o3d
+import trimesh
 
 from prednbv.errors import ConfigError
 from prednbv.io import validate_points
@@ -18,9 +18,7 @@ from prednbv.observation import pack_voxel_keys, voxel_keys
 
 UNKNOWN, FREE, OCCUPIED = -1, 0, 1
 _NEIGHBOURS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
-_CUBE_CORNERS = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=np.float64) - 0.5
-_CUBE_TRIANGLES = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-                            [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
+_UNIT_CUBE = trimesh.creation.box((1.0, 1.0, 1.0))  # 8 corners about the origin, 12 triangles
 
 
 class OccupancyMap:
@@ -128,16 +126,20 @@ class OccupancyMap:
         length = np.linalg.norm(delta, axis=1)
         if len(starts) == 0 or len(self.occupied_centers()) == 0:
             return np.ones(len(starts), dtype=bool)
+        import open3d as o3d
+
         rays = np.concatenate([starts, delta / np.maximum(length, 1e-12)[:, None]], axis=1)
         hit = self._occupied_caster().cast_rays(o3d.core.Tensor(rays.astype(np.float32)))["t_hit"].numpy()
         return hit >= length - tolerance * self.resolution
 
     def _occupied_caster(self):
         """Open3D ``RaycastingScene`` of the occupied voxels as cubes (12 triangles each)."""
+        import open3d as o3d
+
         if self._caster is None:
             centers = self.occupied_centers()
-            corners = (centers[:, None, :] + self.resolution * _CUBE_CORNERS).reshape(-1, 3)
-            triangles = (8 * np.arange(len(centers))[:, None, None] + _CUBE_TRIANGLES).reshape(-1, 3)
+            corners = (centers[:, None, :] + self.resolution * _UNIT_CUBE.vertices).reshape(-1, 3)
+            triangles = (8 * np.arange(len(centers))[:, None, None] + _UNIT_CUBE.faces).reshape(-1, 3)
             self._caster = o3d.t.geometry.RaycastingScene()
             self._caster.add_triangles(o3d.core.Tensor(corners.astype(np.float32)),
                                        o3d.core.Tensor(triangles.astype(np.uint32)))

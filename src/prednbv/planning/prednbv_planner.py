@@ -262,7 +262,7 @@ class PredNBVPlanner(Planner):
         prediction = self.predict(state)
         t1 = time.perf_counter()
         self._update_trust(state)
-        poses = ring_candidates(prediction, o.ring_heights, bounds=state.bounds).poses
+        poses = self.candidates(state)
         scores = self.scorer(state).score(prediction, state.observed.points, poses)
         agreement = self.agreement(state)
         if agreement is not None:
