@@ -7,6 +7,8 @@ quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``,
 rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's frontier
 gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting / in it: the
 map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
+``sitting4`` (the fourth sitting's default), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's
+steps: stale frontiers, the frontier box down to the ground, the next views' word on disagreeing), ``next0.3``,
 ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop / every
 episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Prints, per variant: mean
 points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the
@@ -14,6 +16,7 @@ episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
+     [--only-seeds S ...]
 """
 
 import argparse
@@ -44,6 +47,12 @@ VARIANTS = {
     "hpr_map": (("frontier_visibility", "hpr"), ("map_exhausted", 0.0)),
     "rays_map": (("frontier_visibility", "rays"), ("map_exhausted", 0.0)),
     "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
+    "sitting4": (("stale_frontier", 0), ("frontier_floor", "flight"), ("disagree_by", "chosen"),
+                 ("map_remaining", 0.7)),
+    "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
+    "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
+    "stale+next": (("frontier_floor", "flight"),),
+    "next0.3": (("map_remaining", 0.3),),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),
@@ -89,8 +98,10 @@ def main():
     parser.add_argument("--base", default="prednbv", help="prednbv, or oracle for the perfect-prediction check")
     parser.add_argument("--names", nargs="+", help="only these objects of the suite")
     parser.add_argument("--seeds", type=int, default=1, help="episodes per object (seeds 0 .. N-1)")
+    parser.add_argument("--only-seeds", type=int, nargs="+", help="these seeds instead (e.g. held-out ones)")
     args = parser.parse_args()
-    outcome = run_experiments(experiments(args.suite, args.variants, args.objects, args.base, args.names, args.seeds),
+    seeds = args.only_seeds or args.seeds
+    outcome = run_experiments(experiments(args.suite, args.variants, args.objects, args.base, args.names, seeds),
                               args.out,
                               jobs=args.jobs, title=f"ablation on {args.suite}")
     for error in outcome.errors:

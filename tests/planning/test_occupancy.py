@@ -73,3 +73,18 @@ def test_frontier_gains_by_line_of_sight_count_the_weights_in_view():
     state = SimpleNamespace(sensor=DepthCamera(64, 48, fov_deg=60), occupancy=m)
     gains = FrontierPlanner(visibility="rays").gains(state, poses, frontier, weights)
     assert gains.tolist() == [11.0, 10.0]
+
+
+def test_the_ground_floor_counts_frontiers_below_the_flight_floor():
+    from types import SimpleNamespace
+
+    from prednbv.planning.frontier import FrontierPlanner
+
+    m = OccupancyMap(1.0)
+    m.insert_hits(np.array([[0.5, 0.5, 0.5]]), np.array([0.5, 0.5, 6.5]))  # free above the hit, unknown beside
+    state = SimpleNamespace(observed=SimpleNamespace(points=np.array([[0.5, 0.5, 0.5]])), occupancy=m,
+                            bounds=np.array([[-10.0, -10.0, 3.0], [10.0, 10.0, 10.0]]), safety_radius=2.0)
+    flight, _ = FrontierPlanner().frontiers(state)  # the box, z in [-1.5, 2.5], clipped at the flight floor 3
+    ground, weights = FrontierPlanner(floor="ground").frontiers(state)  # clipped at the ground, 3 - 2
+    assert len(flight) == 0
+    assert ground.tolist() == [[0.5, 0.5, 1.5], [0.5, 0.5, 2.5]] and weights.tolist() == [10.0, 10.0]

@@ -92,7 +92,7 @@ def test_the_patient_stop_waits_for_a_second_quiet_capture():
 
 @pytest.mark.parametrize("last, disagrees", [(800.0, True), (700.0, True), (600.0, False)])
 def test_the_consensus_stop_asks_the_map_and_then_the_best_view(last, disagrees):
-    planner = PredNBVPlanner(IdentityCompleter())  # the default: stop='consensus', map_remaining 0.7
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(disagree_by="chosen", map_remaining=0.7))
     planner.reset(np.random.default_rng(0))
     state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))  # 100 points after each capture
     planner._frontiers = [1000.0, last]  # the last chosen view expected last / 1000 of the episode's most frontier
@@ -104,6 +104,21 @@ def test_the_consensus_stop_asks_the_map_and_then_the_best_view(last, disagrees)
         planner._frontiers.append(1000.0)
         assert "3 captures in a row" in planner.stop_reason(state, 99, 0.95)
         assert planner.stop_reason(state, 50, 0.95) == "" and not planner._escalated  # a loud one: start again
+
+
+@pytest.mark.parametrize("best, outcome", [(100.0, "the map sees little left"), (300.0, "2 captures in a row"),
+                                           (500.0, "")])
+def test_the_map_disagrees_while_the_best_next_view_sees_enough(best, outcome):
+    planner = PredNBVPlanner(IdentityCompleter())  # the default: disagree_by 'next', map_remaining 0.4
+    planner.reset(np.random.default_rng(0))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
+    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
+    planner.frontier_gains = lambda state, poses: np.array([best, 10.0, 0.0])  # the next views' frontier gains
+    planner._frontier_best = [1000.0]  # best / 1000: below map_exhausted 0.2, between it and 0.4, above 0.4
+    first = planner.stop_reason(state, 99, 0.95)
+    reasons = [first] if first else [first, planner.stop_reason(state, 99, 0.95)]
+    assert outcome in reasons[-1] and (reasons[-1] == "") == (outcome == "")
+    assert planner._best_view == (outcome == "")  # disagreeing: the next view is the best one
 
 
 @pytest.mark.parametrize("best, stops", [(150.0, True), (250.0, False)])
@@ -186,7 +201,8 @@ def test_bad_robust_options_are_config_errors():
     for kwargs in (dict(stop="never"), dict(stop_frontiers=-1.0), dict(min_move=float("nan")),
                    dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5),
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
-                   dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2)):
+                   dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
+                   dict(stale_frontier=1.5), dict(frontier_floor="sea")):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 
@@ -203,3 +219,27 @@ def test_rotations_weigh_predicted_points_by_agreement():
     assert PredNBVPlanner(IdentityCompleter()).agreement(state) is None
     with pytest.raises(ConfigError, match="needs gain='points'"):
         PredNBVOptions(rotations=2, gain="pixels")
+
+
+@pytest.mark.parametrize("stale_after, expected", [(2, [[11, 10], [11, 10], [0, 10]]),
+                                                   (1, [[11, 10], [0, 10], [0, 10]]),
+                                                   (0, [[11, 10], [11, 10], [11, 10]])])
+def test_frontiers_a_chosen_view_had_in_sight_go_stale(monkeypatch, stale_after, expected):
+    from prednbv.geometry import look_at
+    from prednbv.planning.frontier import FrontierPlanner
+    from prednbv.planning.occupancy import OccupancyMap
+    from prednbv.sensors import DepthCamera
+
+    wall = OccupancyMap(1.0)  # an occupied wall at x in [5, 6) between the two views
+    y, z = np.meshgrid(np.arange(-2, 3) + 0.1, np.arange(-2, 3) + 0.1)
+    wall.insert_hits(np.stack([np.full(y.size, 5.5), y.ravel(), z.ravel()], axis=1), np.zeros(3))
+    voxels = np.array([[4.5, 0.5, 0.5], [4.5, 1.5, 0.5], [7.5, 0.5, 0.5]])
+    monkeypatch.setattr(FrontierPlanner, "frontiers", lambda self, state: (voxels, np.array([10.0, 1.0, 10.0])))
+    poses = np.stack([look_at([0.5, 0.5, 0.5], [5.5, 0.5, 0.5]), look_at([12.5, 0.5, 0.5], [5.5, 0.5, 0.5])])
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stale_frontier=stale_after))
+    planner.reset(np.random.default_rng(0))
+    for step, gains in enumerate(expected):  # the view in front is chosen each time; its two voxels stay frontiers
+        state = SimpleNamespace(sensor=DepthCamera(64, 48, fov_deg=60), occupancy=wall, step=step,
+                                observed=observed([[5.5, 0.5, 0.5]]))
+        assert planner.frontier_gains(state, poses).tolist() == gains
+        planner._remember_sight(state, poses, 0)

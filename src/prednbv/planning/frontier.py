@@ -26,6 +26,7 @@ from prednbv.planning.scorer import ViewScorer, to_camera
 from prednbv.sensors.camera import DepthCamera
 
 VISIBILITIES = ("hpr", "rays")
+FLOORS = ("flight", "ground")
 
 
 class FrontierPlanner(Planner):
@@ -38,12 +39,15 @@ class FrontierPlanner(Planner):
     hpr_points : points drawn per hull with ``visibility='hpr'`` (None: all, exact).
     visibility : 'hpr' (the paper's: hidden-point removal over observed and frontier points) or 'rays' (a line
         of sight through the map's occupied voxels).
+    floor : where the frontier search box ends below: 'flight' (the flight floor, the baseline's) or 'ground'
+        (the flight floor less the safety radius), so that frontiers beside a low target's sides count too.
     """
 
     name = "frontier"
 
     def __init__(self, target_weight: float = 10.0, margin: float = 0.25, near_target: float = 2.0,
-                 ring_heights: str = "paper", hpr_points: int | None = None, visibility: str = "hpr"):
+                 ring_heights: str = "paper", hpr_points: int | None = None, visibility: str = "hpr",
+                 floor: str = "flight"):
         if not (target_weight >= 1 and margin >= 0 and near_target > 0):
             raise ConfigError(f"need target_weight >= 1, margin >= 0, near_target > 0; got {target_weight}, "
                               f"{margin}, {near_target}")
@@ -51,8 +55,10 @@ class FrontierPlanner(Planner):
             raise ConfigError(f"ring_heights must be one of {RING_HEIGHTS}, got {ring_heights!r}")
         if visibility not in VISIBILITIES:
             raise ConfigError(f"visibility must be one of {VISIBILITIES}, got {visibility!r}")
+        if floor not in FLOORS:
+            raise ConfigError(f"floor must be one of {FLOORS}, got {floor!r}")
         self.target_weight, self.margin, self.near_target = target_weight, margin, near_target
-        self.ring_heights, self.hpr_points, self.visibility = ring_heights, hpr_points, visibility
+        self.ring_heights, self.hpr_points, self.visibility, self.floor = ring_heights, hpr_points, visibility, floor
 
     def candidates(self, state: PlannerState) -> np.ndarray:
         return ring_candidates(state.observed.points, self.ring_heights, bounds=state.bounds).poses
@@ -62,7 +68,8 @@ class FrontierPlanner(Planner):
         points = state.observed.points
         grow = self.margin * np.ptp(points, axis=0).max() + 2 * state.occupancy.resolution
         box = np.stack([points.min(axis=0) - grow, points.max(axis=0) + grow])
-        box[0, 2] = max(box[0, 2], state.bounds[0, 2])
+        floor = state.bounds[0, 2] - (state.safety_radius if self.floor == "ground" else 0.0)
+        box[0, 2] = max(box[0, 2], floor)
         frontier = state.occupancy.frontier_voxels(box)
         if len(frontier) == 0:
             return frontier, np.zeros(0)
@@ -73,18 +80,23 @@ class FrontierPlanner(Planner):
     def gains(self, state: PlannerState, poses: np.ndarray, frontier: np.ndarray, weights: np.ndarray):
         """(K,) weighted frontier voxels seen by each candidate (inside the image and not hidden, see
         ``visibility``)."""
+        view, voxel = self.sight(state, poses, frontier)
+        return np.bincount(view, weights=weights[voxel], minlength=len(poses))
+
+    def sight(self, state: PlannerState, poses: np.ndarray, frontier: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(S,) candidate and (S,) frontier indices of every pair where the candidate sees the voxel."""
         camera = state.sensor if isinstance(state.sensor, DepthCamera) else DepthCamera(480, 480, 90.0)
         if self.visibility == "rays":
-            k, f = np.nonzero(camera.in_image(to_camera(frontier, poses)))
-            seen = state.occupancy.line_of_sight(poses[k, :3, 3], frontier[f])
-            return np.bincount(k, weights=weights[f] * seen, minlength=len(poses))
+            view, voxel = np.nonzero(camera.in_image(to_camera(frontier, poses)))
+            seen = state.occupancy.line_of_sight(poses[view, :3, 3], frontier[voxel])
+            return view[seen], voxel[seen]
         scorer = ViewScorer(camera, hpr_points=self.hpr_points)
         cloud = np.concatenate([state.observed.points, frontier])
         cam = to_camera(cloud, poses)
         inside = camera.in_image(cam)
         is_frontier = np.arange(len(cloud)) >= len(state.observed.points)
         seen = scorer.visible(cloud, cam, inside & is_frontier, inside=inside) & inside & is_frontier
-        return seen[:, is_frontier].astype(np.float64) @ weights
+        return np.nonzero(seen[:, is_frontier])
 
     def select(self, state: PlannerState) -> ViewDecision:
         t0 = time.perf_counter()

@@ -10,10 +10,13 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   frontier voxels of the occupancy map it has a line of sight to (each normalised by its best), so a wrong
   prediction hands the decision to the map;
 - **a consensus stop** (``stop='consensus'``): the paper's ratio rule must hold on two captures in a row, and the
-  map must agree: while the last view still expected at least ``map_remaining`` of the most frontier any view of
-  the episode expected, the next view is the best one (τ = 1) rather than a near one, and only if its capture adds
-  little too does the episode stop; where no next view sees ``map_exhausted`` of the most frontier any decision
-  saw, one quiet capture is enough;
+  map must agree: while the best next view still sees at least ``map_remaining`` of the most frontier any decision
+  of the episode saw, the next view is the best one (τ = 1) rather than a near one, and only if its capture adds
+  little too does the episode stop; where no next view sees ``map_exhausted`` of it, one quiet capture is enough;
+- **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after two captures from views that
+  had them in sight (inside the object, behind gaps finer than the map) no longer count, so the map stops asking
+  for views it cannot use; the map's frontier box reaches down to the ground (``frontier_floor``), so the sides of
+  a target lower than the flight floor have frontiers too;
 - **a frontier finish** (``map_view``, off by default): where the map disagrees with a stop, the frontier
   baseline takes over until its own capture adds little; with ``map_remaining=0`` every episode ends so (on 100
   episodes 1 coverage collapse instead of 8, for about 30 % more flying; benchmarks/RESULTS.md);
@@ -36,8 +39,10 @@ from scipy.spatial import cKDTree
 
 from prednbv.completion.base import Completer, IdentityCompleter, RotationEnsemble
 from prednbv.errors import ConfigError
+from prednbv.observation import pack_voxel_keys, voxel_keys
 from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
+from prednbv.planning.frontier import FLOORS as FRONTIER_FLOORS
 from prednbv.planning.frontier import VISIBILITIES as FRONTIER_VISIBILITIES
 from prednbv.planning.frontier import FrontierPlanner
 from prednbv.planning.scorer import GAINS, HPR_RADII, HPR_SETS, VISIBILITIES, ViewScorer
@@ -46,6 +51,7 @@ from prednbv.sensors.camera import DepthCamera
 THRESHOLDS = ("paper", "release")
 COSTS = ("path", "straight")
 STOPS = ("paper", "patient", "consensus", "map")
+DISAGREEMENTS = ("chosen", "next")
 RELEASE_FIELDS = ("gain", "threshold", "tau", "cost", "ring_heights", "revisit_radius", "unobserved_radius",
                   "hpr_radius", "hpr_exponent", "hpr_set", "visibility", "prediction_obstacles")
 """The settings the paper leaves open or the release changes: the paper's algorithm whatever they are."""
@@ -91,6 +97,10 @@ class PredNBVOptions:
     frontier baseline). Lines of sight rank views by what a capture adds better than HPR on 3000 points or exact
     HPR (rank correlation 0.70 against 0.46 and 0.53, `bench_map_gain.py`) in a ninth of the time, and remove
     most coverage collapses, for more flying (benchmarks/RESULTS.md, 'fourth sitting')."""
+    frontier_floor: str = "ground"
+    """Where the map's frontier box ends below: 'ground' (the default: the flight floor less the safety radius, so
+    that the frontiers beside a low target's sides count) or 'flight' (the flight floor, as the frontier baseline;
+    a 5 m tall train under a 4.75 m flight floor then has no frontier next to it)."""
     frontier_hpr_points: int | None = 3000
     """With ``frontier_visibility='hpr'``: points drawn per hull (None: every point, as the frontier baseline)."""
     hpr_set: str = "prediction"
@@ -109,9 +119,9 @@ class PredNBVOptions:
     stop: str = "consensus"
     """'paper': the episode's ratio rule (a capture adds < 1 − stop_ratio of the points); 'patient': only once two
     captures in a row add that little (the second chosen with the map's frontiers in its gain); 'consensus' (the
-    default): 'patient', but while the map disagrees (the last view's frontier gain is at least ``map_remaining``
-    of the largest a chosen view had in the episode) the next view is the best one (τ = 1), and the episode stops
-    when its capture adds little too, and one quiet capture stops it where the map sees little left
+    default): 'patient', but while the map disagrees (the best next view's frontier gain is at least
+    ``map_remaining`` of the largest of the episode, see ``disagree_by``) the next view is the best one (τ = 1), and
+    the episode stops when its capture adds little too, and one quiet capture stops it where the map sees little left
     (``map_exhausted``); 'map': the ratio rule, but only once no
     view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
     0.025 never stops; benchmarks/RESULTS.md)."""
@@ -121,15 +131,24 @@ class PredNBVOptions:
     the hard limit. 0.05 matches the paper's 5 % ratio rule."""
     quiet_captures: int = 2
     """With ``stop='patient'`` or ``'consensus'``: how many captures in a row must add little (2: the default)."""
-    map_remaining: float = 0.7
-    """With ``stop='consensus'``: the map disagrees with a stop while the last chosen view's frontier gain is at
-    least this share of the largest frontier gain of the episode's chosen views (measured on paper20 and real-dev:
-    where the patient stop collapsed, 0.78 and 0.88; at the other stops 0.08-0.59; benchmarks/RESULTS.md)."""
+    map_remaining: float = 0.4
+    """With ``stop='consensus'``: the map disagrees with a stop while the frontier gain ``disagree_by`` names is at
+    least this share of the episode's largest (0.4, the default, with 'next': the simulated stops of 140 episodes
+    collapse from 0.6 up, rocket-1 s2; with 'chosen' the fourth sitting's 0.7; benchmarks/RESULTS.md)."""
+    disagree_by: str = "next"
+    """With ``stop='consensus'``, which frontier gain says whether the map disagrees with a stop: 'next' (the
+    default: the best of the next candidates', against the largest any decision of the episode saw) or 'chosen'
+    (the last chosen view's, against the largest of the episode's chosen views; the fourth sitting's, which stops
+    where τ chose a view that saw little of a frontier the best view still sees)."""
     map_exhausted: float = 0.2
     """With ``stop='consensus'``: one quiet capture ends the episode when no candidate's frontier gain is at
     least this share of the largest the episode's decisions saw (the map sees little left to look at; 0: off,
     only the patient rule stops). Simulated exactly on 100 episodes before it was chosen: distance 0.93 → 0.87
     (paper20) and 0.81 → 0.69 (real-dev) of frontier's, one new coverage collapse (benchmarks/RESULTS.md)."""
+    stale_frontier: int = 2
+    """A frontier voxel still a frontier after this many captures from views that had it in sight no longer counts
+    in the map's gains: what those views could not resolve (inside the object, behind gaps finer than the map) the
+    next ones will not either, and it would keep the map disagreeing with a stop (0: every frontier counts)."""
     min_move: float = 0.0
     """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
@@ -147,7 +166,8 @@ class PredNBVOptions:
         for name, allowed in (("gain", GAINS), ("threshold", THRESHOLDS), ("cost", COSTS),
                               ("ring_heights", RING_HEIGHTS), ("hpr_radius", HPR_RADII),
                               ("hpr_set", HPR_SETS), ("visibility", VISIBILITIES), ("stop", STOPS),
-                              ("frontier_visibility", FRONTIER_VISIBILITIES)):
+                              ("frontier_visibility", FRONTIER_VISIBILITIES), ("frontier_floor", FRONTIER_FLOORS),
+                              ("disagree_by", DISAGREEMENTS)):
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"PredNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.tau is not None and not 0 < self.tau <= 1:
@@ -156,10 +176,10 @@ class PredNBVOptions:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be positive metres or None, got {value}")
-        for name in ("quiet_captures", "rotations"):
+        for name, least in (("quiet_captures", 1), ("rotations", 1), ("stale_frontier", 0)):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ConfigError(f"PredNBVOptions.{name} must be a whole number >= 1, got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+                raise ConfigError(f"PredNBVOptions.{name} must be a whole number >= {least}, got {value!r}")
         if self.map_view and (self.stop != "consensus" or not self.frontier_gain):
             raise ConfigError("PredNBVOptions.map_view finishes where the map disagrees with the consensus stop: "
                               f"needs stop='consensus' and frontier_gain=True, got stop={self.stop!r}, "
@@ -220,8 +240,11 @@ class PredNBVPlanner(Planner):
         self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
         self._frontier_best: list[float] = []  # each decision's largest frontier gain (where the map was scored)
         self._handed = (None, None)  # the stop rule's frontier gains of the next candidates, for the next decision
+        self._sight = (None, None)  # the candidates last scored against the map: each one's frontier voxel keys
+        self._looked = np.zeros(0, dtype=np.int64)  # the frontier voxel keys each chosen view had in sight
         self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
         self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
+        self._left = (None, None)  # per capture: the next candidates' best frontier gain / the episode's largest
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
     def predict(self, state: PlannerState) -> np.ndarray:
@@ -283,6 +306,7 @@ class PredNBVPlanner(Planner):
         if decision.index is not None:
             self._promise = (prediction[scores.counted[decision.index]], len(state.observed))
             self._frontiers.append(None if frontier is None else float(frontier[decision.index]))
+            self._remember_sight(state, poses, decision.index)
         if frontier is not None:
             self._frontier_best.append(float(frontier.max(initial=0.0)))
         diagnostics = self.diagnostics(decision.index, scores, frontier, len(prediction))
@@ -319,17 +343,40 @@ class PredNBVPlanner(Planner):
 
     def frontier_gains(self, state: PlannerState, poses: np.ndarray, target_only: bool = False) -> np.ndarray:
         """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain), or with
-        ``target_only`` the number of frontier voxels next to the observed target it sees. Gains the stop rule
-        scored for the next candidates (:meth:`map_exhausted`) are handed to the decision that follows, once."""
+        ``target_only`` the number of frontier voxels next to the observed target it sees; stale frontier voxels
+        (``stale_frontier``) count 0. Gains the stop rule scored for the next candidates (:meth:`map_exhausted`)
+        are handed to the decision that follows, once."""
+        key = _frontier_key(state, poses, target_only)
         handed, self._handed = self._handed, (None, None)
-        if handed[0] == _frontier_key(state, poses, target_only):
+        if handed[0] == key:
             return handed[1]
-        planner = FrontierPlanner(hpr_points=self.options.frontier_hpr_points,
-                                  visibility=self.options.frontier_visibility)
+        o = self.options
+        planner = FrontierPlanner(hpr_points=o.frontier_hpr_points, visibility=o.frontier_visibility,
+                                  floor=o.frontier_floor)
         voxels, weights = planner.frontiers(state)
         if len(voxels) == 0:
+            self._sight = (key, [np.zeros(0, dtype=np.int64)] * len(poses))
             return np.zeros(len(poses))
-        return planner.gains(state, poses, voxels, (weights > 1).astype(np.float64) if target_only else weights)
+        weights = (weights > 1).astype(np.float64) if target_only else weights
+        keys = pack_voxel_keys(voxel_keys(voxels, state.occupancy.resolution))
+        weights = np.where(self._stale(keys), 0.0, weights)
+        view, voxel = planner.sight(state, poses, voxels)
+        order = np.argsort(view, kind="stable")
+        self._sight = (key, np.split(keys[voxel[order]], np.searchsorted(view[order], np.arange(1, len(poses)))))
+        return np.bincount(view, weights=weights[voxel], minlength=len(poses))
+
+    def _stale(self, keys: np.ndarray) -> np.ndarray:
+        """(F,) bool: the frontier voxels of ``keys`` that ``stale_frontier`` chosen views had in sight."""
+        if self.options.stale_frontier == 0 or len(self._looked) == 0:
+            return np.zeros(len(keys), dtype=bool)
+        looked, times = np.unique(self._looked, return_counts=True)
+        at = np.minimum(np.searchsorted(looked, keys), len(looked) - 1)
+        return (looked[at] == keys) & (times[at] >= self.options.stale_frontier)
+
+    def _remember_sight(self, state: PlannerState, poses: np.ndarray, index: int) -> None:
+        """Count the frontier voxels the chosen view ``index`` has in sight (if the map scored these candidates)."""
+        if self._sight[0] == _frontier_key(state, poses, False):
+            self._looked = np.concatenate([self._looked, self._sight[1][index]])
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
         """The paper's ratio rule; with ``stop='patient'`` only once it held on ``quiet_captures`` captures in a
@@ -347,7 +394,7 @@ class PredNBVPlanner(Planner):
         if self.options.stop in ("patient", "consensus"):
             if self._quiet < self.options.quiet_captures:
                 return ""
-            if self.options.stop == "consensus" and not self._escalated and self.map_disagrees():
+            if self.options.stop == "consensus" and not self._escalated and self.map_disagrees(state):
                 self._escalated = True
                 self._map_mode, self._best_view = self.options.map_view, not self.options.map_view
                 return ""
@@ -362,8 +409,29 @@ class PredNBVPlanner(Planner):
     def map_exhausted(self, state: PlannerState) -> bool:
         """Whether no candidate's frontier gain is ``map_exhausted`` of the largest any decision of the episode
         saw (False before the map was first scored, or with ``map_exhausted`` 0)."""
-        if self.options.map_exhausted <= 0 or not self._frontier_best:
+        if self.options.map_exhausted <= 0:
             return False
+        left = self.map_left(state)
+        return left is not None and left < self.options.map_exhausted
+
+    def map_disagrees(self, state: PlannerState) -> bool:
+        """Whether the frontier gain ``disagree_by`` names is at least ``map_remaining`` of the episode's largest."""
+        if self.options.disagree_by == "next":
+            return (self.map_left(state) or 0.0) >= self.options.map_remaining
+        scored = [gain for gain in self._frontiers if gain is not None]
+        if not self._frontiers or self._frontiers[-1] is None or max(scored) <= 0:
+            return False
+        return self._frontiers[-1] >= self.options.map_remaining * max(scored)
+
+    def map_left(self, state: PlannerState) -> float | None:
+        """The next candidates' best frontier gain / the largest any decision of the episode saw (None before the
+        map was first scored, or where it never saw a frontier). Scored once per capture; the gains are handed to
+        the next decision and the time spent counts in its timings."""
+        if not self._frontier_best:
+            return None
+        key = (state.step, len(state.observed))
+        if self._left[0] == key:
+            return self._left[1]
         t0 = time.perf_counter()
         poses = self.candidates(state)
         t1 = time.perf_counter()
@@ -371,14 +439,9 @@ class PredNBVPlanner(Planner):
         self._handed = (_frontier_key(state, poses, False), gains)
         self._carried = {"prediction": t1 - t0, "scoring": time.perf_counter() - t1}  # counted in the next step
         best = float(gains.max(initial=0.0))
-        return best < self.options.map_exhausted * max(*self._frontier_best, best)
-
-    def map_disagrees(self) -> bool:
-        """Whether the last chosen view's frontier gain is at least ``map_remaining`` of the episode's largest."""
-        scored = [gain for gain in self._frontiers if gain is not None]
-        if not self._frontiers or self._frontiers[-1] is None or max(scored) <= 0:
-            return False
-        return self._frontiers[-1] >= self.options.map_remaining * max(scored)
+        top = max(*self._frontier_best, best)
+        self._left = (key, best / top if top > 0 else None)
+        return self._left[1]
 
     def _update_trust(self, state: PlannerState) -> None:
         """Trust <- average of itself and the share of the last view's promised points the capture confirmed."""
