@@ -10,7 +10,9 @@ map's frontier gains by HPR on 3000 points / by lines of sight, neither with the
 ``sitting4`` (the fourth sitting's default), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's
 steps: stale frontiers, the frontier box down to the ground, the next views' word on disagreeing), ``next0.3``,
 ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop / every
-episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Prints, per variant: mean
+episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Each variant changes the
+defaults of the code it runs on, so older variants ran on older defaults (RESULTS names them; ``sitting4`` pins the
+fourth sitting's). Prints, per variant: mean
 points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the
 episodes and tables land in OUT (resumable).
 

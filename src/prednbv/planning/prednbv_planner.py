@@ -344,7 +344,7 @@ class PredNBVPlanner(Planner):
     def frontier_gains(self, state: PlannerState, poses: np.ndarray, target_only: bool = False) -> np.ndarray:
         """(K,) target-weighted frontier voxels of the map each view sees (the frontier baseline's gain), or with
         ``target_only`` the number of frontier voxels next to the observed target it sees; stale frontier voxels
-        (``stale_frontier``) count 0. Gains the stop rule scored for the next candidates (:meth:`map_exhausted`)
+        (``stale_frontier``) count 0. Gains the stop rule scored for the next candidates (:meth:`map_left`)
         are handed to the decision that follows, once."""
         key = _frontier_key(state, poses, target_only)
         handed, self._handed = self._handed, (None, None)
