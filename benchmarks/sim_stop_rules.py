@@ -4,7 +4,10 @@ A stop rule only truncates an episode (no decision depends on it before it fires
 RULE, whichever fires first" is exact on the default's recorded episodes. Per suite folder and rule: mean points
 seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's (mean of the per-object
 ratios). Rules: together the last 2 or 3 captures add less than a share of the points seen; the last 2 hops' new
-points per metre are below a share of the episode's.
+points per metre are below a share of the episode's; the consensus stop's thresholds raised (``map_exhausted``:
+a quiet capture after which the next views' best frontier gain is below a share of the episode's largest, their
+``frontier_best`` in the next step's diagnostics; ``map_remaining`` with ``disagree_by='next'``: an escalation to
+the best view with that share below the threshold); a stop wherever that share is low, quiet or not.
 
 Every seed a folder holds counts, each paired with frontier's episode of the same seed.
 
@@ -20,36 +23,59 @@ from prednbv.planning.episode import EpisodeRecord
 
 
 def episodes(folder, planner="prednbv"):
-    """(planner's steps' points, coverage, distance arrays; frontier's final points, coverage, distance) per
-    object and seed."""
+    """(planner's steps' points, coverage, distance, next share, escalated arrays; frontier's final points,
+    coverage, distance) per object and seed (see :func:`map_shares`)."""
     out = []
     for path in sorted(Path(folder, "episodes").glob(f"*/{planner}-s*.json")):
         ours = EpisodeRecord.load(path)
         frontier = EpisodeRecord.load(path.with_name(path.name.replace(planner, "frontier", 1)))
         steps = np.array([(s.points_seen, s.coverage, s.distance) for s in ours.steps], dtype=np.float64)
+        steps = np.column_stack([steps, *map_shares(ours.steps)])
         name = f"{path.parent.name} {path.stem.rsplit('-', 1)[1]}"
         out.append((name, steps, (frontier.points_seen, frontier.coverage, frontier.distance)))
     return out
+
+
+def map_shares(steps) -> tuple[np.ndarray, np.ndarray]:
+    """(T,) after each capture, the next decision's largest frontier gain / the largest any decision had up to it
+    (NaN where unknown: the last step, or before the map was scored), and (T,) whether the next view was the best
+    one taken because the map disagreed with a stop."""
+    best = [s.diagnostics.get("frontier_best") for s in steps]
+    share, escalated = np.full(len(steps), np.nan), np.zeros(len(steps))
+    for t in range(len(steps) - 1):
+        seen = [b for b in best[:t + 2] if b is not None]
+        if best[t + 1] is not None and len(seen) > 1 and max(seen) > 0:
+            share[t] = best[t + 1] / max(seen)
+        escalated[t] = bool(steps[t + 1].diagnostics.get("best_view", False))
+    return share, escalated
 
 
 def truncated(suite, rule):
     """Mean points ratio, (worst coverage ratio, object), mean distance ratio when ``rule`` may stop earlier."""
     ratios = []
     for name, steps, frontier in suite:
-        stop = next((t for t in range(2, len(steps)) if rule(steps[:t + 1, 0], steps[:t + 1, 2])), len(steps) - 1)
-        ratios.append((*(steps[stop] / frontier), name))
+        stop = next((t for t in range(2, len(steps)) if rule(*steps[:t + 1, [0, 2, 3, 4]].T)), len(steps) - 1)
+        ratios.append((*(steps[stop, :3] / frontier), name))
     worst = min(ratios, key=lambda r: r[1])
     return np.mean([r[0] for r in ratios]), (worst[1], worst[3]), np.mean([r[2] for r in ratios])
 
 
-RULES = {"the default's stop alone": lambda p, d: False}
+# Each rule sees the steps up to a capture: points seen, distance, the next views' map share, escalated.
+RULES = {"the default's stop alone": lambda p, d, m, e: False}
 for share in (0.05, 0.08, 0.10):
-    RULES[f"last 2 captures add < {share:.0%}"] = lambda p, d, s=share: p[-1] - p[-3] < s * p[-1]
-    RULES[f"last 3 captures add < {1.5 * share:.1%}"] = lambda p, d, s=share: (
+    RULES[f"last 2 captures add < {share:.0%}"] = lambda p, d, m, e, s=share: p[-1] - p[-3] < s * p[-1]
+    RULES[f"last 3 captures add < {1.5 * share:.1%}"] = lambda p, d, m, e, s=share: (
         len(p) > 3 and p[-1] - p[-4] < 1.5 * s * p[-1])
 for share in (0.2, 0.4):
-    RULES[f"last 2 hops' points/m < {share} x the episode's"] = lambda p, d, s=share: (
+    RULES[f"last 2 hops' points/m < {share} x the episode's"] = lambda p, d, m, e, s=share: (
         (p[-1] - p[-3]) / max(d[-1] - d[-3], 1e-9) < s * (p[-1] - p[0]) / max(d[-1], 1e-9))
+QUIET = 0.95  # the episodes' stop ratio: a capture is quiet when points before / after >= it
+for share in (0.25, 0.3):
+    RULES[f"map_exhausted {share}"] = lambda p, d, m, e, s=share: p[-2] / p[-1] >= QUIET and m[-1] < s
+for share in (0.5, 0.6):
+    RULES[f"map_remaining {share} (disagree_by 'next')"] = lambda p, d, m, e, s=share: e[-1] > 0 and m[-1] < s
+for share in (0.05, 0.1, 0.2):
+    RULES[f"the next views' map share < {share}, quiet or not"] = lambda p, d, m, e, s=share: m[-1] < s
 
 
 def main():
