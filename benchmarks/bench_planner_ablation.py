@@ -12,9 +12,8 @@ steps: stale frontiers, the frontier box down to the ground, the next views' wor
 ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop / every
 episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Each variant changes the
 defaults of the code it runs on, so older variants ran on older defaults (RESULTS names them; ``sitting4`` pins the
-fourth sitting's). Prints, per variant: mean
-points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the
-episodes and tables land in OUT (resumable).
+fourth sitting's). Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's,
+mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]

@@ -240,7 +240,7 @@ class PredNBVPlanner(Planner):
         self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
         self._frontier_best: list[float] = []  # each decision's largest frontier gain (where the map was scored)
         self._handed = (None, None)  # the stop rule's frontier gains of the next candidates, for the next decision
-        self._sight = (None, None)  # the candidates last scored against the map: each one's frontier voxel keys
+        self._sight = (None, None, None)  # the candidates last scored against the map: (view, voxel key) in sight
         self._looked = np.zeros(0, dtype=np.int64)  # the frontier voxel keys each chosen view had in sight
         self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
         self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
@@ -355,14 +355,13 @@ class PredNBVPlanner(Planner):
                                   floor=o.frontier_floor)
         voxels, weights = planner.frontiers(state)
         if len(voxels) == 0:
-            self._sight = (key, [np.zeros(0, dtype=np.int64)] * len(poses))
+            self._sight = (key, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
             return np.zeros(len(poses))
         weights = (weights > 1).astype(np.float64) if target_only else weights
         keys = pack_voxel_keys(voxel_keys(voxels, state.occupancy.resolution))
         weights = np.where(self._stale(keys), 0.0, weights)
         view, voxel = planner.sight(state, poses, voxels)
-        order = np.argsort(view, kind="stable")
-        self._sight = (key, np.split(keys[voxel[order]], np.searchsorted(view[order], np.arange(1, len(poses)))))
+        self._sight = (key, view, keys[voxel])
         return np.bincount(view, weights=weights[voxel], minlength=len(poses))
 
     def _stale(self, keys: np.ndarray) -> np.ndarray:
@@ -375,8 +374,9 @@ class PredNBVPlanner(Planner):
 
     def _remember_sight(self, state: PlannerState, poses: np.ndarray, index: int) -> None:
         """Count the frontier voxels the chosen view ``index`` has in sight (if the map scored these candidates)."""
-        if self._sight[0] == _frontier_key(state, poses, False):
-            self._looked = np.concatenate([self._looked, self._sight[1][index]])
+        key, view, keys = self._sight
+        if key == _frontier_key(state, poses, False):
+            self._looked = np.concatenate([self._looked, keys[view == index]])
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
         """The paper's ratio rule; with ``stop='patient'`` only once it held on ``quiet_captures`` captures in a
