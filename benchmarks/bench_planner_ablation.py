@@ -7,13 +7,15 @@ quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``,
 rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's frontier
 gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting / in it: the
 map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
-``sitting4`` (the fourth sitting's default), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's
-steps: stale frontiers, the frontier box down to the ground, the next views' word on disagreeing), ``next0.3``,
-``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop / every
-episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Each variant changes the
-defaults of the code it runs on, so older variants ran on older defaults (RESULTS names them; ``sitting4`` pins the
-fourth sitting's). Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's,
-mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
+``sitting4`` / ``sitting5`` (the fourth / fifth sitting's default), ``surface0.003`` / ``surface0.006`` (a
+capture adds little too when its new surface is under that share of the points seen), ``stale`` / ``stale+ground``
+/ ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground, the next views'
+word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the
+map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier
+baseline. Each variant changes the defaults of the code it runs on, so older variants ran on older defaults
+(RESULTS names them; ``sitting4`` and ``sitting5`` pin the fourth and fifth sittings'). Prints, per variant: mean
+points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the
+episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
@@ -49,11 +51,14 @@ VARIANTS = {
     "rays_map": (("frontier_visibility", "rays"), ("map_exhausted", 0.0)),
     "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
     "sitting4": (("stale_frontier", 0), ("frontier_floor", "flight"), ("disagree_by", "chosen"),
-                 ("map_remaining", 0.7)),
+                 ("map_remaining", 0.7), ("quiet_surface", 0.0)),
+    "sitting5": (("quiet_surface", 0.0),),
     "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+next": (("frontier_floor", "flight"),),
     "next0.3": (("map_remaining", 0.3),),
+    "surface0.003": (("quiet_surface", 0.003),),
+    "surface0.006": (("quiet_surface", 0.006),),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from prednbv.errors import InvalidSceneConfig
-from prednbv.observation import ObservedCloud, coverage, points_seen, voxel_filter
+from prednbv.observation import ObservedCloud, coverage, new_surface, points_seen, voxel_filter
 
 
 def test_points_seen_counts_voxels():
@@ -24,6 +24,18 @@ def test_observed_cloud_accumulates_without_duplicates():
     assert len(cloud) == 3
     np.testing.assert_array_equal(cloud.points, [[0.5, 0.5, 0.5], [1.5, 0.5, 0.5], [2.5, 0.5, 0.5]])
     assert points_seen(cloud.points, 1.0) == len(cloud)
+
+
+def test_new_surface_counts_the_new_points_away_from_the_old_ones():
+    cloud = ObservedCloud(0.1)
+    cloud.add(np.array([[0.05, 0.05, 0.05], [1.05, 0.05, 0.05]]))
+    assert new_surface(cloud, 0, 0.2) == 2  # a first capture: all of it
+    # new voxels 0.1 m (beside an old point), 0.3 m and 2 m from the nearest old point
+    cloud.add(np.array([[0.15, 0.05, 0.05], [1.35, 0.05, 0.05], [3.05, 0.05, 0.05]]))
+    assert len(cloud) == 5
+    assert new_surface(cloud, 2, 0.2) == 2
+    assert new_surface(cloud, 2, 0.5) == 1
+    assert new_surface(cloud, 5, 0.2) == 0  # nothing new
 
 
 def test_observed_cloud_handles_negative_coordinates():

@@ -2,6 +2,8 @@
 
 - **points seen**: the number of occupied voxels of the voxel-filtered observed target cloud (the paper's Table II
   figure). A voxel is the cube ``floor(p / voxel_size)``, on a grid anchored at the world origin.
+- **new surface**: of the points a capture added, those farther than a radius from every point seen before (new
+  points beside surface already seen only fill in its voxels).
 - **coverage**: the fraction of ground-truth surface samples that have an observed point within ``radius``
   (as in PC-NBV and SCONE).
 """
@@ -103,3 +105,13 @@ def voxel_key(x: float, y: float, z: float, voxel_size: float) -> int:
     (OMPL's state checks), where numpy's per-call overhead would dominate."""
     return ((math.floor(x / voxel_size) + _KEY_OFFSET) << 2 * _KEY_BITS) | (
         (math.floor(y / voxel_size) + _KEY_OFFSET) << _KEY_BITS) | (math.floor(z / voxel_size) + _KEY_OFFSET)
+
+
+def new_surface(cloud: ObservedCloud, before: int, radius: float) -> int:
+    """How many of the points ``cloud`` gained after its first ``before`` lie farther than ``radius`` metres from
+    every one of those (all of them when ``before`` is 0): the new surface a capture added."""
+    points = cloud.points
+    if before == 0 or len(points) == before:
+        return len(points) - before
+    distance, _ = cKDTree(points[:before]).query(points[before:], k=1, distance_upper_bound=radius)
+    return int(np.sum(distance > radius))

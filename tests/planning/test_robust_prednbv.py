@@ -90,6 +90,25 @@ def test_the_patient_stop_waits_for_a_second_quiet_capture():
     assert [bool(three.stop_reason(state, 99, 0.95)) for _ in range(3)] == [False, False, True]
 
 
+def test_a_capture_that_adds_little_new_surface_is_quiet_too():
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stop="patient", quiet_surface=0.05))
+    planner.reset(np.random.default_rng(0))
+    line = np.column_stack([np.arange(100) * 0.1 + 0.05, np.full(100, 0.05), np.full(100, 0.05)])
+    # 60 points on a line, then 40 more: 30 fill in beside them (0.1 m apart), 10 lie 14 m beyond it (new surface)
+    beside = observed(line[:60], voxel=0.1)
+    beside.add(line[:30] + [0, 0.1, 0])
+    beside.add(line[:10] + [20, 0, 0])
+    state = SimpleNamespace(observed=beside)
+    assert len(beside) == 100
+    # 40 of 100 new points (not quiet by the ratio rule); new surface: the 10 beyond 2 voxels (0.2 m) of the 60
+    assert planner.stop_reason(state, 60, 0.95) == ""  # 10 >= 0.05 x 100: loud
+    planner.options = PredNBVOptions(stop="patient", quiet_surface=0.2)  # 10 < 0.2 x 100: quiet, twice
+    assert planner.stop_reason(state, 60, 0.95) == ""
+    assert "new surface 10 < 0.2 x 100 points seen, on 2 captures in a row" in planner.stop_reason(state, 60, 0.95)
+    paper = PredNBVPlanner(IdentityCompleter(), PredNBVOptions.paper())
+    assert paper.stop_reason(state, 60, 0.95) == ""  # the paper's ratio rule alone
+
+
 @pytest.mark.parametrize("last, disagrees", [(800.0, True), (700.0, True), (600.0, False)])
 def test_the_consensus_stop_asks_the_map_and_then_the_best_view(last, disagrees):
     planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(disagree_by="chosen", map_remaining=0.7))
@@ -202,7 +221,7 @@ def test_bad_robust_options_are_config_errors():
                    dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5),
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
                    dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
-                   dict(stale_frontier=1.5), dict(frontier_floor="sea")):
+                   dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01)):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

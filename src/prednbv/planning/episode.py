@@ -17,7 +17,7 @@ import numpy as np
 
 from prednbv.errors import ConfigError, PlanningError, RecordError
 from prednbv.geometry import look_at
-from prednbv.observation import ObservedCloud, coverage
+from prednbv.observation import ObservedCloud, coverage, new_surface
 from prednbv.planning.base import STAGES, Planner, PlannerState, ViewDecision
 from prednbv.planning.occupancy import OccupancyMap
 from prednbv.planning.paths import path_length
@@ -135,6 +135,9 @@ class StepRecord:
     wall_s: float
     diagnostics: dict = field(default_factory=dict)
     """The decision's planner-specific figures (:attr:`ViewDecision.diagnostics`), e.g. Pred-NBV's trust."""
+    new_surface: int | None = None
+    """Of the capture's new points, those farther than the coverage radius from every point seen before: the new
+    surface it added (None in records written before it was recorded)."""
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -386,6 +389,7 @@ class EpisodeRunner:
         record = StepRecord(
             step=len(r.steps), pose=s.pose.copy(), waypoints=np.asarray(waypoints, np.float64), path_length=length,
             distance=r.distance + length, points_seen=len(s.observed), new_points=new,
+            new_surface=new_surface(s.observed, before, c.coverage_radius),
             coverage=coverage(s.observed.points, self._surface, c.coverage_radius),
             index=None if decision is None else decision.index,
             gain=None if decision is None else decision.gain,

@@ -20,6 +20,8 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
 - **a frontier finish** (``map_view``, off by default): where the map disagrees with a stop, the frontier
   baseline takes over until its own capture adds little; with ``map_remaining=0`` every episode ends so (on 100
   episodes 1 coverage collapse instead of 8, for about 30 % more flying; benchmarks/RESULTS.md);
+- **new surface** (``quiet_surface``): a capture adds little too when few of its new points lie beyond the
+  unobserved radius of the points seen before, since new points beside seen surface only fill in its voxels;
 - **nearer views** (``tau=0.6``): the shortest path among the views keeping 60 % of the best hybrid gain;
 - **a minimum useful move** (``min_move``): views nearer than this fraction of the target's radius to a visited
   position re-see what was just seen and are not flown to.
@@ -39,7 +41,7 @@ from scipy.spatial import cKDTree
 
 from prednbv.completion.base import Completer, IdentityCompleter, RotationEnsemble
 from prednbv.errors import ConfigError
-from prednbv.observation import pack_voxel_keys, voxel_keys
+from prednbv.observation import new_surface, pack_voxel_keys, voxel_keys
 from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
 from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates, validate_prediction
 from prednbv.planning.frontier import FLOORS as FRONTIER_FLOORS
@@ -129,6 +131,12 @@ class PredNBVOptions:
     """With ``stop='map'``: go on while the best view sees frontier voxels next to the target whose area (count ×
     map voxel²) is at least this share of the target surface seen (points × point voxel²); the view budget stays
     the hard limit. 0.05 matches the paper's 5 % ratio rule."""
+    quiet_surface: float = 0.006
+    """With ``stop='patient'`` or ``'consensus'``: a capture adds little too when its new surface, its new points
+    farther than the unobserved radius from every point seen before, is under this share of the points seen (0.006,
+    the default; 0: the paper's ratio rule alone). New points beside surface already seen fill in its voxels and
+    kept the ratio rule from holding long after the coverage was in: on 140 episodes the flying fell from 0.78 /
+    0.71 of frontier's to 0.69 / 0.68 (paper20 / real-dev), for 1-4 % of the points (benchmarks/RESULTS.md)."""
     quiet_captures: int = 2
     """With ``stop='patient'`` or ``'consensus'``: how many captures in a row must add little (2: the default)."""
     map_remaining: float = 0.4
@@ -186,7 +194,7 @@ class PredNBVOptions:
                               f"frontier_gain={self.frontier_gain}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
-        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted"):
+        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "quiet_surface"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
         ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
@@ -384,7 +392,7 @@ class PredNBVPlanner(Planner):
         added little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers
         whose area is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point
         voxel²)."""
-        reason = super().stop_reason(state, before, ratio)
+        reason = super().stop_reason(state, before, ratio) or self._little_surface(state, before)
         self._quiet = self._quiet + 1 if reason else 0
         self._escalated = self._escalated and self._quiet > 0
         if not reason or self.options.stop == "paper" or self._map_mode:
@@ -405,6 +413,16 @@ class PredNBVPlanner(Planner):
         if area >= enough:
             return ""
         return f"{reason}, and no view sees enough target frontier ({area:.3g} < {enough:.3g} m²)"
+
+    def _little_surface(self, state: PlannerState, before: int) -> str:
+        """Why the capture just taken added little new surface (``quiet_surface``), or ''."""
+        share, after = self.options.quiet_surface, len(state.observed)
+        if share <= 0 or self.options.stop not in ("patient", "consensus"):
+            return ""
+        surface = new_surface(state.observed, before, self.unobserved_radius(state))
+        if surface >= share * after:
+            return ""
+        return f"converged: new surface {surface} < {share:g} x {after} points seen"
 
     def map_exhausted(self, state: PlannerState) -> bool:
         """Whether no candidate's frontier gain is ``map_exhausted`` of the largest any decision of the episode
