@@ -136,7 +136,8 @@ class PredNBVOptions:
     farther than the unobserved radius from every point seen before, is under this share of the points seen (0.006,
     the default; 0: the paper's ratio rule alone). New points beside surface already seen fill in its voxels and
     kept the ratio rule from holding long after the coverage was in: on 140 episodes the flying fell from 0.78 /
-    0.71 of frontier's to 0.69 / 0.68 (paper20 / real-dev), for 1-4 % of the points (benchmarks/RESULTS.md)."""
+    0.71 of frontier's to 0.69 / 0.68 (paper20 / real-dev), for 1-4 % of the points and, with 40 held-out
+    episodes, 5 coverage collapses in 180 instead of 3 (benchmarks/RESULTS.md, sixth sitting)."""
     quiet_captures: int = 2
     """With ``stop='patient'`` or ``'consensus'``: how many captures in a row must add little (2: the default)."""
     map_remaining: float = 0.4
@@ -392,7 +393,9 @@ class PredNBVPlanner(Planner):
         added little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers
         whose area is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point
         voxel²)."""
-        reason = super().stop_reason(state, before, ratio) or self._little_surface(state, before)
+        reason = super().stop_reason(state, before, ratio)
+        if not reason and not self._map_mode:  # the frontier finish stops on the ratio rule alone
+            reason = self._little_surface(state, before)
         self._quiet = self._quiet + 1 if reason else 0
         self._escalated = self._escalated and self._quiet > 0
         if not reason or self.options.stop == "paper" or self._map_mode:
