@@ -8,7 +8,9 @@ rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`
 gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting / in it: the
 map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
 ``sitting4`` / ``sitting5`` (the fourth / fifth sitting's default), ``surface0.003`` / ``surface0.006`` (a
-capture adds little too when its new surface is under that share of the points seen), ``stale`` / ``stale+ground``
+capture adds little too when its new surface is under that share of the points seen), ``target0.3`` /
+``target0.4`` (the map's shares count the frontier voxels next to the target alone; the map disagrees with a stop
+from 0.3 / 0.4 of the episode's largest), ``stale`` / ``stale+ground``
 / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground, the next views'
 word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the
 map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier
@@ -59,6 +61,8 @@ VARIANTS = {
     "next0.3": (("map_remaining", 0.3),),
     "surface0.003": (("quiet_surface", 0.003),),
     "surface0.006": (("quiet_surface", 0.006),),
+    "target0.3": (("map_share", "target"), ("map_remaining", 0.3)),
+    "target0.4": (("map_share", "target"),),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

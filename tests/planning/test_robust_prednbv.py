@@ -1,5 +1,6 @@
 """The robust Pred-NBV's mechanisms on hand-computable states: trust, hybrid gain, the map-aware stop, min move."""
 
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -221,7 +222,8 @@ def test_bad_robust_options_are_config_errors():
                    dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5),
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
                    dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
-                   dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01)):
+                   dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01),
+                   dict(map_share="all")):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 
@@ -261,4 +263,9 @@ def test_frontiers_a_chosen_view_had_in_sight_go_stale(monkeypatch, stale_after,
         state = SimpleNamespace(sensor=DepthCamera(64, 48, fov_deg=60), occupancy=wall, step=step,
                                 observed=observed([[5.5, 0.5, 0.5]]))
         assert planner.frontier_gains(state, poses).tolist() == gains
+        target = [(gains[0] > 0) * 1.0, gains[1] / 10]  # the counts next to the target alone: view 0's 1 of 2
+        assert planner._target[1].tolist() == target
+        planner.options = replace(planner.options, map_share="target")
+        assert planner._shared(state, poses, np.asarray(gains)).tolist() == target
+        planner.options = replace(planner.options, map_share="weighted")
         planner._remember_sight(state, poses, 0)

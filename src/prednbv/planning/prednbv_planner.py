@@ -54,6 +54,7 @@ THRESHOLDS = ("paper", "release")
 COSTS = ("path", "straight")
 STOPS = ("paper", "patient", "consensus", "map")
 DISAGREEMENTS = ("chosen", "next")
+MAP_SHARES = ("weighted", "target")
 RELEASE_FIELDS = ("gain", "threshold", "tau", "cost", "ring_heights", "revisit_radius", "unobserved_radius",
                   "hpr_radius", "hpr_exponent", "hpr_set", "visibility", "prediction_obstacles")
 """The settings the paper leaves open or the release changes: the paper's algorithm whatever they are."""
@@ -149,6 +150,10 @@ class PredNBVOptions:
     default: the best of the next candidates', against the largest any decision of the episode saw) or 'chosen'
     (the last chosen view's, against the largest of the episode's chosen views; the fourth sitting's, which stops
     where τ chose a view that saw little of a frontier the best view still sees)."""
+    map_share: str = "weighted"
+    """With ``stop='consensus'``, which frontier count the map's shares (``map_exhausted``, ``map_remaining`` with
+    ``disagree_by='next'``) compare: 'weighted' (the map's gain, frontier voxels next to the target weighing 10 and
+    the others 1) or 'target' (the frontier voxels next to the target alone, stale ones left out)."""
     map_exhausted: float = 0.2
     """With ``stop='consensus'``: one quiet capture ends the episode when no candidate's frontier gain is at
     least this share of the largest the episode's decisions saw (the map sees little left to look at; 0: off,
@@ -176,7 +181,7 @@ class PredNBVOptions:
                               ("ring_heights", RING_HEIGHTS), ("hpr_radius", HPR_RADII),
                               ("hpr_set", HPR_SETS), ("visibility", VISIBILITIES), ("stop", STOPS),
                               ("frontier_visibility", FRONTIER_VISIBILITIES), ("frontier_floor", FRONTIER_FLOORS),
-                              ("disagree_by", DISAGREEMENTS)):
+                              ("disagree_by", DISAGREEMENTS), ("map_share", MAP_SHARES)):
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"PredNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.tau is not None and not 0 < self.tau <= 1:
@@ -253,6 +258,7 @@ class PredNBVPlanner(Planner):
         self._looked = np.zeros(0, dtype=np.int64)  # the frontier voxel keys each chosen view had in sight
         self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
         self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
+        self._target = (None, None)  # the candidates last scored against the map: their target frontier counts
         self._left = (None, None)  # per capture: the next candidates' best frontier gain / the episode's largest
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
@@ -317,8 +323,10 @@ class PredNBVPlanner(Planner):
             self._frontiers.append(None if frontier is None else float(frontier[decision.index]))
             self._remember_sight(state, poses, decision.index)
         if frontier is not None:
-            self._frontier_best.append(float(frontier.max(initial=0.0)))
+            self._frontier_best.append(float(self._shared(state, poses, frontier).max(initial=0.0)))
         diagnostics = self.diagnostics(decision.index, scores, frontier, len(prediction))
+        if frontier is not None:
+            diagnostics["frontier_target_best"] = float(self._target[1].max(initial=0.0))
         return decision._replace(diagnostics=diagnostics | ({"best_view": True} if best_view else {}))
 
     def _map_view(self, state: PlannerState) -> ViewDecision:
@@ -365,13 +373,24 @@ class PredNBVPlanner(Planner):
         voxels, weights = planner.frontiers(state)
         if len(voxels) == 0:
             self._sight = (key, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+            self._target = (key, np.zeros(len(poses)))
             return np.zeros(len(poses))
-        weights = (weights > 1).astype(np.float64) if target_only else weights
         keys = pack_voxel_keys(voxel_keys(voxels, state.occupancy.resolution))
-        weights = np.where(self._stale(keys), 0.0, weights)
+        fresh = ~self._stale(keys)
+        target = ((weights > 1) & fresh).astype(np.float64)
+        weights = target if target_only else np.where(fresh, weights, 0.0)
         view, voxel = planner.sight(state, poses, voxels)
         self._sight = (key, view, keys[voxel])
+        self._target = (key, np.bincount(view, weights=target[voxel], minlength=len(poses)))
         return np.bincount(view, weights=weights[voxel], minlength=len(poses))
+
+    def _shared(self, state: PlannerState, poses: np.ndarray, gains: np.ndarray) -> np.ndarray:
+        """The frontier counts ``map_share`` names for ``poses``, whose weighted frontier gains are ``gains``."""
+        if self.options.map_share == "weighted":
+            return gains
+        key, target = self._target
+        assert key[:3] == _frontier_key(state, poses, False)[:3], "the target counts belong to other candidates"
+        return target
 
     def _stale(self, keys: np.ndarray) -> np.ndarray:
         """(F,) bool: the frontier voxels of ``keys`` that ``stale_frontier`` chosen views had in sight."""
@@ -459,7 +478,7 @@ class PredNBVPlanner(Planner):
         gains = self.frontier_gains(state, poses)
         self._handed = (_frontier_key(state, poses, False), gains)
         self._carried = {"prediction": t1 - t0, "scoring": time.perf_counter() - t1}  # counted in the next step
-        best = float(gains.max(initial=0.0))
+        best = float(self._shared(state, poses, gains).max(initial=0.0))
         top = max(*self._frontier_best, best)
         self._left = (key, best / top if top > 0 else None)
         return self._left[1]
