@@ -10,7 +10,7 @@ map's frontier gains by HPR on 3000 points / by lines of sight, neither with the
 ``sitting4`` / ``sitting5`` (the fourth / fifth sitting's default), ``surface0.003`` / ``surface0.006`` (a
 capture adds little too when its new surface is under that share of the points seen), ``target0.3`` /
 ``target0.4`` (the map's shares count the frontier voxels next to the target alone; the map disagrees with a stop
-from 0.3 / 0.4 of the episode's largest), ``stale`` / ``stale+ground``
+from 0.3 / 0.4 of the episode's largest; ``target0.3`` is the sixth sitting's default), ``stale`` / ``stale+ground``
 / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground, the next views'
 word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the
 map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier
@@ -53,16 +53,16 @@ VARIANTS = {
     "rays_map": (("frontier_visibility", "rays"), ("map_exhausted", 0.0)),
     "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
     "sitting4": (("stale_frontier", 0), ("frontier_floor", "flight"), ("disagree_by", "chosen"),
-                 ("map_remaining", 0.7), ("quiet_surface", 0.0)),
-    "sitting5": (("quiet_surface", 0.0),),
+                 ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted")),
+    "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4)),
     "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+next": (("frontier_floor", "flight"),),
-    "next0.3": (("map_remaining", 0.3),),
-    "surface0.003": (("quiet_surface", 0.003),),
-    "surface0.006": (("quiet_surface", 0.006),),
+    "next0.3": (("map_share", "weighted"), ("map_remaining", 0.3)),
+    "surface0.003": (("quiet_surface", 0.003), ("map_share", "weighted"), ("map_remaining", 0.4)),
+    "surface0.006": (("quiet_surface", 0.006), ("map_share", "weighted"), ("map_remaining", 0.4)),
     "target0.3": (("map_share", "target"), ("map_remaining", 0.3)),
-    "target0.4": (("map_share", "target"),),
+    "target0.4": (("map_share", "target"), ("map_remaining", 0.4)),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

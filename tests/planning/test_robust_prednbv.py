@@ -10,13 +10,21 @@ from prednbv.completion.base import IdentityCompleter
 from prednbv.errors import ConfigError
 from prednbv.observation import ObservedCloud
 from prednbv.planning import default_options, make_planner
-from prednbv.planning.prednbv_planner import PredNBVOptions, PredNBVPlanner
+from prednbv.planning.prednbv_planner import PredNBVOptions, PredNBVPlanner, _frontier_key
 
 
 def observed(points, voxel=0.1):
     cloud = ObservedCloud(voxel)
     cloud.add(np.asarray(points, dtype=np.float64))
     return cloud
+
+
+def fake_map(planner, gains):
+    """The map's frontier gains of any candidates are ``gains``, all of them next to the target."""
+    def frontier_gains(state, poses, target_only=False):
+        planner._target = (_frontier_key(state, poses, False), gains)
+        return gains
+    planner.frontier_gains = frontier_gains
 
 
 def test_the_paper_preset_turns_every_mechanism_off():
@@ -126,19 +134,36 @@ def test_the_consensus_stop_asks_the_map_and_then_the_best_view(last, disagrees)
         assert planner.stop_reason(state, 50, 0.95) == "" and not planner._escalated  # a loud one: start again
 
 
-@pytest.mark.parametrize("best, outcome", [(100.0, "the map sees little left"), (300.0, "2 captures in a row"),
-                                           (500.0, "")])
+@pytest.mark.parametrize("best, outcome", [(100.0, "the map sees little left"), (250.0, "2 captures in a row"),
+                                           (300.0, "")])
 def test_the_map_disagrees_while_the_best_next_view_sees_enough(best, outcome):
-    planner = PredNBVPlanner(IdentityCompleter())  # the default: disagree_by 'next', map_remaining 0.4
+    planner = PredNBVPlanner(IdentityCompleter())  # the default: disagree_by 'next', map_remaining 0.3
     planner.reset(np.random.default_rng(0))
     state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
     planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
-    planner.frontier_gains = lambda state, poses: np.array([best, 10.0, 0.0])  # the next views' frontier gains
-    planner._frontier_best = [1000.0]  # best / 1000: below map_exhausted 0.2, between it and 0.4, above 0.4
+    fake_map(planner, np.array([best, 10.0, 0.0]))  # the next views' frontier gains
+    planner._frontier_best = [1000.0]  # best / 1000: below map_exhausted 0.2, between it and 0.3, from 0.3 up
     first = planner.stop_reason(state, 99, 0.95)
     reasons = [first] if first else [first, planner.stop_reason(state, 99, 0.95)]
     assert outcome in reasons[-1] and (reasons[-1] == "") == (outcome == "")
     assert planner._best_view == (outcome == "")  # disagreeing: the next view is the best one
+
+
+@pytest.mark.parametrize("share, stops", [("target", True), ("weighted", False)])
+def test_the_map_share_counts_the_frontier_next_to_the_target(share, stops):
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_share=share))
+    planner.reset(np.random.default_rng(0))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
+    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
+    weighted, target = np.array([900.0, 10.0, 0.0]), np.array([100.0, 1.0, 0.0])  # most of it away from the target
+
+    def frontier_gains(state, poses, target_only=False):
+        planner._target = (_frontier_key(state, poses, False), target)
+        return weighted
+    planner.frontier_gains = frontier_gains
+    planner._frontier_best = [1000.0]  # the episode's largest, in the share's own count
+    reason = planner.stop_reason(state, 99, 0.95)  # quiet: 100 / 1000 next to the target, 900 / 1000 weighted
+    assert ("the map sees little left" in reason) == stops
 
 
 @pytest.mark.parametrize("best, stops", [(150.0, True), (250.0, False)])
@@ -147,7 +172,7 @@ def test_one_quiet_capture_stops_once_the_map_sees_little_left(best, stops):
     planner.reset(np.random.default_rng(0))
     state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
     planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
-    planner.frontier_gains = lambda state, poses: np.array([best, 10.0, 0.0])  # the next views' frontier gains
+    fake_map(planner, np.array([best, 10.0, 0.0]))  # the next views' frontier gains
     assert planner.stop_reason(state, 99, 0.95) == ""  # the map not scored yet: the patient rule alone
     planner._frontier_best = [1000.0, 400.0]  # the largest frontier gain of each decision so far
     assert planner.stop_reason(state, 60, 0.95) == ""  # not quiet: the map is not asked

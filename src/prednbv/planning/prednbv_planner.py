@@ -10,9 +10,10 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   frontier voxels of the occupancy map it has a line of sight to (each normalised by its best), so a wrong
   prediction hands the decision to the map;
 - **a consensus stop** (``stop='consensus'``): the paper's ratio rule must hold on two captures in a row, and the
-  map must agree: while the best next view still sees at least ``map_remaining`` of the most frontier any decision
-  of the episode saw, the next view is the best one (τ = 1) rather than a near one, and only if its capture adds
-  little too does the episode stop; where no next view sees ``map_exhausted`` of it, one quiet capture is enough;
+  map must agree: while the best next view still sees at least ``map_remaining`` of the most target frontier any
+  decision of the episode saw (``map_share``), the next view is the best one (τ = 1) rather than a near one, and
+  only if its capture adds little too does the episode stop; where no next view sees ``map_exhausted`` of it, one
+  quiet capture is enough;
 - **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after two captures from views that
   had them in sight (inside the object, behind gaps finer than the map) no longer count, so the map stops asking
   for views it cannot use; the map's frontier box reaches down to the ground (``frontier_floor``), so the sides of
@@ -137,23 +138,27 @@ class PredNBVOptions:
     farther than the unobserved radius from every point seen before, is under this share of the points seen (0.006,
     the default; 0: the paper's ratio rule alone). New points beside surface already seen fill in its voxels and
     kept the ratio rule from holding long after the coverage was in: on 140 episodes the flying fell from 0.78 /
-    0.71 of frontier's to 0.69 / 0.68 (paper20 / real-dev), for 1-4 % of the points and, with 40 held-out
-    episodes, 5 coverage collapses in 180 instead of 3 (benchmarks/RESULTS.md, sixth sitting)."""
+    0.71 of frontier's to 0.69 / 0.68 (paper20 / real-dev), for 1-4 % of the points; it reaches the map's word on
+    stopping more often, which ``map_share='target'`` made safer (benchmarks/RESULTS.md, sixth sitting)."""
     quiet_captures: int = 2
     """With ``stop='patient'`` or ``'consensus'``: how many captures in a row must add little (2: the default)."""
-    map_remaining: float = 0.4
+    map_remaining: float = 0.3
     """With ``stop='consensus'``: the map disagrees with a stop while the frontier gain ``disagree_by`` names is at
-    least this share of the episode's largest (0.4, the default, with 'next': the simulated stops of 140 episodes
-    collapse from 0.6 up, rocket-1 s2; with 'chosen' the fourth sitting's 0.7; benchmarks/RESULTS.md)."""
+    least this share of the episode's largest (0.3, the default, with 'next' and ``map_share='target'``; the fifth
+    sitting's 0.4 on the weighted share, whose simulated stops of 140 episodes collapse from 0.6 up; with 'chosen'
+    the fourth sitting's 0.7; benchmarks/RESULTS.md)."""
     disagree_by: str = "next"
     """With ``stop='consensus'``, which frontier gain says whether the map disagrees with a stop: 'next' (the
     default: the best of the next candidates', against the largest any decision of the episode saw) or 'chosen'
     (the last chosen view's, against the largest of the episode's chosen views; the fourth sitting's, which stops
     where τ chose a view that saw little of a frontier the best view still sees)."""
-    map_share: str = "weighted"
+    map_share: str = "target"
     """With ``stop='consensus'``, which frontier count the map's shares (``map_exhausted``, ``map_remaining`` with
-    ``disagree_by='next'``) compare: 'weighted' (the map's gain, frontier voxels next to the target weighing 10 and
-    the others 1) or 'target' (the frontier voxels next to the target alone, stale ones left out)."""
+    ``disagree_by='next'``) compare: 'target' (the default: the frontier voxels next to the target alone, stale ones
+    left out) or 'weighted' (the map's gain that ranks views, where the target's frontier voxels weigh 10 and the
+    others 1: the fifth sitting's). Most of the weighted gain lies away from the target, so its shares said little
+    about the surface left: on 180 episodes 'target' with ``map_remaining`` 0.3 has 3 coverage collapses (worst
+    0.959) where 'weighted' with 0.4 has 5 (worst 0.918), for less flying on paper20 (benchmarks/RESULTS.md)."""
     map_exhausted: float = 0.2
     """With ``stop='consensus'``: one quiet capture ends the episode when no candidate's frontier gain is at
     least this share of the largest the episode's decisions saw (the map sees little left to look at; 0: off,
