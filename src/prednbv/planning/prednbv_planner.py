@@ -133,13 +133,13 @@ class PredNBVOptions:
     """With ``stop='map'``: go on while the best view sees frontier voxels next to the target whose area (count ×
     map voxel²) is at least this share of the target surface seen (points × point voxel²); the view budget stays
     the hard limit. 0.05 matches the paper's 5 % ratio rule."""
-    quiet_surface: float = 0.006
+    quiet_surface: float = 0.003
     """With ``stop='patient'`` or ``'consensus'``: a capture adds little too when its new surface, its new points
-    farther than the unobserved radius from every point seen before, is under this share of the points seen (0.006,
+    farther than the unobserved radius from every point seen before, is under this share of the points seen (0.003,
     the default; 0: the paper's ratio rule alone). New points beside surface already seen fill in its voxels and
-    kept the ratio rule from holding long after the coverage was in: on 140 episodes the flying fell from 0.78 /
-    0.71 of frontier's to 0.69 / 0.68 (paper20 / real-dev), for 1-4 % of the points; it reaches the map's word on
-    stopping more often, which ``map_share='target'`` made safer (benchmarks/RESULTS.md, sixth sitting)."""
+    kept the ratio rule from holding long after the coverage was in. With the defaults' target share, on 140
+    episodes: 0.003 flies 0.70 / 0.72 of frontier's distance (paper20 / real-dev) with 1 coverage collapse, 0.006
+    0.68 / 0.70 with 2 (the fifth sitting's default: 0.78 / 0.71 with 3; benchmarks/RESULTS.md, sixth sitting)."""
     quiet_captures: int = 2
     """With ``stop='patient'`` or ``'consensus'``: how many captures in a row must add little (2: the default)."""
     map_remaining: float = 0.3
@@ -157,8 +157,9 @@ class PredNBVOptions:
     ``disagree_by='next'``) compare: 'target' (the default: the frontier voxels next to the target alone, stale ones
     left out) or 'weighted' (the map's gain that ranks views, where the target's frontier voxels weigh 10 and the
     others 1: the fifth sitting's). Most of the weighted gain lies away from the target, so its shares said little
-    about the surface left: on 180 episodes 'target' with ``map_remaining`` 0.3 has 3 coverage collapses (worst
-    0.959) where 'weighted' with 0.4 has 5 (worst 0.918), for less flying on paper20 (benchmarks/RESULTS.md)."""
+    about the surface left: on 180 episodes with ``quiet_surface`` 0.006, 'target' with ``map_remaining`` 0.3 has 3
+    coverage collapses (worst 0.959) where 'weighted' with 0.4 has 5 (worst 0.918), for less flying on paper20
+    (benchmarks/RESULTS.md)."""
     map_exhausted: float = 0.2
     """With ``stop='consensus'``: one quiet capture ends the episode when no candidate's frontier gain is at
     least this share of the largest the episode's decisions saw (the map sees little left to look at; 0: off,
