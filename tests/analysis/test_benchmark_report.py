@@ -62,3 +62,21 @@ def test_without_the_paper_baseline_or_offline(tmp_path):
     assert not (tmp_path / "table2.md").exists() and (tmp_path / "table2_frontier.md").is_file()
     assert not (tmp_path / "offline_ratio.md").exists() and "## Metres to 95 %" not in text
     assert "| prednbv | frontier | 2 |" in text
+
+
+def test_the_benchmark_says_where_its_episodes_ran(tmp_path):
+    here = {"cpu": "CPU A", "python": "3.11.7", "packages": {"numpy": "2.4.6"}}
+    there = {"cpu": "CPU B", "python": "3.11.7", "packages": {"numpy": "2.3.0"}}
+    ran = records()
+    for i, r in enumerate(ran):
+        r.machine = here if i < 7 else there
+    text = br.write_benchmark_outputs(tmp_path, ran, [], "bench")
+    assert "- 7 episodes: CPU A, Python 3.11.7, numpy 2.4.6\n- 3 episodes: CPU B, Python 3.11.7, numpy 2.3.0" in text
+    assert "can differ for the same seed" in text
+    for r in ran:
+        r.machine = here
+    one = br.write_benchmark_outputs(tmp_path, ran, [], "bench")
+    assert "- 10 episodes: CPU A" in one and "can differ" not in one
+    for r in ran:
+        r.machine = {}
+    assert "Where the episodes ran" not in br.write_benchmark_outputs(tmp_path, ran, [], "bench")

@@ -22,6 +22,7 @@ def test_oracle_episode_sees_more_and_never_collides(scene):
     assert record.stop_reason
     assert record.steps[0].new_surface == seen[0]  # the first capture is all new surface
     assert all(0 <= s.new_surface <= s.new_points for s in record.steps[1:])
+    assert record.machine["cpu"] and "numpy" in record.machine["packages"]  # where it ran
     out = json.loads(json.dumps(record.to_json()))
     assert out["steps"][1]["candidates"] == 36 and set(out["steps"][1]["timings"]) >= {"capture", "scoring"}
     assert len(record.trajectory) >= record.views and record.last_prediction.shape[1] == 3

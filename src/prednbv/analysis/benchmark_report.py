@@ -24,9 +24,11 @@ Outputs (in ``out``):
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from pathlib import Path
 
+from prednbv import provenance
 from prednbv.analysis import comparisons, tables
 from prednbv.analysis.reports import calibration, calibration_markdown, plot_calibration, plot_comparison
 
@@ -165,7 +167,19 @@ def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
         plot_calibration(out / "calibration.png", pooled)
         text += ("\n## Calibration: what the prediction promised vs what each view added\n\n"
                  f"{calibration_markdown(pooled)}\n![calibration](calibration.png)\n")
+    text += machines_markdown(records)
     if errors:
         text += "\n## Episodes that failed\n\n" + "".join(f"- {e}\n" for e in errors)
     (out / "benchmark.md").write_text(text)
     return text
+
+
+def machines_markdown(records) -> str:
+    """Where the episodes ran, one line per machine with its episode count ('' when no record says)."""
+    counts = Counter(json.dumps(r.machine, sort_keys=True) for r in records if r.machine)
+    if not counts:
+        return ""
+    lines = "".join(f"- {n} episodes: {provenance.describe(json.loads(m))}\n" for m, n in counts.most_common())
+    note = ("\nEpisodes from different machines can differ for the same seed: compare planners on episodes from "
+            "one machine.\n" if len(counts) > 1 else "")
+    return f"\n## Where the episodes ran\n\n{lines}{note}"

@@ -21,6 +21,7 @@ from prednbv.observation import ObservedCloud, coverage, new_surface
 from prednbv.planning.base import STAGES, Planner, PlannerState, ViewDecision
 from prednbv.planning.occupancy import OccupancyMap
 from prednbv.planning.paths import path_length
+from prednbv.provenance import machine
 from prednbv.scene.scene import Scene, segments_collide
 
 START_POLICIES = ("random", "fixed")
@@ -204,6 +205,9 @@ class EpisodeRecord:
     """(K, 3) positions of the last decision's candidates."""
     trajectory: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     """(T, 3) every flown waypoint in order, world frame."""
+    machine: dict = field(default_factory=dict)
+    """Where it ran (:func:`prednbv.provenance.machine`: CPU, Python and library versions; empty in older
+    records): the same seed gives the same episode on one machine, not always across machines."""
 
     def __post_init__(self):
         self.object_name = self.object_name or self.scene
@@ -344,7 +348,7 @@ class EpisodeRunner:
             if self._decision.prediction is not None:
                 r.last_prediction = np.asarray(self._decision.prediction).copy()
         r.trajectory = np.concatenate([s.waypoints if i == 0 else s.waypoints[1:] for i, s in enumerate(r.steps)])
-        r.stop_reason = self.stop_reason
+        r.stop_reason, r.machine = self.stop_reason, machine()
         return r
 
     # ----------------------------------------------------------------- internals
