@@ -258,7 +258,7 @@ class PredNBVPlanner(Planner):
     def _forget(self) -> None:
         self._cache, self.trust, self._promise, self._quiet = (None, None), 1.0, None, 0
         self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
-        self._frontier_best: list[float] = []  # each decision's largest frontier gain (where the map was scored)
+        self._frontier_best: list[float] = []  # each decision's largest map_share count (where the map was scored)
         self._handed = (None, None)  # the stop rule's frontier gains of the next candidates, for the next decision
         self._sight = (None, None, None)  # the candidates last scored against the map: (view, voxel key) in sight
         self._looked = np.zeros(0, dtype=np.int64)  # the frontier voxel keys each chosen view had in sight
@@ -331,8 +331,6 @@ class PredNBVPlanner(Planner):
         if frontier is not None:
             self._frontier_best.append(float(self._shared(state, poses, frontier).max(initial=0.0)))
         diagnostics = self.diagnostics(decision.index, scores, frontier, len(prediction))
-        if frontier is not None:
-            diagnostics["frontier_target_best"] = float(self._target[1].max(initial=0.0))
         return decision._replace(diagnostics=diagnostics | ({"best_view": True} if best_view else {}))
 
     def _map_view(self, state: PlannerState) -> ViewDecision:
@@ -345,14 +343,16 @@ class PredNBVPlanner(Planner):
 
     def diagnostics(self, index, scores, frontier, predicted_points: int) -> dict:
         """Per-step figures: the trust, the chosen view's predicted gain (and as a share of the prediction, which
-        compares with the coverage the capture then adds), its frontier gain and the largest frontier gain of the
-        candidates; ``best_view`` marks a view taken at τ = 1 because the map disagreed with a stop."""
+        compares with the coverage the capture then adds), its frontier gain, the largest frontier gain of the
+        candidates and their largest count of frontier voxels next to the target; ``best_view`` marks a view taken
+        at τ = 1 because the map disagreed with a stop."""
         if index is None:
             return dict(trust=self.trust)
         gain = float(scores.gains[index])
         return dict(trust=self.trust, predicted_gain=gain, predicted_share=gain / max(predicted_points, 1),
                     frontier_gain=None if frontier is None else float(frontier[index]),
-                    frontier_best=None if frontier is None else float(frontier.max(initial=0.0)))
+                    frontier_best=None if frontier is None else float(frontier.max(initial=0.0)),
+                    frontier_target_best=None if frontier is None else float(self._target[1].max(initial=0.0)))
 
     def hybrid_gains(self, state: PlannerState, poses: np.ndarray, predicted: np.ndarray):
         """(K,) gains to rank views by and (K,) map frontier gains (None without ``frontier_gain``):
