@@ -7,15 +7,16 @@ quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``,
 (test-time rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's
 frontier gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting /
 in it: the map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
-``sitting4`` / ``sitting5`` (the fourth / fifth sitting's default), ``surface0.003`` / ``surface0.006`` (a capture
+``sitting4`` / ``sitting5`` / ``sitting6`` (the fourth / fifth / sixth sitting's default), ``surface0.003`` / ``surface0.006`` (a capture
 adds little too when its new surface is under that share of the points seen), ``target0.3`` / ``target0.4`` (the
 map's shares count the frontier voxels next to the target alone; the map disagrees with a stop from 0.3 / 0.4 of the
 episode's largest; ``target0.3`` with ``quiet_surface`` 0.006), ``target0.3+surface0.003`` (the sixth sitting's
-default), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier
+default when it ran), ``disagree0.8`` / ``disagree0.9`` (where the map disagrees with a stop, the nearest view
+keeping that share of the best gain instead of the best one; ``+remaining0.2``: the map disagrees from 0.2), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier
 box down to the ground, the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always``
 (the frontier baseline finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(),
 every mechanism), and the frontier baseline. Each variant changes the defaults of the code it runs on, so older
-variants ran on older defaults (RESULTS names them; ``sitting4`` and ``sitting5`` pin the fourth and fifth
+variants ran on older defaults (RESULTS names them; ``sitting4``, ``sitting5`` and ``sitting6`` pin those
 sittings'). Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's, mean
 distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
 
@@ -53,8 +54,9 @@ VARIANTS = {
     "rays_map": (("frontier_visibility", "rays"), ("map_exhausted", 0.0)),
     "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
     "sitting4": (("stale_frontier", 0), ("frontier_floor", "flight"), ("disagree_by", "chosen"),
-                 ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted")),
-    "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4)),
+                 ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted"), ("disagree_tau", 1.0)),
+    "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4), ("disagree_tau", 1.0)),
+    "sitting6": (("disagree_tau", 1.0),),
     "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+next": (("frontier_floor", "flight"),),
@@ -64,6 +66,10 @@ VARIANTS = {
     "target0.3": (("map_share", "target"), ("map_remaining", 0.3), ("quiet_surface", 0.006)),
     "target0.4": (("map_share", "target"), ("map_remaining", 0.4)),
     "target0.3+surface0.003": (("map_share", "target"), ("map_remaining", 0.3), ("quiet_surface", 0.003)),
+    "disagree0.8": (("disagree_tau", 0.8),),
+    "disagree0.9": (("disagree_tau", 0.9),),
+    "disagree0.8+remaining0.2": (("disagree_tau", 0.8), ("map_remaining", 0.2)),
+    "disagree0.9+remaining0.2": (("disagree_tau", 0.9), ("map_remaining", 0.2)),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

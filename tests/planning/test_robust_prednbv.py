@@ -184,7 +184,8 @@ def test_one_quiet_capture_stops_once_the_map_sees_little_left(best, stops):
     assert off.stop_reason(state, 99, 0.95) == ""
 
 
-def test_the_best_view_is_taken_at_tau_one_once(scene, monkeypatch):
+@pytest.mark.parametrize("disagree_tau", [0.9, 1.0])
+def test_the_check_view_is_taken_at_disagree_tau_once(scene, monkeypatch, disagree_tau):
     from prednbv.planning import prednbv_planner
     from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
     from prednbv.planning.oracle import OraclePlanner
@@ -193,12 +194,12 @@ def test_the_best_view_is_taken_at_tau_one_once(scene, monkeypatch):
     fractions, plan_winners = [], prednbv_planner.plan_winners
     monkeypatch.setattr(prednbv_planner, "plan_winners",
                         lambda *args: fractions.append(args[6]) or plan_winners(*args))
-    planner = OraclePlanner(scene.surface_samples(2000, seed=0))
+    planner = OraclePlanner(scene.surface_samples(2000, seed=0), PredNBVOptions(disagree_tau=disagree_tau))
     config = EpisodeConfig(max_steps=3, seed=1, surface_samples=2000, map_resolution=0.08)
     state = EpisodeRunner(scene, planner, DepthCamera(96, 72), config).reset()
-    planner._best_view = True
+    planner._best_view = True  # the map disagreed with a stop
     first, second = planner.select(state), planner.select(state)
-    assert fractions == [1.0, 0.6]
+    assert fractions == [disagree_tau, 0.6]
     assert first.diagnostics["best_view"] and "best_view" not in second.diagnostics
 
 
@@ -248,7 +249,7 @@ def test_bad_robust_options_are_config_errors():
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
                    dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
                    dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01),
-                   dict(map_share="all")):
+                   dict(map_share="all"), dict(disagree_tau=0.0), dict(disagree_tau=1.5)):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

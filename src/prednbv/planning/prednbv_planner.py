@@ -11,8 +11,8 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   prediction hands the decision to the map;
 - **a consensus stop** (``stop='consensus'``): the paper's ratio rule must hold on two captures in a row, and the
   map must agree: while the best next view still sees at least ``map_remaining`` of the most target frontier any
-  decision of the episode saw (``map_share``), the next view is the best one (τ = 1) rather than a near one, and
-  only if its capture adds little too does the episode stop; where no next view sees ``map_exhausted`` of it, one
+  decision of the episode saw (``map_share``), the next view is one that keeps ``disagree_tau`` of the best
+  gain (90 %) rather than τ's 60 %, and only if its capture adds little too does the episode stop; where no next view sees ``map_exhausted`` of it, one
   quiet capture is enough;
 - **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after two captures from views that
   had them in sight (inside the object, behind gaps finer than the map) no longer count, so the map stops asking
@@ -124,7 +124,8 @@ class PredNBVOptions:
     """'paper': the episode's ratio rule (a capture adds < 1 − stop_ratio of the points); 'patient': only once two
     captures in a row add that little (the second chosen with the map's frontiers in its gain); 'consensus' (the
     default): 'patient', but while the map disagrees (the best next view's frontier gain is at least
-    ``map_remaining`` of the largest of the episode, see ``disagree_by``) the next view is the best one (τ = 1), and
+    ``map_remaining`` of the largest of the episode, see ``disagree_by``) the next view keeps ``disagree_tau`` of
+    the best gain, and
     the episode stops when its capture adds little too, and one quiet capture stops it where the map sees little left
     (``map_exhausted``); 'map': the ratio rule, but only once no
     view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
@@ -152,6 +153,12 @@ class PredNBVOptions:
     default: the best of the next candidates', against the largest any decision of the episode saw) or 'chosen'
     (the last chosen view's, against the largest of the episode's chosen views; the fourth sitting's, which stops
     where τ chose a view that saw little of a frontier the best view still sees)."""
+    disagree_tau: float = 0.9
+    """With ``stop='consensus'``: the threshold fraction of the view taken when the map disagrees with a stop (0.9,
+    the default: the nearest of the views that keep 90 % of the best hybrid gain; 1: the best view itself). If its
+    capture adds little too, the episode stops. On 180 episodes 0.9 flies 0.691 / 0.692 of frontier's distance on
+    the development seeds (paper20 / real-dev) where 1 flies 0.700 / 0.717, with the same one coverage collapse;
+    0.8 flies 0.660 / 0.691 but stops one more episode short, at 0.941 (benchmarks/RESULTS.md, seventh sitting)."""
     map_share: str = "target"
     """With ``stop='consensus'``, which frontier count the map's shares (``map_exhausted``, ``map_remaining`` with
     ``disagree_by='next'``) compare: 'target' (the default: the frontier voxels next to the target alone, stale ones
@@ -192,6 +199,8 @@ class PredNBVOptions:
                 raise ConfigError(f"PredNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.tau is not None and not 0 < self.tau <= 1:
             raise ConfigError(f"PredNBVOptions.tau must be in (0, 1] or None, got {self.tau}")
+        if not 0 < self.disagree_tau <= 1:
+            raise ConfigError(f"PredNBVOptions.disagree_tau must be in (0, 1], got {self.disagree_tau}")
         for name in ("revisit_radius", "unobserved_radius"):
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
@@ -319,7 +328,7 @@ class PredNBVPlanner(Planner):
         costs = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) if o.cost == "straight" else None
         best_view, self._best_view = self._best_view, False
         winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], gains, open_,
-                               o.threshold, 1.0 if best_view else o.fraction, state.plan_time, costs)
+                               o.threshold, o.disagree_tau if best_view else o.fraction, state.plan_time, costs)
         carried, self._carried = self._carried, {"prediction": 0.0, "scoring": 0.0}
         timings.update(prediction=t1 - t0 + carried["prediction"], scoring=t2 - t1 + carried["scoring"],
                        path_planning=time.perf_counter() - t2)
