@@ -7,18 +7,20 @@ quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``,
 (test-time rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's
 frontier gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting /
 in it: the map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
-``sitting4`` / ``sitting5`` / ``sitting6`` (the fourth / fifth / sixth sitting's default), ``surface0.003`` / ``surface0.006`` (a capture
-adds little too when its new surface is under that share of the points seen), ``target0.3`` / ``target0.4`` (the
-map's shares count the frontier voxels next to the target alone; the map disagrees with a stop from 0.3 / 0.4 of the
-episode's largest; ``target0.3`` with ``quiet_surface`` 0.006), ``target0.3+surface0.003`` (the sixth sitting's
-default when it ran), ``disagree0.8`` / ``disagree0.9`` (where the map disagrees with a stop, the nearest view
-keeping that share of the best gain instead of the best one; ``+remaining0.2``: the map disagrees from 0.2), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier
-box down to the ground, the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always``
-(the frontier baseline finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(),
-every mechanism), and the frontier baseline. Each variant changes the defaults of the code it runs on, so older
-variants ran on older defaults (RESULTS names them; ``sitting4``, ``sitting5`` and ``sitting6`` pin those
-sittings'). Prints, per variant: mean points seen / frontier's, the worst per-object coverage / frontier's, mean
-distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
+``sitting4`` / ``sitting5`` / ``sitting6`` (the fourth / fifth / sixth sitting's default), ``surface0.003`` /
+``surface0.006`` (a capture adds little too when its new surface is under that share of the points seen),
+``target0.3`` / ``target0.4`` (the map's shares count the frontier voxels next to the target alone; the map
+disagrees with a stop from 0.3 / 0.4 of the episode's largest; ``target0.3`` with ``quiet_surface`` 0.006),
+``target0.3+surface0.003`` (the sixth sitting's default when it ran), ``disagree0.8`` / ``disagree0.9`` (where the
+map disagrees with a stop, the nearest view keeping that share of the best gain instead of the best one;
+``+remaining0.2``: the map disagrees from 0.2), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's
+steps: stale frontiers, the frontier box down to the ground, the next views' word on disagreeing), ``next0.3``,
+``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop / every
+episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Each variant changes the
+defaults of the code it runs on, so older variants ran on older defaults (RESULTS names them; ``sitting4``,
+``sitting5`` and ``sitting6`` pin those sittings'). Prints, per variant: mean points seen / frontier's, the worst
+per-object coverage / frontier's, mean distance / frontier's, collisions; the episodes and tables land in OUT
+(resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]

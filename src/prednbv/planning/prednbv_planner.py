@@ -12,8 +12,8 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
 - **a consensus stop** (``stop='consensus'``): the paper's ratio rule must hold on two captures in a row, and the
   map must agree: while the best next view still sees at least ``map_remaining`` of the most target frontier any
   decision of the episode saw (``map_share``), the next view is one that keeps ``disagree_tau`` of the best
-  gain (90 %) rather than τ's 60 %, and only if its capture adds little too does the episode stop; where no next view sees ``map_exhausted`` of it, one
-  quiet capture is enough;
+  gain (90 %) rather than τ's 60 %, and only if its capture adds little too does the episode stop; where no
+  next view sees ``map_exhausted`` of it, one quiet capture is enough;
 - **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after two captures from views that
   had them in sight (inside the object, behind gaps finer than the map) no longer count, so the map stops asking
   for views it cannot use; the map's frontier box reaches down to the ground (``frontier_floor``), so the sides of
