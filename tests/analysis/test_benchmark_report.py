@@ -76,7 +76,10 @@ def test_the_benchmark_says_where_its_episodes_ran(tmp_path):
     for r in ran:
         r.machine = here
     one = br.write_benchmark_outputs(tmp_path, ran, [], "bench")
-    assert "- 10 episodes: CPU A" in one and "can differ" not in one
+    assert "- 10 episodes: CPU A" in one and "can differ" not in one and "not recorded" not in one
+    ran[0].machine = {}  # a record written before records said where they ran
+    assert "- 9 episodes: CPU A" in (older := br.write_benchmark_outputs(tmp_path, ran, [], "bench"))
+    assert "- 1 episodes: not recorded" in older
     for r in ran:
         r.machine = {}
     assert "Where the episodes ran" not in br.write_benchmark_outputs(tmp_path, ran, [], "bench")

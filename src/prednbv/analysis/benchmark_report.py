@@ -175,11 +175,14 @@ def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
 
 
 def machines_markdown(records) -> str:
-    """Where the episodes ran, one line per machine with its episode count ('' when no record says)."""
+    """Where the episodes ran, one line per machine with its episode count, and how many records do not say
+    (written before records said; '' when none says)."""
     counts = Counter(json.dumps(r.machine, sort_keys=True) for r in records if r.machine)
     if not counts:
         return ""
     lines = "".join(f"- {n} episodes: {provenance.describe(json.loads(m))}\n" for m, n in counts.most_common())
+    unsaid = sum(not r.machine for r in records)
+    lines += f"- {unsaid} episodes: not recorded (written before records said where they ran)\n" if unsaid else ""
     note = ("\nEpisodes from different machines can differ for the same seed: compare planners on episodes from "
             "one machine.\n" if len(counts) > 1 else "")
     return f"\n## Where the episodes ran\n\n{lines}{note}"
