@@ -45,7 +45,7 @@ def episodes(folder, planner="prednbv"):
 def map_shares(steps, share_of="frontier_best") -> tuple[np.ndarray, np.ndarray]:
     """(T,) after each capture, the next decision's largest frontier count ``share_of`` (the diagnostic its
     ``map_share`` compares) / the largest any decision had up to it (NaN where unknown: the last step, or before the
-    map was scored), and (T,) whether the next view was the best one taken because the map disagreed with a stop."""
+    map was scored), and (T,) whether the next view was taken because the map disagreed with a stop."""
     best = [s.diagnostics.get(share_of) for s in steps]
     share, escalated = np.full(len(steps), np.nan), np.zeros(len(steps))
     for t in range(len(steps) - 1):

@@ -119,16 +119,16 @@ def test_a_capture_that_adds_little_new_surface_is_quiet_too():
 
 
 @pytest.mark.parametrize("last, disagrees", [(800.0, True), (700.0, True), (600.0, False)])
-def test_the_consensus_stop_asks_the_map_and_then_the_best_view(last, disagrees):
+def test_the_consensus_stop_asks_the_map_and_then_the_check_view(last, disagrees):
     planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(disagree_by="chosen", map_remaining=0.7))
     planner.reset(np.random.default_rng(0))
     state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))  # 100 points after each capture
     planner._frontiers = [1000.0, last]  # the last chosen view expected last / 1000 of the episode's most frontier
     assert planner.stop_reason(state, 99, 0.95) == ""  # one quiet capture
     second = planner.stop_reason(state, 99, 0.95)  # two in a row: the patient stop would end here
-    assert (second == "") == disagrees and planner._best_view == disagrees
-    if disagrees:  # the best view (tau = 1) was taken next; it expected all the frontier but adds 1 % too: stop
-        planner._best_view = False
+    assert (second == "") == disagrees and planner._check_view == disagrees
+    if disagrees:  # the check view (at disagree_tau) was taken next; it expected all the frontier but adds 1 %: stop
+        planner._check_view = False
         planner._frontiers.append(1000.0)
         assert "3 captures in a row" in planner.stop_reason(state, 99, 0.95)
         assert planner.stop_reason(state, 50, 0.95) == "" and not planner._escalated  # a loud one: start again
@@ -146,7 +146,7 @@ def test_the_map_disagrees_while_the_best_next_view_sees_enough(best, outcome):
     first = planner.stop_reason(state, 99, 0.95)
     reasons = [first] if first else [first, planner.stop_reason(state, 99, 0.95)]
     assert outcome in reasons[-1] and (reasons[-1] == "") == (outcome == "")
-    assert planner._best_view == (outcome == "")  # disagreeing: the next view is the best one
+    assert planner._check_view == (outcome == "")  # disagreeing: the next view is the check view
 
 
 @pytest.mark.parametrize("share, stops", [("target", True), ("weighted", False)])
@@ -197,7 +197,7 @@ def test_the_check_view_is_taken_at_disagree_tau_once(scene, monkeypatch, disagr
     planner = OraclePlanner(scene.surface_samples(2000, seed=0), PredNBVOptions(disagree_tau=disagree_tau))
     config = EpisodeConfig(max_steps=3, seed=1, surface_samples=2000, map_resolution=0.08)
     state = EpisodeRunner(scene, planner, DepthCamera(96, 72), config).reset()
-    planner._best_view = True  # the map disagreed with a stop
+    planner._check_view = True  # the map disagreed with a stop
     first, second = planner.select(state), planner.select(state)
     assert fractions == [disagree_tau, 0.6]
     assert first.diagnostics["best_view"] and "best_view" not in second.diagnostics
@@ -209,7 +209,7 @@ def test_the_frontier_finish_takes_over_when_the_map_disagrees_and_stops_on_its_
     state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)))  # 100 points after each capture
     planner._frontiers = [1000.0, 10.0]  # the map expects little, but with map_remaining 0 it always disagrees
     assert planner.stop_reason(state, 99, 0.95) == "" and planner.stop_reason(state, 99, 0.95) == ""
-    assert planner._map_mode and not planner._best_view  # the frontier baseline finishes, no best hybrid view
+    assert planner._map_mode and not planner._check_view  # the frontier baseline finishes, no check view
     assert planner.stop_reason(state, 94, 0.95) == ""  # the frontier's own rule: 94 / 100 < 0.95, go on
     assert planner.stop_reason(state, 96, 0.95).startswith("converged: points seen before/after = 96/100 >= 0.95")
     gated = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_view=True))  # map_remaining 0.7

@@ -125,9 +125,8 @@ class PredNBVOptions:
     captures in a row add that little (the second chosen with the map's frontiers in its gain); 'consensus' (the
     default): 'patient', but while the map disagrees (the best next view's frontier gain is at least
     ``map_remaining`` of the largest of the episode, see ``disagree_by``) the next view keeps ``disagree_tau`` of
-    the best gain, and
-    the episode stops when its capture adds little too, and one quiet capture stops it where the map sees little left
-    (``map_exhausted``); 'map': the ratio rule, but only once no
+    the best gain, and the episode stops when its capture adds little too, and one quiet capture stops it where the
+    map sees little left (``map_exhausted``); 'map': the ratio rule, but only once no
     view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
     0.025 never stops; benchmarks/RESULTS.md)."""
     stop_frontiers: float = 0.05
@@ -272,7 +271,7 @@ class PredNBVPlanner(Planner):
         self._sight = (None, None, None)  # the candidates last scored against the map: (view, voxel key) in sight
         self._looked = np.zeros(0, dtype=np.int64)  # the frontier voxel keys each chosen view had in sight
         self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
-        self._best_view, self._escalated = False, False  # next view: the best one; done once this quiet run
+        self._check_view, self._escalated = False, False  # next view: at disagree_tau; done once this quiet run
         self._target = (None, None)  # the candidates last scored against the map: their target frontier counts
         self._left = (None, None)  # per capture: the next candidates' best frontier gain / the episode's largest
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
@@ -326,9 +325,9 @@ class PredNBVPlanner(Planner):
             else state.observed.points
         open_ = self._not_revisited(poses, state, prediction)
         costs = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) if o.cost == "straight" else None
-        best_view, self._best_view = self._best_view, False
+        check_view, self._check_view = self._check_view, False
         winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], gains, open_,
-                               o.threshold, o.disagree_tau if best_view else o.fraction, state.plan_time, costs)
+                               o.threshold, o.disagree_tau if check_view else o.fraction, state.plan_time, costs)
         carried, self._carried = self._carried, {"prediction": 0.0, "scoring": 0.0}
         timings.update(prediction=t1 - t0 + carried["prediction"], scoring=t2 - t1 + carried["scoring"],
                        path_planning=time.perf_counter() - t2)
@@ -340,7 +339,7 @@ class PredNBVPlanner(Planner):
         if frontier is not None:
             self._frontier_best.append(float(self._shared(state, poses, frontier).max(initial=0.0)))
         diagnostics = self.diagnostics(decision.index, scores, frontier, len(prediction))
-        return decision._replace(diagnostics=diagnostics | ({"best_view": True} if best_view else {}))
+        return decision._replace(diagnostics=diagnostics | ({"best_view": True} if check_view else {}))
 
     def _map_view(self, state: PlannerState) -> ViewDecision:
         """The frontier baseline's decision, taken when the map disagrees with a stop (``map_view``)."""
@@ -354,7 +353,8 @@ class PredNBVPlanner(Planner):
         """Per-step figures: the trust, the chosen view's predicted gain (and as a share of the prediction, which
         compares with the coverage the capture then adds), its frontier gain, the largest frontier gain of the
         candidates and their largest count of frontier voxels next to the target; ``best_view`` marks a view taken
-        at τ = 1 because the map disagreed with a stop."""
+        at ``disagree_tau`` because the map disagreed with a stop (the name predates ``disagree_tau``: at 1, the best
+        view)."""
         if index is None:
             return dict(trust=self.trust)
         gain = float(scores.gains[index])
@@ -423,7 +423,7 @@ class PredNBVPlanner(Planner):
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
         """The paper's ratio rule; with ``stop='patient'`` only once it held on ``quiet_captures`` captures in a
-        row, with ``stop='consensus'`` besides only once the map agrees or the best view taken since it disagreed
+        row, with ``stop='consensus'`` besides only once the map agrees or the view taken since it disagreed
         added little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers
         whose area is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point
         voxel²)."""
@@ -441,7 +441,7 @@ class PredNBVPlanner(Planner):
                 return ""
             if self.options.stop == "consensus" and not self._escalated and self.map_disagrees(state):
                 self._escalated = True
-                self._map_mode, self._best_view = self.options.map_view, not self.options.map_view
+                self._map_mode, self._check_view = self.options.map_view, not self.options.map_view
                 return ""
             return f"{reason}, on {self._quiet} captures in a row"
         best = float(self.frontier_gains(state, self.candidates(state), target_only=True).max(initial=0.0))
