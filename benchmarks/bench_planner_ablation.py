@@ -12,15 +12,16 @@ in it: the map's frontier gains by HPR on 3000 points / by lines of sight, neith
 ``target0.3`` / ``target0.4`` (the map's shares count the frontier voxels next to the target alone; the map
 disagrees with a stop from 0.3 / 0.4 of the episode's largest; ``target0.3`` with ``quiet_surface`` 0.006),
 ``target0.3+surface0.003`` (the sixth sitting's default when it ran), ``disagree0.8`` / ``disagree0.9`` (where the
-map disagrees with a stop, the nearest view keeping that share of the best gain instead of the best one;
-``+remaining0.2``: the map disagrees from 0.2), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's
-steps: stale frontiers, the frontier box down to the ground, the next views' word on disagreeing), ``next0.3``,
-``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map disagrees with a stop / every
-episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline. Each variant changes the
-defaults of the code it runs on, so older variants ran on older defaults (RESULTS names them; ``sitting4``,
-``sitting5`` and ``sitting6`` pin those sittings'). Prints, per variant: mean points seen / frontier's, the worst
-per-object coverage / frontier's, mean distance / frontier's, collisions; the episodes and tables land in OUT
-(resumable).
+map disagrees with a stop, the nearest view keeping that share of the best hybrid gain instead of the best one;
+``+remaining0.2``: the map disagrees from 0.2), ``checktarget`` (that view ranked by the target frontier it sees, at
+0.9; ``+remaining0.2`` / ``+remaining0.25``; ``+remaining0.2+disagree0.8``, the seventh sitting's default),
+``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to
+the ground, the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier
+baseline finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every
+mechanism), and the frontier baseline. Each variant changes the defaults of the code it runs on, so older variants
+ran on older defaults (RESULTS names them; ``sitting4``, ``sitting5`` and ``sitting6`` pin those sittings'). Prints,
+per variant: mean points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's,
+collisions; the episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
@@ -56,9 +57,11 @@ VARIANTS = {
     "rays_map": (("frontier_visibility", "rays"), ("map_exhausted", 0.0)),
     "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
     "sitting4": (("stale_frontier", 0), ("frontier_floor", "flight"), ("disagree_by", "chosen"),
-                 ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted"), ("disagree_tau", 1.0)),
-    "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4), ("disagree_tau", 1.0)),
-    "sitting6": (("disagree_tau", 1.0),),
+                 ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted"), ("disagree_tau", 1.0),
+                 ("check_gain", "hybrid")),
+    "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4), ("disagree_tau", 1.0),
+                 ("check_gain", "hybrid")),
+    "sitting6": (("disagree_tau", 1.0), ("check_gain", "hybrid"), ("map_remaining", 0.3)),
     "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+next": (("frontier_floor", "flight"),),
@@ -68,10 +71,13 @@ VARIANTS = {
     "target0.3": (("map_share", "target"), ("map_remaining", 0.3), ("quiet_surface", 0.006)),
     "target0.4": (("map_share", "target"), ("map_remaining", 0.4)),
     "target0.3+surface0.003": (("map_share", "target"), ("map_remaining", 0.3), ("quiet_surface", 0.003)),
-    "disagree0.8": (("disagree_tau", 0.8),),
-    "disagree0.9": (("disagree_tau", 0.9),),
-    "disagree0.8+remaining0.2": (("disagree_tau", 0.8), ("map_remaining", 0.2)),
-    "disagree0.9+remaining0.2": (("disagree_tau", 0.9), ("map_remaining", 0.2)),
+    "disagree0.8": (("disagree_tau", 0.8), ("check_gain", "hybrid"), ("map_remaining", 0.3)),
+    "disagree0.9": (("disagree_tau", 0.9), ("check_gain", "hybrid"), ("map_remaining", 0.3)),
+    "disagree0.9+remaining0.2": (("disagree_tau", 0.9), ("check_gain", "hybrid"), ("map_remaining", 0.2)),
+    "checktarget": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.3)),
+    "checktarget+remaining0.2": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.2)),
+    "checktarget+remaining0.25": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.25)),
+    "checktarget+remaining0.2+disagree0.8": (("check_gain", "target"), ("disagree_tau", 0.8), ("map_remaining", 0.2)),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

@@ -134,16 +134,20 @@ def test_the_consensus_stop_asks_the_map_and_then_the_check_view(last, disagrees
         assert planner.stop_reason(state, 50, 0.95) == "" and not planner._escalated  # a loud one: start again
 
 
-@pytest.mark.parametrize("best, outcome", [(100.0, "the map sees little left"), (250.0, "2 captures in a row"),
-                                           (300.0, "")])
-def test_the_map_disagrees_while_the_best_next_view_sees_enough(best, outcome):
-    planner = PredNBVPlanner(IdentityCompleter())  # the default: disagree_by 'next', map_remaining 0.3
+@pytest.mark.parametrize("remaining, best, outcome", [(0.2, 150.0, "the map sees little left"), (0.2, 250.0, ""),
+                                                      (0.3, 100.0, "the map sees little left"),
+                                                      (0.3, 250.0, "2 captures in a row"), (0.3, 300.0, "")])
+def test_the_map_disagrees_while_the_best_next_view_sees_enough(remaining, best, outcome):
+    # the default: disagree_by 'next', map_remaining 0.2 = map_exhausted (no share between them stops on two quiet
+    # captures); the sixth sitting's 0.3
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_remaining=remaining))
+    assert PredNBVOptions().map_remaining == 0.2
     planner.reset(np.random.default_rng(0))
     state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
     planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
     fake_map(planner, np.array([best, 10.0, 0.0]))  # the next views' frontier gains
     planner._frontier_best = [1000.0]  # best / 1000: below map_exhausted 0.2, between it and 0.3, from 0.3 up
-    first = planner.stop_reason(state, 99, 0.95)
+    first = planner.stop_reason(state, 99, 0.95)  # one quiet capture; then a second
     reasons = [first] if first else [first, planner.stop_reason(state, 99, 0.95)]
     assert outcome in reasons[-1] and (reasons[-1] == "") == (outcome == "")
     assert planner._check_view == (outcome == "")  # disagreeing: the next view is the check view
@@ -203,6 +207,29 @@ def test_the_check_view_is_taken_at_disagree_tau_once(scene, monkeypatch, disagr
     assert first.diagnostics["best_view"] and "best_view" not in second.diagnostics
 
 
+@pytest.mark.parametrize("check_gain", ["hybrid", "target"])
+def test_the_check_view_ranks_by_the_target_frontier_it_sees(scene, monkeypatch, check_gain):
+    from prednbv.planning import prednbv_planner
+    from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
+    from prednbv.planning.oracle import OraclePlanner
+    from prednbv.sensors import DepthCamera
+
+    ranked, plan_winners = [], prednbv_planner.plan_winners
+    monkeypatch.setattr(prednbv_planner, "plan_winners",
+                        lambda *args: ranked.append(np.array(args[3])) or plan_winners(*args))
+    planner = OraclePlanner(scene.surface_samples(2000, seed=0), PredNBVOptions(check_gain=check_gain))
+    config = EpisodeConfig(max_steps=3, seed=1, surface_samples=2000, map_resolution=0.08)
+    state = EpisodeRunner(scene, planner, DepthCamera(96, 72), config).reset()
+    planner.trust, planner._check_view = 0.5, True  # half trusted; the map disagreed with a stop
+    planner.select(state)
+    target = planner._target[1]
+    assert target.max() > 0
+    if check_gain == "target":  # the frontier voxels next to the target each view sees
+        np.testing.assert_array_equal(ranked[0], target)
+    else:  # trust x predicted / max + (1 - trust) x frontier / max
+        assert ranked[0].max() <= 1.0 and not np.allclose(ranked[0], target)
+
+
 def test_the_frontier_finish_takes_over_when_the_map_disagrees_and_stops_on_its_own_ratio():
     planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_view=True, map_remaining=0.0))
     planner.reset(np.random.default_rng(0))
@@ -249,7 +276,8 @@ def test_bad_robust_options_are_config_errors():
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
                    dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
                    dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01),
-                   dict(map_share="all"), dict(disagree_tau=0.0), dict(disagree_tau=1.5)):
+                   dict(map_share="all"), dict(disagree_tau=0.0), dict(disagree_tau=1.5),
+                   dict(check_gain="best")):
         with pytest.raises(ConfigError):
             PredNBVOptions(**kwargs)
 

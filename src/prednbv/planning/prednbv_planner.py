@@ -11,9 +11,9 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   prediction hands the decision to the map;
 - **a consensus stop** (``stop='consensus'``): the paper's ratio rule must hold on two captures in a row, and the
   map must agree: while the best next view still sees at least ``map_remaining`` of the most target frontier any
-  decision of the episode saw (``map_share``), the next view is one that keeps ``disagree_tau`` of the best
-  gain (90 %) rather than τ's 60 %, and only if its capture adds little too does the episode stop; where no
-  next view sees ``map_exhausted`` of it, one quiet capture is enough;
+  decision of the episode saw (``map_share``), the next view is a check view: the nearest keeping
+  ``disagree_tau`` (80 %) of the most target frontier any view sees (``check_gain``), and only if its capture adds
+  little too does the episode stop; where no next view sees ``map_exhausted`` of it, one quiet capture is enough;
 - **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after two captures from views that
   had them in sight (inside the object, behind gaps finer than the map) no longer count, so the map stops asking
   for views it cannot use; the map's frontier box reaches down to the ground (``frontier_floor``), so the sides of
@@ -56,6 +56,7 @@ COSTS = ("path", "straight")
 STOPS = ("paper", "patient", "consensus", "map")
 DISAGREEMENTS = ("chosen", "next")
 MAP_SHARES = ("weighted", "target")
+CHECK_GAINS = ("hybrid", "target")
 RELEASE_FIELDS = ("gain", "threshold", "tau", "cost", "ring_heights", "revisit_radius", "unobserved_radius",
                   "hpr_radius", "hpr_exponent", "hpr_set", "visibility", "prediction_obstacles")
 """The settings the paper leaves open or the release changes: the paper's algorithm whatever they are."""
@@ -142,22 +143,28 @@ class PredNBVOptions:
     0.68 / 0.70 with 2 (the fifth sitting's default: 0.78 / 0.71 with 3; benchmarks/RESULTS.md, sixth sitting)."""
     quiet_captures: int = 2
     """With ``stop='patient'`` or ``'consensus'``: how many captures in a row must add little (2: the default)."""
-    map_remaining: float = 0.3
+    map_remaining: float = 0.2
     """With ``stop='consensus'``: the map disagrees with a stop while the frontier gain ``disagree_by`` names is at
-    least this share of the episode's largest (0.3, the default, with 'next' and ``map_share='target'``; the fifth
-    sitting's 0.4 on the weighted share, whose simulated stops of 140 episodes collapse from 0.6 up; with 'chosen'
-    the fourth sitting's 0.7; benchmarks/RESULTS.md)."""
+    least this share of the episode's largest (0.2, the default, with 'next' and ``map_share='target'``: the same
+    share as ``map_exhausted``, so below it one quiet capture stops and from it the map asks for a check view; the
+    sixth sitting's 0.3; the fifth sitting's 0.4 on the weighted share, whose simulated stops of 140 episodes
+    collapse from 0.6 up; with 'chosen' the fourth sitting's 0.7; benchmarks/RESULTS.md)."""
     disagree_by: str = "next"
     """With ``stop='consensus'``, which frontier gain says whether the map disagrees with a stop: 'next' (the
     default: the best of the next candidates', against the largest any decision of the episode saw) or 'chosen'
     (the last chosen view's, against the largest of the episode's chosen views; the fourth sitting's, which stops
     where τ chose a view that saw little of a frontier the best view still sees)."""
-    disagree_tau: float = 0.9
-    """With ``stop='consensus'``: the threshold fraction of the view taken when the map disagrees with a stop (0.9,
-    the default: the nearest of the views that keep 90 % of the best hybrid gain; 1: the best view itself). If its
-    capture adds little too, the episode stops. On 180 episodes 0.9 flies 0.691 / 0.692 of frontier's distance on
-    the development seeds (paper20 / real-dev) where 1 flies 0.700 / 0.717, with the same one coverage collapse;
-    0.8 flies 0.660 / 0.691 but stops one more episode short, at 0.941 (benchmarks/RESULTS.md, seventh sitting)."""
+    disagree_tau: float = 0.8
+    """With ``stop='consensus'``: the threshold fraction of the check view, the view taken when the map disagrees
+    with a stop (0.8, the default: the nearest of the views that keep 80 % of the best ``check_gain``; 1: the best
+    view itself). If its capture adds little too, the episode stops."""
+    check_gain: str = "target"
+    """With ``stop='consensus'``: what the check view is ranked by: 'target' (the default: the frontier voxels next
+    to the target it sees, the count the map's disagreement measures; the hybrid gain where no view sees any) or
+    'hybrid' (the decision's gain, as the sixth sitting). With ``map_remaining`` 0.2 and ``disagree_tau`` 0.8, on
+    180 episodes: no coverage collapse, where the sixth sitting's default had one, for 0.717 / 0.715 of frontier's
+    distance on the development seeds (paper20 / real-dev; the sixth sitting's 0.700 / 0.717; benchmarks/RESULTS.md,
+    seventh sitting)."""
     map_share: str = "target"
     """With ``stop='consensus'``, which frontier count the map's shares (``map_exhausted``, ``map_remaining`` with
     ``disagree_by='next'``) compare: 'target' (the default: the frontier voxels next to the target alone, stale ones
@@ -193,7 +200,8 @@ class PredNBVOptions:
                               ("ring_heights", RING_HEIGHTS), ("hpr_radius", HPR_RADII),
                               ("hpr_set", HPR_SETS), ("visibility", VISIBILITIES), ("stop", STOPS),
                               ("frontier_visibility", FRONTIER_VISIBILITIES), ("frontier_floor", FRONTIER_FLOORS),
-                              ("disagree_by", DISAGREEMENTS), ("map_share", MAP_SHARES)):
+                              ("disagree_by", DISAGREEMENTS), ("map_share", MAP_SHARES),
+                              ("check_gain", CHECK_GAINS)):
             if getattr(self, name) not in allowed:
                 raise ConfigError(f"PredNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if self.tau is not None and not 0 < self.tau <= 1:
@@ -326,6 +334,9 @@ class PredNBVPlanner(Planner):
         open_ = self._not_revisited(poses, state, prediction)
         costs = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) if o.cost == "straight" else None
         check_view, self._check_view = self._check_view, False
+        if check_view and o.check_gain == "target" and frontier is not None:
+            target = self._target_counts(state, poses)
+            gains = target if target.max(initial=0.0) > 0 else gains
         winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], gains, open_,
                                o.threshold, o.disagree_tau if check_view else o.fraction, state.plan_time, costs)
         carried, self._carried = self._carried, {"prediction": 0.0, "scoring": 0.0}
@@ -401,8 +412,10 @@ class PredNBVPlanner(Planner):
 
     def _shared(self, state: PlannerState, poses: np.ndarray, gains: np.ndarray) -> np.ndarray:
         """The frontier counts ``map_share`` names for ``poses``, whose weighted frontier gains are ``gains``."""
-        if self.options.map_share == "weighted":
-            return gains
+        return gains if self.options.map_share == "weighted" else self._target_counts(state, poses)
+
+    def _target_counts(self, state: PlannerState, poses: np.ndarray) -> np.ndarray:
+        """(K,) the frontier voxels next to the target each of ``poses`` sees (scored with their frontier gains)."""
         key, target = self._target
         assert key[:3] == _frontier_key(state, poses, False)[:3], "the target counts belong to other candidates"
         return target
