@@ -3,7 +3,7 @@
 Variants (labels in the tables): ``paper`` (PredNBVOptions.paper(): the paper's algorithm), ``release`` (the
 authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain), ``+stop`` (the map's word on
 stopping), ``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three
-quiet captures), ``best_always`` (the best view before every stop), ``tau0.45``, ``tau0.8``, ``rotations4``
+quiet captures), ``best_always`` (the check view before every stop), ``tau0.45``, ``tau0.8``, ``rotations4``
 (test-time rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's
 frontier gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting /
 in it: the map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),

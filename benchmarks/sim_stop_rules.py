@@ -8,7 +8,7 @@ metre are below a share of the episode's; the consensus stop's thresholds raised
 after which the next views' best frontier count is below a share of the episode's largest, their ``frontier_best``
 or, with ``map_share='target'``, ``frontier_target_best`` in the next step's diagnostics; a capture is quiet by the
 ratio rule or by the record's ``quiet_surface``; ``map_remaining`` with ``disagree_by='next'``: an escalation to the
-best view with that share below the threshold); a stop wherever that share is low, quiet or not.
+check view with that share below the threshold); a stop wherever that share is low, quiet or not.
 
 Every seed a folder holds counts, each paired with frontier's episode of the same seed.
 
