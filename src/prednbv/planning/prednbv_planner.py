@@ -125,9 +125,9 @@ class PredNBVOptions:
     """'paper': the episode's ratio rule (a capture adds < 1 − stop_ratio of the points); 'patient': only once two
     captures in a row add that little (the second chosen with the map's frontiers in its gain); 'consensus' (the
     default): 'patient', but while the map disagrees (the best next view's frontier gain is at least
-    ``map_remaining`` of the largest of the episode, see ``disagree_by``) the next view keeps ``disagree_tau`` of
-    the best gain, and the episode stops when its capture adds little too, and one quiet capture stops it where the
-    map sees little left (``map_exhausted``); 'map': the ratio rule, but only once no
+    ``map_remaining`` of the largest of the episode, see ``disagree_by``) the next view, the check view, keeps
+    ``disagree_tau`` of the best ``check_gain``, and the episode stops when its capture adds little too, and one
+    quiet capture stops it where the map sees little left (``map_exhausted``); 'map': the ratio rule, but only once no
     view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
     0.025 never stops; benchmarks/RESULTS.md)."""
     stop_frontiers: float = 0.05
