@@ -15,13 +15,14 @@ disagrees with a stop from 0.3 / 0.4 of the episode's largest; ``target0.3`` wit
 map disagrees with a stop, the nearest view keeping that share of the best hybrid gain instead of the best one;
 ``+remaining0.2``: the map disagrees from 0.2), ``checktarget`` (that view ranked by the target frontier it sees, at
 0.9; ``+remaining0.2`` / ``+remaining0.25``; ``+remaining0.2+disagree0.8``, the seventh sitting's default),
-``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to
-the ground, the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier
-baseline finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every
-mechanism), and the frontier baseline. Each variant changes the defaults of the code it runs on, so older variants
-ran on older defaults (RESULTS names them; ``sitting4``, ``sitting5`` and ``sitting6`` pin those sittings'). Prints,
-per variant: mean points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's,
-collisions; the episodes and tables land in OUT (resumable).
+``quiet1`` (one quiet capture is enough for the map's word: a check view where it disagrees), ``stale`` /
+``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground,
+the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline
+finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and
+the frontier baseline. Each variant changes the defaults of the code it runs on, so older variants ran on older
+defaults (RESULTS names them; ``sitting4``, ``sitting5`` and ``sitting6`` pin those sittings'). Prints, per variant:
+mean points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions;
+the episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
@@ -77,6 +78,7 @@ VARIANTS = {
     "checktarget": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.3)),
     "checktarget+remaining0.2": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.2)),
     "checktarget+remaining0.25": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.25)),
+    "quiet1": (("quiet_captures", 1),),
     "checktarget+remaining0.2+disagree0.8": (("check_gain", "target"), ("disagree_tau", 0.8), ("map_remaining", 0.2)),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
