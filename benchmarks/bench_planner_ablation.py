@@ -3,7 +3,7 @@
 Variants (labels in the tables): ``paper`` (PredNBVOptions.paper(): the paper's algorithm), ``release`` (the
 authors' code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain), ``+stop`` (the map's word on
 stopping), ``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three
-quiet captures), ``best_always`` (the check view before every stop), ``tau0.45``, ``tau0.8``, ``rotations4``
+quiet captures), ``best_always`` (the check view before every stop), ``tau0.45``, ``tau0.5``, ``tau0.8``, ``rotations4``
 (test-time rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's
 frontier gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting /
 in it: the map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
@@ -49,6 +49,7 @@ VARIANTS = {
     "patient3": (("stop", "patient"), ("quiet_captures", 3)),
     "best_always": (("map_remaining", 0.0),),
     "tau0.45": (("tau", 0.45),),
+    "tau0.5": (("tau", 0.5),),
     "tau0.8": (("tau", 0.8),),
     "rotations4": (("rotations", 4),),
     "exact_hpr": (("hpr_points", None), ("frontier_visibility", "hpr"), ("frontier_hpr_points", None),
