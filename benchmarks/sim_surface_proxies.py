@@ -1,7 +1,7 @@
 """Could one capture tell that the surface is in? Captures replayed exactly, stop rules on surface proxies simulated.
 
-A capture depends only on its pose and the sensor's random stream (``EpisodeRunner.reset`` seeds it from the
-episode's seed), so every capture of a recorded episode is rebuilt from the record's poses without the planner; the
+A capture depends only on its pose and the sensor's random stream (``episode_seeds``, from the episode's
+seed), so every capture of a recorded episode is rebuilt from the record's poses without the planner; the
 rebuilt cloud's size is checked against the record at every step. Per capture it computes proxies of the new
 surface: ``near<k>``, the new points farther than k voxels from every point seen before (``near2`` is the record's
 ``new_surface``), and ``cells<k>``, the new cells of edge k × the coverage radius holding a point. A rule "stop at the
@@ -22,7 +22,7 @@ from scipy.spatial import cKDTree
 
 from prednbv.experiments.config import Experiment
 from prednbv.observation import ObservedCloud, pack_voxel_keys, voxel_keys
-from prednbv.planning.episode import EpisodeRecord
+from prednbv.planning.episode import EpisodeRecord, episode_seeds
 
 NEAR = (1, 2, 3)
 CELLS = (1, 2)
@@ -33,7 +33,7 @@ def replay(record: EpisodeRecord) -> list[dict]:
     """Per capture of ``record``: its coverage and distance, the points seen, and the surface proxies."""
     experiment = Experiment.from_json(record.experiment)
     scene, sensor, c = experiment.scene.build(), experiment.sensor.build(), record.config
-    rng = np.random.default_rng(np.random.SeedSequence(c["seed"]).spawn(3)[0])  # the episode's sensor stream
+    rng = np.random.default_rng(episode_seeds(c["seed"])[0])  # the episode's sensor stream
     cloud, rows = ObservedCloud(c["voxel_size"]), []
     for step in record.steps:
         before = len(cloud)

@@ -289,7 +289,7 @@ class EpisodeRunner:
     def reset(self) -> PlannerState:
         """Start a new episode from the configured start pose; PlanningError if it does not see the target."""
         c = self.config
-        sensor_seed, planner_seed, start_seed = np.random.SeedSequence(c.seed).spawn(3)
+        sensor_seed, planner_seed, start_seed = episode_seeds(c.seed)
         self._sensor_rng = np.random.default_rng(sensor_seed)
         self.planner.reset(np.random.default_rng(planner_seed))
         self._surface = self.scene.surface_samples(c.surface_samples, seed=c.seed)
@@ -419,6 +419,13 @@ class EpisodeRunner:
 
     def _stop(self, reason: str) -> None:
         self.done, self.stop_reason = True, reason
+
+
+def episode_seeds(seed: int) -> tuple[np.random.SeedSequence, np.random.SeedSequence, np.random.SeedSequence]:
+    """The (sensor, planner, start pose) streams of an episode with ``seed``: children of ``SeedSequence(seed)``.
+    A capture depends only on its pose and the sensor's stream, so a record's clouds can be rebuilt from its poses."""
+    sensor, planner, start = np.random.SeedSequence(seed).spawn(3)
+    return sensor, planner, start
 
 
 def run_episode(scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None) -> EpisodeRecord:
