@@ -26,7 +26,7 @@ the episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
-     [--only-seeds S ...]
+     [--only-seeds S ...] [--episodes OBJECT:SEED ...]
 """
 
 import argparse
@@ -81,13 +81,18 @@ VARIANTS = {
     "checktarget+remaining0.25": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.25)),
     "checktarget+remaining0.2+disagree0.8": (("check_gain", "target"), ("disagree_tau", 0.8), ("map_remaining", 0.2)),
     "quiet1": (("quiet_captures", 1),),
+    "stale0": (("stale_frontier", 0),),
+    "stale3": (("stale_frontier", 3),),
+    "area0.02": (("disagree_area", 0.02),),
+    "area0.03": (("disagree_area", 0.03),),
+    "area0.05": (("disagree_area", 0.05),),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),
 }
 
 
-def experiments(suite_name, variants, objects, base="prednbv", names=None, seeds=1):
+def experiments(suite_name, variants, objects, base="prednbv", names=None, seeds=1, episodes=None):
     chosen = suite(suite_name)
     runs = chosen.experiments(["frontier"], seeds)
     scenes = [s for s in dict.fromkeys(e.scene for e in runs) if not names or s.label in names][:objects]
@@ -96,6 +101,8 @@ def experiments(suite_name, variants, objects, base="prednbv", names=None, seeds
     for name in variants:
         runs += [replace(e, planner=PlannerConfig(base, VARIANTS[name], label=name)) for e in template
                  if e.scene in scenes]
+    if episodes:  # "OBJECT:SEED" pairs
+        runs = [e for e in runs if f"{e.scene.label}:{e.seed}" in episodes]
     return runs
 
 
@@ -127,9 +134,11 @@ def main():
     parser.add_argument("--names", nargs="+", help="only these objects of the suite")
     parser.add_argument("--seeds", type=int, default=1, help="episodes per object (seeds 0 .. N-1)")
     parser.add_argument("--only-seeds", type=int, nargs="+", help="these seeds instead (e.g. held-out ones)")
+    parser.add_argument("--episodes", nargs="+", help="only these OBJECT:SEED episodes (of the seeds run)")
     args = parser.parse_args()
     seeds = args.only_seeds or args.seeds
-    outcome = run_experiments(experiments(args.suite, args.variants, args.objects, args.base, args.names, seeds),
+    runs = experiments(args.suite, args.variants, args.objects, args.base, args.names, seeds, args.episodes)
+    outcome = run_experiments(runs,
                               args.out,
                               jobs=args.jobs, title=f"ablation on {args.suite}")
     for error in outcome.errors:

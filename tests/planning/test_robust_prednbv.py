@@ -153,6 +153,22 @@ def test_the_map_disagrees_while_the_best_next_view_sees_enough(remaining, best,
     assert planner._check_view == (outcome == "")  # disagreeing: the next view is the check view
 
 
+@pytest.mark.parametrize("area, disagrees", [(0.0, True), (0.6, True), (0.7, False)])
+def test_the_map_disagrees_only_while_the_target_frontier_left_is_enough_surface(area, disagrees):
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(disagree_area=area))
+    planner.reset(np.random.default_rng(0))
+    # 100 points of voxel 0.1 m: 1 m² of surface seen; 250 target frontier voxels of 0.05 m: 0.625 m², a share 0.625
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3,
+                            occupancy=SimpleNamespace(resolution=0.05))
+    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
+    fake_map(planner, np.array([250.0, 10.0, 0.0]))
+    planner._frontier_best = [1000.0]  # 250 / 1000: over map_remaining 0.2
+    assert planner.stop_reason(state, 99, 0.95) == ""  # one quiet capture
+    second = planner.stop_reason(state, 99, 0.95)
+    assert (second == "") == disagrees and planner._check_view == disagrees
+    assert disagrees or "2 captures in a row" in second
+
+
 @pytest.mark.parametrize("share, stops", [("target", True), ("weighted", False)])
 def test_the_map_share_counts_the_frontier_next_to_the_target(share, stops):
     planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_share=share))

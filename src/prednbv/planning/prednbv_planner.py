@@ -149,6 +149,11 @@ class PredNBVOptions:
     share as ``map_exhausted``, so below it one quiet capture stops and from it the map asks for a check view; the
     sixth sitting's 0.3; the fifth sitting's 0.4 on the weighted share, whose simulated stops of 140 episodes
     collapse from 0.6 up; with 'chosen' the fourth sitting's 0.7; benchmarks/RESULTS.md)."""
+    disagree_area: float = 0.0
+    """With ``stop='consensus'`` and ``disagree_by='next'``: the map disagrees with a stop only while the best next
+    view's target frontier, in area (voxels × map voxel²), is also at least this share of the target surface seen
+    (points × point voxel²): a share of the episode's largest count says little where that count was small (0: off).
+    """
     disagree_by: str = "next"
     """With ``stop='consensus'``, which frontier gain says whether the map disagrees with a stop: 'next' (the
     default: the best of the next candidates', against the largest any decision of the episode saw) or 'chosen'
@@ -222,7 +227,7 @@ class PredNBVOptions:
                               f"frontier_gain={self.frontier_gain}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
-        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "quiet_surface"):
+        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "quiet_surface", "disagree_area"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
         ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
@@ -281,7 +286,8 @@ class PredNBVPlanner(Planner):
         self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
         self._check_view, self._escalated = False, False  # next view: at disagree_tau; done once this quiet run
         self._target = (None, None)  # the candidates last scored against the map: their target frontier counts
-        self._left = (None, None)  # per capture: the next candidates' best frontier gain / the episode's largest
+        self._left = (None, None, 0.0)  # per capture: the next candidates' best frontier count / the episode's
+        # largest, and that count
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
     def predict(self, state: PlannerState) -> np.ndarray:
@@ -485,11 +491,20 @@ class PredNBVPlanner(Planner):
     def map_disagrees(self, state: PlannerState) -> bool:
         """Whether the frontier gain ``disagree_by`` names is at least ``map_remaining`` of the episode's largest."""
         if self.options.disagree_by == "next":
-            return (self.map_left(state) or 0.0) >= self.options.map_remaining
+            left = self.map_left(state) or 0.0
+            return left >= self.options.map_remaining and self._target_area(state) >= self.options.disagree_area
         scored = [gain for gain in self._frontiers if gain is not None]
         if not self._frontiers or self._frontiers[-1] is None or max(scored) <= 0:
             return False
         return self._frontiers[-1] >= self.options.map_remaining * max(scored)
+
+    def _target_area(self, state: PlannerState) -> float:
+        """The next candidates' best target frontier count (from :meth:`map_left`) in area, over the target
+        surface seen: voxels × map voxel² / (points × point voxel²); inf with ``disagree_area`` 0 (not needed)."""
+        if self.options.disagree_area <= 0:
+            return np.inf
+        seen = len(state.observed) * state.observed.voxel_size ** 2
+        return self._left[2] * state.occupancy.resolution ** 2 / seen if seen > 0 else 0.0
 
     def map_left(self, state: PlannerState) -> float | None:
         """The next candidates' best frontier gain / the largest any decision of the episode saw (None before the
@@ -508,7 +523,7 @@ class PredNBVPlanner(Planner):
         self._carried = {"prediction": t1 - t0, "scoring": time.perf_counter() - t1}  # counted in the next step
         best = float(self._shared(state, poses, gains).max(initial=0.0))
         top = max(*self._frontier_best, best)
-        self._left = (key, best / top if top > 0 else None)
+        self._left = (key, best / top if top > 0 else None, best)
         return self._left[1]
 
     def _update_trust(self, state: PlannerState) -> None:
