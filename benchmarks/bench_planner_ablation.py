@@ -7,7 +7,7 @@ quiet captures), ``best_always`` (the check view before every stop), ``tau0.45``
 (test-time rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's
 frontier gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting /
 in it: the map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
-``sitting4`` / ``sitting5`` / ``sitting6`` (the fourth / fifth / sixth sitting's default), ``surface0.003`` /
+``sitting4`` / ``sitting5`` / ``sitting6`` / ``sitting7`` (the fourth / fifth / sixth / seventh sitting's default), ``surface0.003`` /
 ``surface0.006`` (a capture adds little too when its new surface is under that share of the points seen),
 ``target0.3`` / ``target0.4`` (the map's shares count the frontier voxels next to the target alone; the map
 disagrees with a stop from 0.3 / 0.4 of the episode's largest; ``target0.3`` with ``quiet_surface`` 0.006),
@@ -15,12 +15,15 @@ disagrees with a stop from 0.3 / 0.4 of the episode's largest; ``target0.3`` wit
 map disagrees with a stop, the nearest view keeping that share of the best hybrid gain instead of the best one;
 ``+remaining0.2``: the map disagrees from 0.2), ``checktarget`` (that view ranked by the target frontier it sees, at
 0.9; ``+remaining0.2`` / ``+remaining0.25``; ``+remaining0.2+disagree0.8``, the seventh sitting's default),
-``quiet1`` (one quiet capture is enough for the map's word: a check view where it disagrees), ``stale`` /
+``quiet1`` (one quiet capture is enough for the map's word: a check view where it disagrees), ``stale0`` /
+``stale3`` (frontier voxels never stale / stale after 3 captures, the eighth sitting's default), ``area0.02`` /
+``area0.03`` / ``area0.05`` (the map disagrees only while the target frontier left is that share of the surface
+seen), ``stale`` /
 ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground,
 the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline
 finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and
 the frontier baseline. Each variant changes the defaults of the code it runs on, so older variants ran on older
-defaults (RESULTS names them; ``sitting4``, ``sitting5`` and ``sitting6`` pin those sittings'). Prints, per variant:
+defaults (RESULTS names them; ``sitting4`` to ``sitting7`` pin those sittings'). Prints, per variant:
 mean points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions;
 the episodes and tables land in OUT (resumable).
 
@@ -62,8 +65,9 @@ VARIANTS = {
                  ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted"), ("disagree_tau", 1.0),
                  ("check_gain", "hybrid")),
     "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4), ("disagree_tau", 1.0),
-                 ("check_gain", "hybrid")),
-    "sitting6": (("disagree_tau", 1.0), ("check_gain", "hybrid"), ("map_remaining", 0.3)),
+                 ("check_gain", "hybrid"), ("stale_frontier", 2)),
+    "sitting6": (("disagree_tau", 1.0), ("check_gain", "hybrid"), ("map_remaining", 0.3), ("stale_frontier", 2)),
+    "sitting7": (("stale_frontier", 2),),
     "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+next": (("frontier_floor", "flight"),),
@@ -82,7 +86,7 @@ VARIANTS = {
     "checktarget+remaining0.2+disagree0.8": (("check_gain", "target"), ("disagree_tau", 0.8), ("map_remaining", 0.2)),
     "quiet1": (("quiet_captures", 1),),
     "stale0": (("stale_frontier", 0),),
-    "stale3": (("stale_frontier", 3),),
+    "stale3": (("stale_frontier", 3),),  # the eighth sitting's default
     "area0.02": (("disagree_area", 0.02),),
     "area0.03": (("disagree_area", 0.03),),
     "area0.05": (("disagree_area", 0.05),),

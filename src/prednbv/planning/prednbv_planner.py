@@ -14,7 +14,7 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   decision of the episode saw (``map_share``), the next view is a check view: the nearest keeping
   ``disagree_tau`` (80 %) of the most target frontier any view sees (``check_gain``), and only if its capture adds
   little too does the episode stop; where no next view sees ``map_exhausted`` of it, one quiet capture is enough;
-- **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after two captures from views that
+- **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after three captures from views that
   had them in sight (inside the object, behind gaps finer than the map) no longer count, so the map stops asking
   for views it cannot use; the map's frontier box reaches down to the ground (``frontier_floor``), so the sides of
   a target lower than the flight floor have frontiers too;
@@ -183,10 +183,14 @@ class PredNBVOptions:
     least this share of the largest the episode's decisions saw (the map sees little left to look at; 0: off,
     only the patient rule stops). Simulated exactly on 100 episodes before it was chosen: distance 0.93 → 0.87
     (paper20) and 0.81 → 0.69 (real-dev) of frontier's, one new coverage collapse (benchmarks/RESULTS.md)."""
-    stale_frontier: int = 2
+    stale_frontier: int = 3
     """A frontier voxel still a frontier after this many captures from views that had it in sight no longer counts
     in the map's gains: what those views could not resolve (inside the object, behind gaps finer than the map) the
-    next ones will not either, and it would keep the map disagreeing with a stop (0: every frontier counts)."""
+    next ones will not either, and it would keep the map disagreeing with a stop (0: every frontier counts). 3, the
+    default: near views taken one after another see the same frontier, so after 2 a side not yet seen could drop
+    out of the map's count and one quiet capture stopped the episode (airplane-1 s4 at 0.94x frontier's coverage); on
+    180 episodes 3 has no coverage collapse for the same distance on paper20 and +0.004 on real-dev (the seventh
+    sitting's 2; benchmarks/RESULTS.md, eighth sitting)."""
     min_move: float = 0.0
     """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
