@@ -7,8 +7,9 @@ quiet captures), ``best_always`` (the check view before every stop), ``tau0.45``
 (test-time rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's
 frontier gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting /
 in it: the map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop),
-``sitting4`` / ``sitting5`` / ``sitting6`` / ``sitting7`` (the fourth / fifth / sixth / seventh sitting's default), ``surface0.003`` /
-``surface0.006`` (a capture adds little too when its new surface is under that share of the points seen),
+``sitting4`` / ``sitting5`` / ``sitting6`` / ``sitting7`` (the fourth / fifth / sixth / seventh sitting's default),
+``surface0.003`` / ``surface0.006`` (a capture adds little too when its new surface is under that share of the
+points seen),
 ``target0.3`` / ``target0.4`` (the map's shares count the frontier voxels next to the target alone; the map
 disagrees with a stop from 0.3 / 0.4 of the episode's largest; ``target0.3`` with ``quiet_surface`` 0.006),
 ``target0.3+surface0.003`` (the sixth sitting's default when it ran), ``disagree0.8`` / ``disagree0.9`` (where the
@@ -16,9 +17,9 @@ map disagrees with a stop, the nearest view keeping that share of the best hybri
 ``+remaining0.2``: the map disagrees from 0.2), ``checktarget`` (that view ranked by the target frontier it sees, at
 0.9; ``+remaining0.2`` / ``+remaining0.25``; ``+remaining0.2+disagree0.8``, the seventh sitting's default),
 ``quiet1`` (one quiet capture is enough for the map's word: a check view where it disagrees), ``stale0`` /
-``stale3`` (frontier voxels never stale / stale after 3 captures, the eighth sitting's default), ``area0.02`` /
-``area0.03`` / ``area0.05`` (the map disagrees only while the target frontier left is that share of the surface
-seen), ``stale`` /
+``stale3`` (frontier voxels never stale / stale after 3 captures, the eighth sitting's default), ``voxels20`` /
+``voxels30`` / ``voxels40`` (the map disagrees only while the best next view sees that many target frontier
+voxels), ``stale`` /
 ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground,
 the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline
 finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and
@@ -87,9 +88,9 @@ VARIANTS = {
     "quiet1": (("quiet_captures", 1),),
     "stale0": (("stale_frontier", 0),),
     "stale3": (("stale_frontier", 3),),  # the eighth sitting's default
-    "area0.02": (("disagree_area", 0.02),),
-    "area0.03": (("disagree_area", 0.03),),
-    "area0.05": (("disagree_area", 0.05),),
+    "voxels20": (("disagree_voxels", 20),),
+    "voxels30": (("disagree_voxels", 30),),
+    "voxels40": (("disagree_voxels", 40),),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

@@ -153,15 +153,13 @@ def test_the_map_disagrees_while_the_best_next_view_sees_enough(remaining, best,
     assert planner._check_view == (outcome == "")  # disagreeing: the next view is the check view
 
 
-@pytest.mark.parametrize("area, disagrees", [(0.0, True), (0.6, True), (0.7, False)])
-def test_the_map_disagrees_only_while_the_target_frontier_left_is_enough_surface(area, disagrees):
-    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(disagree_area=area))
+@pytest.mark.parametrize("voxels, disagrees", [(0, True), (250, True), (251, False)])
+def test_the_map_disagrees_only_while_the_best_next_view_sees_enough_target_frontier_voxels(voxels, disagrees):
+    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(disagree_voxels=voxels))
     planner.reset(np.random.default_rng(0))
-    # 100 points of voxel 0.1 m: 1 m² of surface seen; 250 target frontier voxels of 0.05 m: 0.625 m², a share 0.625
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3,
-                            occupancy=SimpleNamespace(resolution=0.05))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
     planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
-    fake_map(planner, np.array([250.0, 10.0, 0.0]))
+    fake_map(planner, np.array([250.0, 10.0, 0.0]))  # the best next view sees 250 target frontier voxels
     planner._frontier_best = [1000.0]  # 250 / 1000: over map_remaining 0.2
     assert planner.stop_reason(state, 99, 0.95) == ""  # one quiet capture
     second = planner.stop_reason(state, 99, 0.95)
@@ -292,6 +290,7 @@ def test_bad_robust_options_are_config_errors():
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
                    dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
                    dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01),
+                   dict(disagree_voxels=-1), dict(disagree_voxels=2.5),
                    dict(map_share="all"), dict(disagree_tau=0.0), dict(disagree_tau=1.5),
                    dict(check_gain="best")):
         with pytest.raises(ConfigError):

@@ -149,11 +149,10 @@ class PredNBVOptions:
     share as ``map_exhausted``, so below it one quiet capture stops and from it the map asks for a check view; the
     sixth sitting's 0.3; the fifth sitting's 0.4 on the weighted share, whose simulated stops of 140 episodes
     collapse from 0.6 up; with 'chosen' the fourth sitting's 0.7; benchmarks/RESULTS.md)."""
-    disagree_area: float = 0.0
+    disagree_voxels: int = 0
     """With ``stop='consensus'`` and ``disagree_by='next'``: the map disagrees with a stop only while the best next
-    view's target frontier, in area (voxels × map voxel²), is also at least this share of the target surface seen
-    (points × point voxel²): a share of the episode's largest count says little where that count was small (0: off).
-    """
+    view also sees at least this many target frontier voxels (the map's voxel is a 50th of the target's extent, so
+    the count does not depend on its size; 0: off)."""
     disagree_by: str = "next"
     """With ``stop='consensus'``, which frontier gain says whether the map disagrees with a stop: 'next' (the
     default: the best of the next candidates', against the largest any decision of the episode saw) or 'chosen'
@@ -221,7 +220,7 @@ class PredNBVOptions:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be positive metres or None, got {value}")
-        for name, least in (("quiet_captures", 1), ("rotations", 1), ("stale_frontier", 0)):
+        for name, least in (("quiet_captures", 1), ("rotations", 1), ("stale_frontier", 0), ("disagree_voxels", 0)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < least:
                 raise ConfigError(f"PredNBVOptions.{name} must be a whole number >= {least}, got {value!r}")
@@ -231,7 +230,7 @@ class PredNBVOptions:
                               f"frontier_gain={self.frontier_gain}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
-        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "quiet_surface", "disagree_area"):
+        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "quiet_surface"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
         ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
@@ -496,19 +495,11 @@ class PredNBVPlanner(Planner):
         """Whether the frontier gain ``disagree_by`` names is at least ``map_remaining`` of the episode's largest."""
         if self.options.disagree_by == "next":
             left = self.map_left(state) or 0.0
-            return left >= self.options.map_remaining and self._target_area(state) >= self.options.disagree_area
+            return left >= self.options.map_remaining and self._left[2] >= self.options.disagree_voxels
         scored = [gain for gain in self._frontiers if gain is not None]
         if not self._frontiers or self._frontiers[-1] is None or max(scored) <= 0:
             return False
         return self._frontiers[-1] >= self.options.map_remaining * max(scored)
-
-    def _target_area(self, state: PlannerState) -> float:
-        """The next candidates' best target frontier count (from :meth:`map_left`) in area, over the target
-        surface seen: voxels × map voxel² / (points × point voxel²); inf with ``disagree_area`` 0 (not needed)."""
-        if self.options.disagree_area <= 0:
-            return np.inf
-        seen = len(state.observed) * state.observed.voxel_size ** 2
-        return self._left[2] * state.occupancy.resolution ** 2 / seen if seen > 0 else 0.0
 
     def map_left(self, state: PlannerState) -> float | None:
         """The next candidates' best frontier gain / the largest any decision of the episode saw (None before the
