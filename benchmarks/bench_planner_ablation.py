@@ -17,9 +17,9 @@ map disagrees with a stop, the nearest view keeping that share of the best hybri
 ``+remaining0.2``: the map disagrees from 0.2), ``checktarget`` (that view ranked by the target frontier it sees, at
 0.9; ``+remaining0.2`` / ``+remaining0.25``; ``+remaining0.2+disagree0.8``, the seventh sitting's default),
 ``quiet1`` (one quiet capture is enough for the map's word: a check view where it disagrees), ``stale0`` /
-``stale3`` (frontier voxels never stale / stale after 3 captures, the eighth sitting's default), ``voxels20`` /
-``voxels30`` / ``voxels40`` (the map disagrees only while the best next view sees that many target frontier
-voxels), ``stale`` /
+``stale3`` (on the seventh sitting's default: frontier voxels never stale / stale after 3 captures), ``voxels20`` /
+``voxels30`` / ``voxels40`` (on ``stale3``: the map disagrees only while the best next view sees that many target
+frontier voxels; ``voxels30`` is the eighth sitting's default), ``stale`` /
 ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground,
 the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline
 finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and
@@ -64,11 +64,12 @@ VARIANTS = {
     "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
     "sitting4": (("stale_frontier", 0), ("frontier_floor", "flight"), ("disagree_by", "chosen"),
                  ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted"), ("disagree_tau", 1.0),
-                 ("check_gain", "hybrid")),
+                 ("check_gain", "hybrid"), ("disagree_voxels", 0)),
     "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4), ("disagree_tau", 1.0),
-                 ("check_gain", "hybrid"), ("stale_frontier", 2)),
-    "sitting6": (("disagree_tau", 1.0), ("check_gain", "hybrid"), ("map_remaining", 0.3), ("stale_frontier", 2)),
-    "sitting7": (("stale_frontier", 2),),
+                 ("check_gain", "hybrid"), ("stale_frontier", 2), ("disagree_voxels", 0)),
+    "sitting6": (("disagree_tau", 1.0), ("check_gain", "hybrid"), ("map_remaining", 0.3), ("stale_frontier", 2),
+                 ("disagree_voxels", 0)),
+    "sitting7": (("stale_frontier", 2), ("disagree_voxels", 0)),
     "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+next": (("frontier_floor", "flight"),),
@@ -86,8 +87,8 @@ VARIANTS = {
     "checktarget+remaining0.25": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.25)),
     "checktarget+remaining0.2+disagree0.8": (("check_gain", "target"), ("disagree_tau", 0.8), ("map_remaining", 0.2)),
     "quiet1": (("quiet_captures", 1),),
-    "stale0": (("stale_frontier", 0),),
-    "stale3": (("stale_frontier", 3),),  # the eighth sitting's default
+    "stale0": (("stale_frontier", 0), ("disagree_voxels", 0)),
+    "stale3": (("stale_frontier", 3), ("disagree_voxels", 0)),
     "voxels20": (("disagree_voxels", 20),),
     "voxels30": (("disagree_voxels", 30),),
     "voxels40": (("disagree_voxels", 40),),

@@ -13,7 +13,8 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   map must agree: while the best next view still sees at least ``map_remaining`` of the most target frontier any
   decision of the episode saw (``map_share``), the next view is a check view: the nearest keeping
   ``disagree_tau`` (80 %) of the most target frontier any view sees (``check_gain``), and only if its capture adds
-  little too does the episode stop; where no next view sees ``map_exhausted`` of it, one quiet capture is enough;
+  little too does the episode stop (the map never disagrees over fewer than ``disagree_voxels`` voxels); where no
+  next view sees ``map_exhausted`` of it, one quiet capture is enough;
 - **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after three captures from views that
   had them in sight (inside the object, behind gaps finer than the map) no longer count, so the map stops asking
   for views it cannot use; the map's frontier box reaches down to the ground (``frontier_floor``), so the sides of
@@ -149,10 +150,14 @@ class PredNBVOptions:
     share as ``map_exhausted``, so below it one quiet capture stops and from it the map asks for a check view; the
     sixth sitting's 0.3; the fifth sitting's 0.4 on the weighted share, whose simulated stops of 140 episodes
     collapse from 0.6 up; with 'chosen' the fourth sitting's 0.7; benchmarks/RESULTS.md)."""
-    disagree_voxels: int = 0
+    disagree_voxels: int = 30
     """With ``stop='consensus'`` and ``disagree_by='next'``: the map disagrees with a stop only while the best next
     view also sees at least this many target frontier voxels (the map's voxel is a 50th of the target's extent, so
-    the count does not depend on its size; 0: off)."""
+    the count does not depend on its size; 0: off; with ``map_remaining`` 0 the map always disagrees). 30, the
+    default: a share of the episode's largest count says little where that count was small, and check views flew
+    up to 140 m to a dozen voxels and added nothing; the smallest count seen behind a check view that was needed is
+    43. On 180 episodes: paper20's distance 0.740 → 0.686 of frontier's on the development seeds, real-dev's 0.725
+    → 0.724, no coverage lost (benchmarks/RESULTS.md, eighth sitting)."""
     disagree_by: str = "next"
     """With ``stop='consensus'``, which frontier gain says whether the map disagrees with a stop: 'next' (the
     default: the best of the next candidates', against the largest any decision of the episode saw) or 'chosen'
@@ -495,6 +500,8 @@ class PredNBVPlanner(Planner):
         """Whether the frontier gain ``disagree_by`` names is at least ``map_remaining`` of the episode's largest."""
         if self.options.disagree_by == "next":
             left = self.map_left(state) or 0.0
+            if self.options.map_remaining <= 0:  # the map always disagrees
+                return True
             return left >= self.options.map_remaining and self._left[2] >= self.options.disagree_voxels
         scored = [gain for gain in self._frontiers if gain is not None]
         if not self._frontiers or self._frontiers[-1] is None or max(scored) <= 0:
