@@ -89,6 +89,7 @@ VARIANTS = {
     "quiet1": (("quiet_captures", 1),),
     "stale0": (("stale_frontier", 0), ("disagree_voxels", 0)),
     "stale3": (("stale_frontier", 3), ("disagree_voxels", 0)),
+    "rings0.85": (("ring_scale", 0.85),),
     "voxels20": (("disagree_voxels", 20),),
     "voxels30": (("disagree_voxels", 30),),
     "voxels40": (("disagree_voxels", 40),),

@@ -22,6 +22,14 @@ def test_rings_as_in_the_paper():
     assert np.allclose(azimuth, np.arange(0, 360, 30))
 
 
+def test_ring_scale_shrinks_the_radii_not_the_heights():
+    c = ring_candidates(_cloud(), scale=0.5)
+    rel = c.positions - c.center
+    radius = np.linalg.norm(rel[:, :2], axis=1)
+    assert np.allclose(radius[:12], 0.75 * np.sqrt(6.0)) and np.allclose(radius[12:], 0.6 * np.sqrt(6.0))
+    assert np.allclose(rel[12:24, 2], 0.5) and np.allclose(rel[24:, 2], -0.5)
+
+
 def test_cameras_aim_at_centre():
     c = ring_candidates(_cloud())
     forward = c.poses[:, :3, 2]

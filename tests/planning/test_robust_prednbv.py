@@ -290,7 +290,7 @@ def test_bad_robust_options_are_config_errors():
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
                    dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
                    dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01),
-                   dict(disagree_voxels=-1), dict(disagree_voxels=2.5),
+                   dict(disagree_voxels=-1), dict(disagree_voxels=2.5), dict(ring_scale=0.0),
                    dict(map_share="all"), dict(disagree_tau=0.0), dict(disagree_tau=1.5),
                    dict(check_gain="best")):
         with pytest.raises(ConfigError):

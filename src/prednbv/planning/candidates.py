@@ -50,22 +50,23 @@ def validate_prediction(points: np.ndarray, what: str = "prediction") -> np.ndar
 
 
 def ring_offsets(d_max: float, z_range: float, top: float, heights: str = "paper",
-                 step_deg: float = 30.0) -> np.ndarray:
+                 step_deg: float = 30.0, scale: float = 1.0) -> np.ndarray:
     """(K, 3) candidate positions relative to the centre: centre ring first, then above, then below.
 
     top : metres from the centre up to the cloud's highest point (used by ``heights='release'``).
+    scale : the rings' radii × this (1: the paper's 1.5 and 1.2 d_max).
     """
     if heights not in RING_HEIGHTS:
         raise ConfigError(f"ring heights must be one of {RING_HEIGHTS}, got {heights!r}")
     dz = 0.25 * z_range if heights == "paper" else 0.5 * top
     azimuth = np.radians(np.arange(0.0, 360.0 - 1e-9, step_deg))
     circle = np.stack([np.cos(azimuth), np.sin(azimuth), np.zeros_like(azimuth)], axis=1)
-    rings = [(1.5 * d_max, 0.0), (1.2 * d_max, dz), (1.2 * d_max, -dz)]
+    rings = [(1.5 * scale * d_max, 0.0), (1.2 * scale * d_max, dz), (1.2 * scale * d_max, -dz)]
     return np.concatenate([circle * radius + [0.0, 0.0, z] for radius, z in rings])
 
 
 def ring_candidates(points: np.ndarray, heights: str = "paper", bounds: np.ndarray | None = None,
-                    min_z: float | None = None, step_deg: float = 30.0) -> Candidates:
+                    min_z: float | None = None, step_deg: float = 30.0, scale: float = 1.0) -> Candidates:
     """Candidate views around (N, 3) world-frame ``points``.
 
     bounds : (2, 3) flight box; its lower z is the lowest altitude allowed (``min_z`` overrides it).
@@ -75,7 +76,7 @@ def ring_candidates(points: np.ndarray, heights: str = "paper", bounds: np.ndarr
     center = points.mean(axis=0)
     d_max = float(np.linalg.norm(points - center, axis=1).max())
     z_range = float(np.ptp(points[:, 2]))
-    positions = center + ring_offsets(d_max, z_range, points[:, 2].max() - center[2], heights, step_deg)
+    positions = center + ring_offsets(d_max, z_range, points[:, 2].max() - center[2], heights, step_deg, scale)
     floor = min_z if min_z is not None else (None if bounds is None else float(np.asarray(bounds)[0, 2]))
     if floor is not None:
         positions[:, 2] = np.maximum(positions[:, 2], floor)

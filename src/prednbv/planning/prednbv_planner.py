@@ -83,6 +83,9 @@ class PredNBVOptions:
     """'path': RRT-Connect path length (paper); 'straight': straight-line distance, RRT only rejects (release)."""
     ring_heights: str = "paper"
     """'paper': outer rings at centre ± 0.25 z-range; 'release': centre ± half the top height above it."""
+    ring_scale: float = 1.0
+    """The candidate rings' radii × this (1: the paper's 1.5 and 1.2 × the prediction's farthest point from its
+    centroid)."""
     revisit_radius: float | None = None
     """Drop candidates within this many metres of a visited position (release: 5.0); None: within the safety
     radius, i.e. only views already taken, which in a static world add nothing (re-capturing where the robot
@@ -235,6 +238,8 @@ class PredNBVOptions:
                               f"frontier_gain={self.frontier_gain}")
         if self.rotations > 1 and self.gain != "points":
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
+        if not (np.isfinite(self.ring_scale) and self.ring_scale > 0):
+            raise ConfigError(f"PredNBVOptions.ring_scale must be a positive number, got {self.ring_scale}")
         for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "quiet_surface"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
@@ -317,7 +322,8 @@ class PredNBVPlanner(Planner):
         return self._cache[1]
 
     def candidates(self, state: PlannerState) -> np.ndarray:
-        return ring_candidates(self.predict(state), self.options.ring_heights, bounds=state.bounds).poses
+        return ring_candidates(self.predict(state), self.options.ring_heights, bounds=state.bounds,
+                               scale=self.options.ring_scale).poses
 
     def scorer(self, state: PlannerState) -> ViewScorer:
         o = self.options
