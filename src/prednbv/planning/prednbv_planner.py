@@ -85,7 +85,8 @@ class PredNBVOptions:
     """'paper': outer rings at centre ± 0.25 z-range; 'release': centre ± half the top height above it."""
     ring_scale: float = 1.0
     """The candidate rings' radii × this (1: the paper's 1.5 and 1.2 × the prediction's farthest point from its
-    centroid)."""
+    centroid). 0.85 flies 0.58-0.67 of frontier's distance on 180 episodes, but 3 real-dev episodes end on one side
+    of the target, under 0.97x frontier's coverage (benchmarks/RESULTS.md, eighth sitting)."""
     revisit_radius: float | None = None
     """Drop candidates within this many metres of a visited position (release: 5.0); None: within the safety
     radius, i.e. only views already taken, which in a static world add nothing (re-capturing where the robot
