@@ -146,9 +146,7 @@ def main():
     args = parser.parse_args()
     seeds = args.only_seeds or args.seeds
     runs = experiments(args.suite, args.variants, args.objects, args.base, args.names, seeds, args.episodes)
-    outcome = run_experiments(runs,
-                              args.out,
-                              jobs=args.jobs, title=f"ablation on {args.suite}")
+    outcome = run_experiments(runs, args.out, jobs=args.jobs, title=f"ablation on {args.suite}")
     for error in outcome.errors:
         print("failed:", error)
     figures(outcome.records, args.variants)

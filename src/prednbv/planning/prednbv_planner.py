@@ -300,8 +300,7 @@ class PredNBVPlanner(Planner):
         self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
         self._check_view, self._escalated = False, False  # next view: at disagree_tau; done once this quiet run
         self._target = (None, None)  # the candidates last scored against the map: their target frontier counts
-        self._left = (None, None, 0.0)  # per capture: the next candidates' best frontier count / the episode's
-        # largest, and that count
+        self._left = (None, None, 0.0)  # per capture: the next candidates' share of the episode's largest, their count
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
     def predict(self, state: PlannerState) -> np.ndarray:
@@ -504,7 +503,8 @@ class PredNBVPlanner(Planner):
         return left is not None and left < self.options.map_exhausted
 
     def map_disagrees(self, state: PlannerState) -> bool:
-        """Whether the frontier gain ``disagree_by`` names is at least ``map_remaining`` of the episode's largest."""
+        """Whether the frontier gain ``disagree_by`` names is at least ``map_remaining`` of the episode's largest
+        (with 'next', besides at least ``disagree_voxels`` voxels)."""
         if self.options.disagree_by == "next":
             left = self.map_left(state) or 0.0
             if self.options.map_remaining <= 0:  # the map always disagrees
