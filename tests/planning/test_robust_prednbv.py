@@ -167,17 +167,6 @@ def test_the_map_disagrees_only_while_the_best_next_view_sees_enough_target_fron
     assert disagrees or "2 captures in a row" in second
 
 
-@pytest.mark.parametrize("spread, second_look, stale", [(0.0, [1, 0, 0], True), (90.0, [1, 0, 0], False),
-                                                     (90.0, [0, 1, 0], True), (120.0, [0, 1, 0], False)])
-def test_a_frontier_goes_stale_only_once_looked_at_from_directions_far_enough_apart(spread, second_look, stale):
-    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(stale_frontier=2, stale_spread=spread))
-    planner.reset(np.random.default_rng(0))
-    planner._looked = np.array([7, 7, 9])  # voxel 7 seen by two chosen views, voxel 9 by one
-    planner._looked_from = np.array([[1.0, 0, 0], second_look, [0, 1.0, 0]])
-    # two looks 90 degrees apart: mean direction of length cos(45 degrees), stale from a spread of 90, not 120
-    assert planner._stale(np.array([7, 9, 11])).tolist() == [stale, False, False]
-
-
 @pytest.mark.parametrize("share, stops", [("target", True), ("weighted", False)])
 def test_the_map_share_counts_the_frontier_next_to_the_target(share, stops):
     planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_share=share))
@@ -302,7 +291,6 @@ def test_bad_robust_options_are_config_errors():
                    dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
                    dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01),
                    dict(disagree_voxels=-1), dict(disagree_voxels=2.5), dict(ring_scale=0.0),
-                   dict(stale_spread=-1.0), dict(stale_spread=200.0),
                    dict(map_share="all"), dict(disagree_tau=0.0), dict(disagree_tau=1.5),
                    dict(check_gain="best")):
         with pytest.raises(ConfigError):

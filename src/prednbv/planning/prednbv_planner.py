@@ -199,10 +199,6 @@ class PredNBVOptions:
     out of the map's count and one quiet capture stopped the episode (airplane-1 s4 at 0.94x frontier's coverage); on
     180 episodes 3 has no coverage collapse for the same distance on paper20 and +0.004 on real-dev (the seventh
     sitting's 2; benchmarks/RESULTS.md, eighth sitting)."""
-    stale_spread: float = 0.0
-    """With ``stale_frontier``: a frontier voxel goes stale only once the views that had it in sight looked from
-    directions at least this many degrees apart (0: off). Views on one side all see the frontier at the edge of a
-    side never seen, and cannot resolve it; views from elsewhere may."""
     min_move: float = 0.0
     """Views within this × the prediction's bounding radius of a visited position are not flown to (0: only the
     views already taken, as ``revisit_radius``; the larger of the two applies)."""
@@ -245,8 +241,6 @@ class PredNBVOptions:
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
         if not (np.isfinite(self.ring_scale) and self.ring_scale > 0):
             raise ConfigError(f"PredNBVOptions.ring_scale must be a positive number, got {self.ring_scale}")
-        if not (np.isfinite(self.stale_spread) and 0 <= self.stale_spread <= 180):
-            raise ConfigError(f"PredNBVOptions.stale_spread must be degrees in [0, 180], got {self.stale_spread}")
         for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "quiet_surface"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
@@ -301,9 +295,8 @@ class PredNBVPlanner(Planner):
         self._frontiers: list[float | None] = []  # each chosen view's frontier gain (None: the map not scored)
         self._frontier_best: list[float] = []  # each decision's largest map_share count (where the map was scored)
         self._handed = (None, None)  # the stop rule's frontier gains of the next candidates, for the next decision
-        self._sight = (None, None, None, None)  # the candidates last scored: (view, voxel key, voxel centre) in sight
+        self._sight = (None, None, None)  # the candidates last scored against the map: (view, voxel key) in sight
         self._looked = np.zeros(0, dtype=np.int64)  # the frontier voxel keys each chosen view had in sight
-        self._looked_from = np.zeros((0, 3))  # and the unit direction from each such voxel to that view
         self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
         self._check_view, self._escalated = False, False  # next view: at disagree_tau; done once this quiet run
         self._target = (None, None)  # the candidates last scored against the map: their target frontier counts
@@ -425,7 +418,7 @@ class PredNBVPlanner(Planner):
                                   floor=o.frontier_floor)
         voxels, weights = planner.frontiers(state)
         if len(voxels) == 0:
-            self._sight = (key, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
+            self._sight = (key, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
             self._target = (key, np.zeros(len(poses)))
             return np.zeros(len(poses))
         keys = pack_voxel_keys(voxel_keys(voxels, state.occupancy.resolution))
@@ -433,7 +426,7 @@ class PredNBVPlanner(Planner):
         target = ((weights > 1) & fresh).astype(np.float64)
         weights = target if target_only else np.where(fresh, weights, 0.0)
         view, voxel = planner.sight(state, poses, voxels)
-        self._sight = (key, view, keys[voxel], voxels[voxel])
+        self._sight = (key, view, keys[voxel])
         self._target = (key, np.bincount(view, weights=target[voxel], minlength=len(poses)))
         return np.bincount(view, weights=weights[voxel], minlength=len(poses))
 
@@ -448,29 +441,18 @@ class PredNBVPlanner(Planner):
         return target
 
     def _stale(self, keys: np.ndarray) -> np.ndarray:
-        """(F,) bool: the frontier voxels of ``keys`` that ``stale_frontier`` chosen views had in sight, from
-        directions at least ``stale_spread`` degrees apart (the mean of the looks' unit directions no longer than
-        cos(spread / 2), as for two looks that far apart)."""
+        """(F,) bool: the frontier voxels of ``keys`` that ``stale_frontier`` chosen views had in sight."""
         if self.options.stale_frontier == 0 or len(self._looked) == 0:
             return np.zeros(len(keys), dtype=bool)
-        looked, owner, times = np.unique(self._looked, return_inverse=True, return_counts=True)
-        stale = times >= self.options.stale_frontier
-        if self.options.stale_spread > 0:
-            resultant = np.zeros((len(looked), 3))
-            np.add.at(resultant, owner, self._looked_from)
-            mean_length = np.linalg.norm(resultant, axis=1) / times
-            stale &= mean_length <= np.cos(np.radians(self.options.stale_spread) / 2) + 1e-9
+        looked, times = np.unique(self._looked, return_counts=True)
         at = np.minimum(np.searchsorted(looked, keys), len(looked) - 1)
-        return (looked[at] == keys) & stale[at]
+        return (looked[at] == keys) & (times[at] >= self.options.stale_frontier)
 
     def _remember_sight(self, state: PlannerState, poses: np.ndarray, index: int) -> None:
         """Count the frontier voxels the chosen view ``index`` has in sight (if the map scored these candidates)."""
-        key, view, keys, centres = self._sight
+        key, view, keys = self._sight
         if key == _frontier_key(state, poses, False):
             self._looked = np.concatenate([self._looked, keys[view == index]])
-            toward = poses[index, :3, 3] - centres[view == index]
-            toward /= np.maximum(np.linalg.norm(toward, axis=1, keepdims=True), 1e-12)
-            self._looked_from = np.concatenate([self._looked_from, toward])
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
         """The paper's ratio rule; with ``stop='patient'`` only once it held on ``quiet_captures`` captures in a
