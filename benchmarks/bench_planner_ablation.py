@@ -19,8 +19,8 @@ map disagrees with a stop, the nearest view keeping that share of the best hybri
 ``quiet1`` (one quiet capture is enough for the map's word: a check view where it disagrees), ``stale0`` /
 ``stale3`` (on the seventh sitting's default: frontier voxels never stale / stale after 3 captures), ``voxels20`` /
 ``voxels30`` / ``voxels40`` (on ``stale3``: the map disagrees only while the best next view sees that many target
-frontier voxels; ``voxels30`` is the eighth sitting's default), ``rings0.85`` (the candidate rings at 0.85 of the
-paper's radii), ``stale`` /
+frontier voxels; ``voxels30`` is the eighth sitting's default), ``rings0.85`` / ``rings0.9`` (the candidate rings at
+0.85 / 0.9 of the paper's radii), ``stale`` /
 ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground,
 the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline
 finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and
@@ -91,6 +91,7 @@ VARIANTS = {
     "stale0": (("stale_frontier", 0), ("disagree_voxels", 0)),
     "stale3": (("stale_frontier", 3), ("disagree_voxels", 0)),
     "rings0.85": (("ring_scale", 0.85),),
+    "rings0.9": (("ring_scale", 0.9),),
     "voxels20": (("disagree_voxels", 20),),
     "voxels30": (("disagree_voxels", 30),),
     "voxels40": (("disagree_voxels", 40),),
