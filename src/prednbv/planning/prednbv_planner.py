@@ -506,10 +506,11 @@ class PredNBVPlanner(Planner):
         """Whether the frontier gain ``disagree_by`` names is at least ``map_remaining`` of the episode's largest
         (with 'next', besides at least ``disagree_voxels`` voxels)."""
         if self.options.disagree_by == "next":
-            left = self.map_left(state) or 0.0
-            if self.options.map_remaining <= 0:  # the map always disagrees
+            left = self.map_left(state) or 0.0  # scored even when not needed: the next decision reuses the gains
+            if self.options.map_remaining <= 0:  # the map always disagrees, whatever the count
                 return True
-            return left >= self.options.map_remaining and self._left[2] >= self.options.disagree_voxels
+            count = self._left[2]  # the next candidates' best count, from map_left
+            return left >= self.options.map_remaining and count >= self.options.disagree_voxels
         scored = [gain for gain in self._frontiers if gain is not None]
         if not self._frontiers or self._frontiers[-1] is None or max(scored) <= 0:
             return False
