@@ -20,12 +20,14 @@ map disagrees with a stop, the nearest view keeping that share of the best hybri
 ``stale3`` (on the seventh sitting's default: frontier voxels never stale / stale after 3 captures), ``voxels20`` /
 ``voxels30`` / ``voxels40`` (on ``stale3``: the map disagrees only while the best next view sees that many target
 frontier voxels; ``voxels30`` is the eighth sitting's default), ``rings0.85`` / ``rings0.9`` (the candidate rings at
-0.85 / 0.9 of the paper's radii), ``stale`` /
+0.85 / 0.9 of the paper's radii), ``sitting8`` / ``empty0.05`` / ``empty0.15`` (the episode ends before the next
+flight where no view sees that share of the episode's most target frontier: never, the eighth sitting's default /
+0.05 / 0.15; the ninth sitting's default is 0.1), ``stale`` /
 ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground,
 the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline
 finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and
 the frontier baseline. Each variant changes the defaults of the code it runs on, so older variants ran on older
-defaults (RESULTS names them; ``sitting4`` to ``sitting7`` pin those sittings'). Prints, per variant:
+defaults (RESULTS names them; ``sitting4`` to ``sitting8`` pin those sittings'). Prints, per variant:
 mean points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions;
 the episodes and tables land in OUT (resumable).
 
@@ -65,12 +67,12 @@ VARIANTS = {
     "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
     "sitting4": (("stale_frontier", 0), ("frontier_floor", "flight"), ("disagree_by", "chosen"),
                  ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted"), ("disagree_tau", 1.0),
-                 ("check_gain", "hybrid"), ("disagree_voxels", 0)),
+                 ("check_gain", "hybrid"), ("disagree_voxels", 0), ("map_empty", 0.0)),
     "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4), ("disagree_tau", 1.0),
-                 ("check_gain", "hybrid"), ("stale_frontier", 2), ("disagree_voxels", 0)),
+                 ("check_gain", "hybrid"), ("stale_frontier", 2), ("disagree_voxels", 0), ("map_empty", 0.0)),
     "sitting6": (("disagree_tau", 1.0), ("check_gain", "hybrid"), ("map_remaining", 0.3), ("stale_frontier", 2),
-                 ("disagree_voxels", 0)),
-    "sitting7": (("stale_frontier", 2), ("disagree_voxels", 0)),
+                 ("disagree_voxels", 0), ("map_empty", 0.0)),
+    "sitting7": (("stale_frontier", 2), ("disagree_voxels", 0), ("map_empty", 0.0)),
     "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
     "stale+next": (("frontier_floor", "flight"),),
@@ -95,6 +97,9 @@ VARIANTS = {
     "voxels20": (("disagree_voxels", 20),),
     "voxels30": (("disagree_voxels", 30),),
     "voxels40": (("disagree_voxels", 40),),
+    "sitting8": (("map_empty", 0.0),),
+    "empty0.05": (("map_empty", 0.05),),
+    "empty0.15": (("map_empty", 0.15),),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),

@@ -202,6 +202,27 @@ def test_one_quiet_capture_stops_once_the_map_sees_little_left(best, stops):
     assert off.stop_reason(state, 99, 0.95) == ""
 
 
+@pytest.mark.parametrize("best, stops", [(99.0, True), (100.0, False)])
+def test_the_episode_stops_before_the_next_flight_once_the_map_sees_next_to_nothing_left(best, stops):
+    planner = PredNBVPlanner(IdentityCompleter())  # the default: map_empty 0.1
+    planner.reset(np.random.default_rng(0))
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
+    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
+    fake_map(planner, np.array([best, 10.0, 0.0]))  # the next views' target frontier voxels
+    assert planner.stop_reason(state, 60, 0.95) == ""  # the map not scored yet
+    planner._frontier_best = [1000.0, 400.0]  # the largest count of each decision so far
+    reason = planner.stop_reason(state, 60, 0.95)  # a loud capture: 40 of the 100 points are new
+    assert (reason == "") == (not stops)
+    assert not stops or reason == ("converged: the map sees next to nothing left: 99 target frontier voxels in the "
+                                   "best view's sight, 0.10 of the episode's most")
+    for options in (PredNBVOptions(map_empty=0.0), PredNBVOptions(stop="patient")):
+        other = PredNBVPlanner(IdentityCompleter(), options)
+        other.reset(np.random.default_rng(0))
+        other.candidates, other.frontier_gains = planner.candidates, planner.frontier_gains
+        other._frontier_best = [1000.0]
+        assert other.stop_reason(state, 60, 0.95) == ""
+
+
 @pytest.mark.parametrize("disagree_tau", [0.9, 1.0])
 def test_the_check_view_is_taken_at_disagree_tau_once(scene, monkeypatch, disagree_tau):
     from prednbv.planning import prednbv_planner
@@ -289,8 +310,8 @@ def test_bad_robust_options_are_config_errors():
                    dict(map_remaining=-0.1), dict(quiet_captures=0), dict(quiet_captures=2.5),
                    dict(map_view=True, stop="patient"), dict(map_view=True, frontier_gain=False),
                    dict(frontier_visibility="zbuffer"), dict(map_exhausted=-0.2), dict(stale_frontier=-1),
-                   dict(stale_frontier=1.5), dict(frontier_floor="sea"), dict(quiet_surface=-0.01),
-                   dict(disagree_voxels=-1), dict(disagree_voxels=2.5), dict(ring_scale=0.0),
+                   dict(map_empty=-0.1), dict(stale_frontier=1.5), dict(frontier_floor="sea"),
+                   dict(quiet_surface=-0.01), dict(disagree_voxels=-1), dict(disagree_voxels=2.5), dict(ring_scale=0.0),
                    dict(map_share="all"), dict(disagree_tau=0.0), dict(disagree_tau=1.5),
                    dict(check_gain="best")):
         with pytest.raises(ConfigError):

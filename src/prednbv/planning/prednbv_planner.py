@@ -14,7 +14,8 @@ what keeps it from trusting a wrong prediction, each an option that can be turne
   decision of the episode saw (``map_share``), the next view is a check view: the nearest keeping
   ``disagree_tau`` (80 %) of the most target frontier any view sees (``check_gain``), and only if its capture adds
   little too does the episode stop (the map never disagrees over fewer than ``disagree_voxels`` voxels); where no
-  next view sees ``map_exhausted`` of it, one quiet capture is enough;
+  next view sees ``map_exhausted`` of it, one quiet capture is enough, and where none sees ``map_empty`` of it,
+  the episode ends before the next flight;
 - **stale frontiers** (``stale_frontier``): frontier voxels that stay frontiers after three captures from views that
   had them in sight (inside the object, behind gaps finer than the map) no longer count, so the map stops asking
   for views it cannot use; the map's frontier box reaches down to the ground (``frontier_floor``), so the sides of
@@ -191,6 +192,12 @@ class PredNBVOptions:
     least this share of the largest the episode's decisions saw (the map sees little left to look at; 0: off,
     only the patient rule stops). Simulated exactly on 100 episodes before it was chosen: distance 0.93 → 0.87
     (paper20) and 0.81 → 0.69 (real-dev) of frontier's, one new coverage collapse (benchmarks/RESULTS.md)."""
+    map_empty: float = 0.1
+    """With ``stop='consensus'``: the episode ends before the next flight, without a quiet capture, when no
+    candidate's frontier gain is at least this share of the largest the episode's decisions saw (the map sees next
+    to nothing left; 0: off). Most episodes ended on one quiet capture after the map had seen little left, and that
+    last flight was a seventh of their distance. 0.1, the default: simulated exactly on 180 episodes, the distance
+    falls by 0.03 of frontier's on both suites, no coverage collapse (benchmarks/RESULTS.md, ninth sitting)."""
     stale_frontier: int = 3
     """A frontier voxel still a frontier after this many captures from views that had it in sight no longer counts
     in the map's gains: what those views could not resolve (inside the object, behind gaps finer than the map) the
@@ -241,7 +248,7 @@ class PredNBVOptions:
             raise ConfigError("PredNBVOptions.rotations > 1 weighs predicted points by agreement: needs gain='points'")
         if not (np.isfinite(self.ring_scale) and self.ring_scale > 0):
             raise ConfigError(f"PredNBVOptions.ring_scale must be a positive number, got {self.ring_scale}")
-        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "quiet_surface"):
+        for name in ("stop_frontiers", "min_move", "map_remaining", "map_exhausted", "map_empty", "quiet_surface"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ConfigError(f"PredNBVOptions.{name} must be a number >= 0, got {getattr(self, name)}")
         ViewScorer(hpr_exponent=self.hpr_exponent, hpr_points=self.hpr_points)  # validates the HPR settings
@@ -465,6 +472,11 @@ class PredNBVPlanner(Planner):
             reason = self._little_surface(state, before)
         self._quiet = self._quiet + 1 if reason else 0
         self._escalated = self._escalated and self._quiet > 0
+        if not reason and self.options.stop == "consensus" and not self._map_mode \
+                and self._map_below(state, self.options.map_empty):
+            _, share, count = self._left
+            return (f"converged: the map sees next to nothing left: {count:g} target frontier voxels in the best "
+                    f"view's sight, {share:.2f} of the episode's most")
         if not reason or self.options.stop == "paper" or self._map_mode:
             return reason
         if self.options.stop == "consensus" and self.map_exhausted(state):
@@ -497,10 +509,15 @@ class PredNBVPlanner(Planner):
     def map_exhausted(self, state: PlannerState) -> bool:
         """Whether no candidate's frontier gain is ``map_exhausted`` of the largest any decision of the episode
         saw (False before the map was first scored, or with ``map_exhausted`` 0)."""
-        if self.options.map_exhausted <= 0:
+        return self._map_below(state, self.options.map_exhausted)
+
+    def _map_below(self, state: PlannerState, share: float) -> bool:
+        """Whether no candidate's frontier gain is ``share`` of the largest any decision of the episode saw (False
+        before the map was first scored, or with ``share`` 0)."""
+        if share <= 0:
             return False
         left = self.map_left(state)
-        return left is not None and left < self.options.map_exhausted
+        return left is not None and left < share
 
     def map_disagrees(self, state: PlannerState) -> bool:
         """Whether the frontier gain ``disagree_by`` names is at least ``map_remaining`` of the episode's largest
