@@ -196,8 +196,9 @@ class PredNBVOptions:
     """With ``stop='consensus'``: the episode ends before the next flight, without a quiet capture, when no
     candidate's frontier gain is at least this share of the largest the episode's decisions saw (the map sees next
     to nothing left; 0: off). Most episodes ended on one quiet capture after the map had seen little left, and that
-    last flight was a seventh of their distance. 0.1, the default: simulated exactly on 180 episodes, the distance
-    falls by 0.03 of frontier's on both suites, no coverage collapse (benchmarks/RESULTS.md, ninth sitting)."""
+    last flight was a seventh to a fifth of their distance. 0.1, the default: on 180 episodes the distance falls
+    0.698 → 0.677 (paper20) and 0.722 → 0.696 (real-dev) of frontier's, with no coverage collapse; from 0.12 up
+    gr1_humanoid s3 collapses (benchmarks/RESULTS.md, ninth sitting)."""
     stale_frontier: int = 3
     """A frontier voxel still a frontier after this many captures from views that had it in sight no longer counts
     in the map's gains: what those views could not resolve (inside the object, behind gaps finer than the map) the
