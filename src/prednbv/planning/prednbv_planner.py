@@ -133,9 +133,10 @@ class PredNBVOptions:
     default): 'patient', but while the map disagrees (the best next view's frontier gain is at least
     ``map_remaining`` of the largest of the episode, see ``disagree_by``) the next view, the check view, keeps
     ``disagree_tau`` of the best ``check_gain``, and the episode stops when its capture adds little too, and one
-    quiet capture stops it where the map sees little left (``map_exhausted``); 'map': the ratio rule, but only once no
-    view sees target frontiers worth ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early,
-    0.025 never stops; benchmarks/RESULTS.md)."""
+    quiet capture stops it where the map sees little left (``map_exhausted``), and none where it sees next to
+    nothing left (``map_empty``); 'map': the ratio rule, but only once no view sees target frontiers worth
+    ``stop_frontiers`` of the surface seen (measured: 0.05 stops too early, 0.025 never stops;
+    benchmarks/RESULTS.md)."""
     stop_frontiers: float = 0.05
     """With ``stop='map'``: go on while the best view sees frontier voxels next to the target whose area (count ×
     map voxel²) is at least this share of the target surface seen (points × point voxel²); the view budget stays
@@ -465,9 +466,9 @@ class PredNBVPlanner(Planner):
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
         """The paper's ratio rule; with ``stop='patient'`` only once it held on ``quiet_captures`` captures in a
         row, with ``stop='consensus'`` besides only once the map agrees or the view taken since it disagreed
-        added little too (see ``PredNBVOptions.stop``); with ``stop='map'`` only once no view sees target frontiers
-        whose area is ``stop_frontiers`` of the target surface seen (frontier voxels × map voxel², points × point
-        voxel²)."""
+        added little too, or at once where the map sees next to nothing left (see ``PredNBVOptions.stop``); with
+        ``stop='map'`` only once no view sees target frontiers whose area is ``stop_frontiers`` of the target
+        surface seen (frontier voxels × map voxel², points × point voxel²)."""
         reason = super().stop_reason(state, before, ratio)
         if not reason and not self._map_mode:  # the frontier finish stops on the ratio rule alone
             reason = self._little_surface(state, before)
