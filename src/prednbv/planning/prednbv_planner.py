@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -67,6 +68,17 @@ TRUST_MEMORY = 0.5
 
 # The "observed" baseline: Pred-NBV whose prediction is the observed cloud itself.
 ObservedCompleter = IdentityCompleter
+
+
+class MapLeft(NamedTuple):
+    """What the map sees left after a capture (:meth:`PredNBVPlanner.map_left`)."""
+
+    key: tuple | None
+    """(step, points seen) of the capture it was scored after."""
+    share: float | None
+    """The next candidates' best frontier count / the largest any decision of the episode saw."""
+    count: float
+    """The next candidates' best frontier count."""
 
 
 @dataclass(frozen=True)
@@ -309,7 +321,7 @@ class PredNBVPlanner(Planner):
         self._carried = {"prediction": 0.0, "scoring": 0.0}  # seconds the stop rule spent for the next decision
         self._check_view, self._escalated = False, False  # next view: at disagree_tau; done once this quiet run
         self._target = (None, None)  # the candidates last scored against the map: their target frontier counts
-        self._left = (None, None, 0.0)  # per capture: the next candidates' share of the episode's largest, their count
+        self._left = MapLeft(None, None, 0.0)  # per capture, from map_left
         self._map_mode = False  # the frontier baseline finishes the episode (map_view)
 
     def predict(self, state: PlannerState) -> np.ndarray:
@@ -476,9 +488,8 @@ class PredNBVPlanner(Planner):
         self._escalated = self._escalated and self._quiet > 0
         if not reason and self.options.stop == "consensus" and not self._map_mode \
                 and self._map_below(state, self.options.map_empty):
-            _, share, count = self._left
-            return (f"converged: the map sees next to nothing left: {count:g} target frontier voxels in the best "
-                    f"view's sight, {share:.2f} of the episode's most")
+            return (f"converged: the map sees next to nothing left: {self._left.count:g} target frontier voxels in "
+                    f"the best view's sight, {self._left.share:.2f} of the episode's most")
         if not reason or self.options.stop == "paper" or self._map_mode:
             return reason
         if self.options.stop == "consensus" and self.map_exhausted(state):
@@ -528,8 +539,7 @@ class PredNBVPlanner(Planner):
             left = self.map_left(state) or 0.0  # scored even when not needed: the next decision reuses the gains
             if self.options.map_remaining <= 0:  # the map always disagrees, whatever the count
                 return True
-            count = self._left[2]  # the next candidates' best count, from map_left
-            return left >= self.options.map_remaining and count >= self.options.disagree_voxels
+            return left >= self.options.map_remaining and self._left.count >= self.options.disagree_voxels
         scored = [gain for gain in self._frontiers if gain is not None]
         if not self._frontiers or self._frontiers[-1] is None or max(scored) <= 0:
             return False
@@ -542,8 +552,8 @@ class PredNBVPlanner(Planner):
         if not self._frontier_best:
             return None
         key = (state.step, len(state.observed))
-        if self._left[0] == key:
-            return self._left[1]
+        if self._left.key == key:
+            return self._left.share
         t0 = time.perf_counter()
         poses = self.candidates(state)
         t1 = time.perf_counter()
@@ -552,8 +562,8 @@ class PredNBVPlanner(Planner):
         self._carried = {"prediction": t1 - t0, "scoring": time.perf_counter() - t1}  # counted in the next step
         best = float(self._shared(state, poses, gains).max(initial=0.0))
         top = max(*self._frontier_best, best)
-        self._left = (key, best / top if top > 0 else None, best)
-        return self._left[1]
+        self._left = MapLeft(key, best / top if top > 0 else None, best)
+        return self._left.share
 
     def _update_trust(self, state: PlannerState) -> None:
         """Trust <- average of itself and the share of the last view's promised points the capture confirmed."""
