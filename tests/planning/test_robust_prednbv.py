@@ -27,6 +27,17 @@ def fake_map(planner, gains):
     planner.frontier_gains = frontier_gains
 
 
+def map_stop(options=None, next_counts=None):
+    """A planner whose next candidates (3 of them) see ``next_counts`` target frontier voxels, and a state after
+    a capture that leaves 100 points seen."""
+    planner = PredNBVPlanner(IdentityCompleter(), options)
+    planner.reset(np.random.default_rng(0))
+    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
+    if next_counts is not None:
+        fake_map(planner, np.asarray(next_counts, dtype=np.float64))
+    return planner, SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
+
+
 def test_the_paper_preset_turns_every_mechanism_off():
     paper = PredNBVOptions.paper()
     assert paper.paper_algorithm and not PredNBVOptions().paper_algorithm
@@ -140,12 +151,8 @@ def test_the_consensus_stop_asks_the_map_and_then_the_check_view(last, disagrees
 def test_the_map_disagrees_while_the_best_next_view_sees_enough(remaining, best, outcome):
     # the default: disagree_by 'next', map_remaining 0.2 = map_exhausted (no share between them stops on two quiet
     # captures); the sixth sitting's 0.3
-    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_remaining=remaining))
     assert PredNBVOptions().map_remaining == 0.2
-    planner.reset(np.random.default_rng(0))
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
-    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
-    fake_map(planner, np.array([best, 10.0, 0.0]))  # the next views' frontier gains
+    planner, state = map_stop(PredNBVOptions(map_remaining=remaining), [best, 10.0, 0.0])  # the next views' gains
     planner._frontier_best = [1000.0]  # best / 1000: below map_exhausted 0.2, between it and 0.3, from 0.3 up
     first = planner.stop_reason(state, 99, 0.95)  # one quiet capture; then a second
     reasons = [first] if first else [first, planner.stop_reason(state, 99, 0.95)]
@@ -155,11 +162,7 @@ def test_the_map_disagrees_while_the_best_next_view_sees_enough(remaining, best,
 
 @pytest.mark.parametrize("voxels, disagrees", [(0, True), (250, True), (251, False)])
 def test_the_map_disagrees_only_while_the_best_next_view_sees_enough_target_frontier_voxels(voxels, disagrees):
-    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(disagree_voxels=voxels))
-    planner.reset(np.random.default_rng(0))
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
-    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
-    fake_map(planner, np.array([250.0, 10.0, 0.0]))  # the best next view sees 250 target frontier voxels
+    planner, state = map_stop(PredNBVOptions(disagree_voxels=voxels), [250.0, 10.0, 0.0])  # the best sees 250
     planner._frontier_best = [1000.0]  # 250 / 1000: over map_remaining 0.2
     assert planner.stop_reason(state, 99, 0.95) == ""  # one quiet capture
     second = planner.stop_reason(state, 99, 0.95)
@@ -169,10 +172,7 @@ def test_the_map_disagrees_only_while_the_best_next_view_sees_enough_target_fron
 
 @pytest.mark.parametrize("share, stops", [("target", True), ("weighted", False)])
 def test_the_map_share_counts_the_frontier_next_to_the_target(share, stops):
-    planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(map_share=share))
-    planner.reset(np.random.default_rng(0))
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
-    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
+    planner, state = map_stop(PredNBVOptions(map_share=share))
     weighted, target = np.array([900.0, 10.0, 0.0]), np.array([100.0, 1.0, 0.0])  # most of it away from the target
 
     def frontier_gains(state, poses, target_only=False):
@@ -186,11 +186,7 @@ def test_the_map_share_counts_the_frontier_next_to_the_target(share, stops):
 
 @pytest.mark.parametrize("best, stops", [(150.0, True), (250.0, False)])
 def test_one_quiet_capture_stops_once_the_map_sees_little_left(best, stops):
-    planner = PredNBVPlanner(IdentityCompleter())  # the default: map_exhausted 0.2
-    planner.reset(np.random.default_rng(0))
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
-    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
-    fake_map(planner, np.array([best, 10.0, 0.0]))  # the next views' frontier gains
+    planner, state = map_stop(None, [best, 10.0, 0.0])  # the default: map_exhausted 0.2; the next views' gains
     assert planner.stop_reason(state, 99, 0.95) == ""  # the map not scored yet: the patient rule alone
     planner._frontier_best = [1000.0, 400.0]  # the largest frontier gain of each decision so far
     assert planner.stop_reason(state, 60, 0.95) == ""  # not quiet: the map is not asked
@@ -204,11 +200,7 @@ def test_one_quiet_capture_stops_once_the_map_sees_little_left(best, stops):
 
 @pytest.mark.parametrize("best, stops", [(99.0, True), (100.0, False)])
 def test_the_episode_stops_before_the_next_flight_once_the_map_sees_next_to_nothing_left(best, stops):
-    planner = PredNBVPlanner(IdentityCompleter())  # the default: map_empty 0.1
-    planner.reset(np.random.default_rng(0))
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3)
-    planner.candidates = lambda state: np.tile(np.eye(4), (3, 1, 1))
-    fake_map(planner, np.array([best, 10.0, 0.0]))  # the next views' target frontier voxels
+    planner, state = map_stop(None, [best, 10.0, 0.0])  # the default: map_empty 0.1; the next views' voxels
     assert planner.stop_reason(state, 60, 0.95) == ""  # the map not scored yet
     planner._frontier_best = [1000.0, 400.0]  # the largest count of each decision so far
     reason = planner.stop_reason(state, 60, 0.95)  # a loud capture: 40 of the 100 points are new
@@ -216,9 +208,7 @@ def test_the_episode_stops_before_the_next_flight_once_the_map_sees_next_to_noth
     assert not stops or reason == ("converged: the map sees next to nothing left: 99 target frontier voxels in the "
                                    "best view's sight, 0.10 of the episode's most")
     for options in (PredNBVOptions(map_empty=0.0), PredNBVOptions(stop="patient")):
-        other = PredNBVPlanner(IdentityCompleter(), options)
-        other.reset(np.random.default_rng(0))
-        other.candidates, other.frontier_gains = planner.candidates, planner.frontier_gains
+        other, _ = map_stop(options, [best, 10.0, 0.0])
         other._frontier_best = [1000.0]
         assert other.stop_reason(state, 60, 0.95) == ""
 
