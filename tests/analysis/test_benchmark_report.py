@@ -34,7 +34,7 @@ def test_benchmark_writes_every_table(tmp_path):
     for name in ("benchmark.md", "table2.md", "table2.csv", "table2_frontier.md", "table2_oracle.md",
                  "table2_oracle_frontier.csv", "equal_flight.md", "equal_flight.csv", "budgets.md", "budgets.csv",
                  "budgets_episodes.csv", "offline_ratio.md", "offline_ratio.csv", "offline_ratio_planners.csv",
-                 "planners.md", "episodes.csv", "curves/a.png"):
+                 "planners.md", "episodes.csv", "ratios.md", "ratios.csv", "curves/a.png"):
         assert (tmp_path / name).is_file(), name
     assert (tmp_path / "coverage_vs_distance.png").read_bytes()[:4] == b"\x89PNG"
     paper = (tmp_path / "table2.md").read_text()
@@ -45,6 +45,9 @@ def test_benchmark_writes_every_table(tmp_path):
     for heading in ("## At equal flight", "## Coverage at distance budgets", "## Metres to 95 % coverage"):
         assert heading in text
     assert "Object sizes (largest extent) from: scene size (10 episodes)." in text
+    # Pred-NBV: coverage 0.96 / 0.97, 30 of frontier's 90 m, 250 of its 300 points; basic_nbv's 0.9 / 0.97 collapse.
+    assert "| prednbv | 0 | 2 | 0.833 | 0.990 | 0.990 (a s0) | 0 | 0.333 | 0.333 | 0 |" in text
+    assert "| basic_nbv | 0 | 2 | 0.667 | 0.928 | 0.928 (a s0) | 2 |" in text
     # Pred-NBV at basic_nbv's stop (80 m) holds 250 points; basic_nbv at Pred-NBV's stop (30 m) has 100.
     assert "| prednbv | basic_nbv | 2 | 250 / 200 (25.0 %) | 250 / 100 (150.0 %) |" in text
     assert "- prednbv: mean ratio 1.50 over 2 objects (goal <= 1.5): goal met" in text

@@ -109,6 +109,34 @@ def test_planner_table_and_oracle_ratio(tmp_path):
     assert "views_to_0.9" in header and "distance_to_0.95" in header
 
 
+def test_ratios_to_a_baseline_per_seed_and_over_all():
+    def pair(name, seed, theirs, ours):  # (coverage, distance, points seen) of frontier and of prednbv
+        return [record(p, name, [c / 2, c], [0.0, d], seen=[1, n], seed=seed)
+                for p, (c, d, n) in (("frontier", theirs), ("prednbv", ours))]
+    records = (pair("a", 0, (0.9, 100, 1000), (0.864, 50, 1100)) + pair("b", 0, (0.8, 200, 500), (0.8, 100, 500))
+               + pair("a", 1, (0.9, 100, 1000), (0.9, 80, 900)) + [record("prednbv", "c", [0.5], [0.0])])
+    rows = tables.baseline_ratios(tables.summarize(records), "frontier")
+    assert [(r.planner, r.seed, r.pairs) for r in rows] == [("prednbv", "0", 2), ("prednbv", "1", 1),
+                                                            ("prednbv", "all", 3)]
+    first, every = rows[0], rows[2]
+    assert first.points_seen == pytest.approx(1.05) and first.coverage == pytest.approx(0.98)
+    assert (first.worst_coverage, first.worst_episode, first.collapses) == (pytest.approx(0.96), "a s0", 1)
+    assert first.distance == pytest.approx(0.5) and first.distance_of_means == pytest.approx(0.5)
+    assert rows[1].collapses == 0 and rows[1].distance == pytest.approx(0.8)
+    assert every.points_seen == pytest.approx(1.0) and every.distance == pytest.approx(0.6)
+    assert every.distance_of_means == pytest.approx(230 / 400) and every.collapses == 1
+    text = tables.ratios_markdown(rows)
+    assert "| prednbv | **all** | 3 | **1.000** | 0.987 | **0.960** (a s0) | 1 | **0.600** | 0.575 | 0 |" in text
+    assert "under 0.97 × frontier's coverage" in text
+
+
+def test_a_baseline_that_flew_nothing_has_no_distance_ratio():
+    records = [record("frontier", "a", [0.5], [0.0]), record("prednbv", "a", [0.5, 0.6], [0.0, 5.0])]
+    row = tables.baseline_ratios(tables.summarize(records), "frontier")[-1]
+    assert math.isnan(row.distance) and math.isnan(row.distance_of_means) and row.coverage == pytest.approx(1.2)
+    assert row.seed == "0" and "| 0 | — | — | 0 |" in tables.ratios_markdown([row])
+
+
 def test_records_round_trip_through_json(tmp_path):
     rec = record("random", "a", [0.1, 0.3], [0.0, 4.0])
     rec.observed_points = np.arange(6.0).reshape(2, 3)

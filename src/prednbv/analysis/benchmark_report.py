@@ -17,6 +17,9 @@ Outputs (in ``out``):
 - ``offline_ratio.md/.csv`` (when ``offline`` ran): metres to 95 % as a ratio to the offline planner's, per object
   and planner; ``offline_ratio_planners.csv`` the per-planner means.
 - ``coverage_vs_distance.png``: every planner's mean coverage vs distance in object sizes, interquartile band.
+- ``ratios.md/.csv`` (when ``frontier`` ran): every planner against ``frontier`` on the same object and seed, per
+  seed and over all seeds: points seen, coverage and distance as means of the per-episode ratios, the worst
+  coverage ratio and the episodes under 0.97 × frontier's coverage (:func:`prednbv.analysis.tables.baseline_ratios`).
 - ``planners.md/.csv`` (all planners: coverage, its ratio to the oracle's, AUC of coverage over views and over
   distance, views and metres to 80/90/95 %, collisions), ``episodes.csv`` and ``curves/<object>.png`` (coverage vs
   distance, every planner, seed 0).
@@ -43,6 +46,9 @@ TABLE2_BASELINES = {"basic_nbv": "the paper's baseline (basic_nbv)", "frontier":
 
 REFERENCE = "offline"
 """The planner every planner's metres to 95 % are a ratio to."""
+
+RATIO_BASELINE = "frontier"
+"""The planner every planner's points seen, coverage and distance are a ratio to, episode by episode."""
 
 PAPER_NOTE = ("The paper's Table II compares Pred-NBV with its baseline, the basic NBV planner of Aleotti et al. "
               "2014 as the authors configured it (`basic_nbv` here; the paper reports +25.46 % points seen on "
@@ -130,6 +136,23 @@ def offline_files(out: Path, flights) -> str:
     return text
 
 
+def ratio_files(out: Path, summaries) -> str:
+    """Write ``ratios.md/.csv`` when ``RATIO_BASELINE`` and another planner ran; returns the Markdown ('' when
+    not)."""
+    rows = tables.baseline_ratios(summaries, RATIO_BASELINE)
+    if not rows:
+        return ""
+    text = RATIO_NOTE + tables.ratios_markdown(rows)
+    (out / "ratios.md").write_text(f"# Ratios to {RATIO_BASELINE}\n\n{text}")
+    tables.write_csv(out / "ratios.csv", rows)
+    return text
+
+
+RATIO_NOTE = (f"Each episode's figures divided by {RATIO_BASELINE}'s on the same object and seed, then averaged "
+              "per seed and over all seeds (**all**): a mean of ratios, so every object weighs the same; the total "
+              "distance's ratio is that of the summed distances, where long episodes weigh more.\n\n")
+
+
 def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
     """Write every table, CSV and curve of ``records`` (EpisodeRecords) into ``out``; return the Markdown."""
     out = Path(out)
@@ -140,6 +163,7 @@ def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
     flights = comparisons.flight_summaries(records)
     budgets, sizes = budget_files(out, flights)
     offline = offline_files(out, flights)
+    ratios = ratio_files(out, summaries)
     (out / "planners.md").write_text(tables.planner_markdown(planners))
     tables.write_csv(out / "planners.csv", planners)
     tables.write_csv(out / "episodes.csv", summaries)
@@ -155,6 +179,8 @@ def write_benchmark_outputs(out, records, errors: list[str], title: str) -> str:
     if not table2:
         text += "(Table II needs basic_nbv or frontier episodes and Pred-NBV-family ones.)\n\n"
     text += f"## All planners (means over episodes)\n\n{tables.planner_markdown(planners)}\n"
+    if ratios:
+        text += f"## Ratios to {RATIO_BASELINE}, per seed\n\n{ratios}\n"
     if pairs:
         text += ("## At equal flight (means over objects; per object in equal_flight.md)\n\n"
                  f"{EQUAL_FLIGHT_NOTE}{comparisons.pair_overview_markdown(pairs)}\n")

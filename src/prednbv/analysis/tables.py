@@ -13,6 +13,9 @@ rows.
   (1 is "everything seen from the very start"). Curves of one object are compared over a common range: the
   longest episode of any planner on that object, each shorter curve holding its final value.
 - **Thresholds**: views and distance needed to first reach 80 / 90 / 95 % coverage (NaN if never reached).
+- **Ratios to a baseline**: each episode's points seen, coverage and distance divided by the baseline's on the
+  same object and seed, averaged per seed and over every seed (mean of the ratios), with the worst coverage ratio
+  and how many episodes fall under ``COLLAPSE`` × the baseline's coverage.
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ import numpy as np
 
 LEVELS = (0.80, 0.90, 0.95)
 """Coverage levels for the views/distance-to-reach columns."""
+COLLAPSE = 0.97
+"""A planner's coverage under this × the baseline's on the same episode counts as a collapse."""
 
 
 class Curves(NamedTuple):
@@ -225,6 +230,63 @@ def _planner_row(name: str, group, oracle_cov: dict) -> PlannerRow:
                       **mean)
 
 
+class RatioRow(NamedTuple):
+    """One planner against a baseline over the episodes both flew (same object, same seed): means of the
+    per-episode ratios, on one seed or on every seed (``seed`` 'all').
+
+    distance_of_means : the planner's total distance / the baseline's (long episodes weigh more).
+    worst_episode : the episode of the worst coverage ratio, as 'object sSEED'.
+    """
+
+    planner: str
+    baseline: str
+    seed: str
+    pairs: int
+    points_seen: float
+    coverage: float
+    worst_coverage: float
+    worst_episode: str
+    collapses: int
+    distance: float
+    distance_of_means: float
+    collisions: float
+
+
+def baseline_ratios(summaries, baseline: str = "frontier") -> list[RatioRow]:
+    """Per planner (first-seen order, the baseline left out): one :class:`RatioRow` per seed, then 'all' where
+    there are several."""
+    theirs = {(s.object_name, s.seed): s for s in summaries if s.planner == baseline}
+    pairs = defaultdict(list)
+    for s in summaries:
+        if s.planner != baseline and (s.object_name, s.seed) in theirs:
+            pairs[s.planner].append((s, theirs[s.object_name, s.seed]))
+    rows = []
+    for planner, group in pairs.items():
+        seeds = sorted({a.seed for a, _ in group})
+        rows += [_ratio_row(planner, baseline, str(seed), [(a, b) for a, b in group if a.seed == seed])
+                 for seed in seeds]
+        rows += [_ratio_row(planner, baseline, "all", group)] if len(seeds) > 1 else []
+    return rows
+
+
+def _ratio_row(planner: str, baseline: str, seed: str, pairs) -> RatioRow:
+    coverage = [_ratio(a.coverage, b.coverage) for a, b in pairs]
+    worst = int(np.nanargmin(coverage)) if not all(map(math.isnan, coverage)) else 0
+    return RatioRow(planner, baseline, seed, len(pairs),
+                    points_seen=nanmean([_ratio(a.points_seen, b.points_seen) for a, b in pairs]),
+                    coverage=nanmean(coverage), worst_coverage=coverage[worst],
+                    worst_episode=f"{pairs[worst][0].object_name} s{pairs[worst][0].seed}",
+                    collapses=sum(c < COLLAPSE for c in coverage),
+                    distance=nanmean([_ratio(a.distance, b.distance) for a, b in pairs]),
+                    distance_of_means=_ratio(sum(a.distance for a, _ in pairs), sum(b.distance for _, b in pairs)),
+                    collisions=float(sum(a.collisions for a, _ in pairs)))
+
+
+def _ratio(ours: float, theirs: float) -> float:
+    """``ours / theirs``; NaN where the baseline has 0 (it saw or flew nothing)."""
+    return ours / theirs if theirs else math.nan
+
+
 def nanmean(values) -> float:
     """The mean of the values that are not NaN; NaN if none are."""
     values = [v for v in values if not math.isnan(v)]
@@ -269,6 +331,22 @@ def planner_markdown(rows) -> str:
         cells += [f"{fmt(r.views_to[lv], 1)} ({r.reached[lv]}/{r.episodes})" for lv in levels]
         cells += [fmt(r.distance_to[lv], 1) for lv in levels]
         lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def ratios_markdown(rows) -> str:
+    """:func:`baseline_ratios` rows as a Markdown table, one line per planner and seed."""
+    base = rows[0].baseline if rows else "baseline"
+    lines = [f"| planner | seed | episodes | points seen / {base}'s | coverage / {base}'s | worst coverage / {base}'s "
+             f"(episode) | under {COLLAPSE:g} × {base}'s coverage | distance / {base}'s (mean of ratios) "
+             f"| total distance / {base}'s | collisions |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        bold = "**" if r.seed == "all" else ""
+        lines.append(f"| {r.planner} | {bold}{r.seed}{bold} | {r.pairs} | {bold}{fmt(r.points_seen, 3)}{bold} "
+                     f"| {fmt(r.coverage, 3)} | {bold}{fmt(r.worst_coverage, 3)}{bold} ({r.worst_episode}) "
+                     f"| {r.collapses} | {bold}{fmt(r.distance, 3)}{bold} | {fmt(r.distance_of_means, 3)} "
+                     f"| {fmt(r.collisions)} |")
     return "\n".join(lines) + "\n"
 
 
