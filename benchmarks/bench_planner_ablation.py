@@ -22,7 +22,8 @@ map disagrees with a stop, the nearest view keeping that share of the best hybri
 frontier voxels; ``voxels30`` is the eighth sitting's default), ``rings0.85`` / ``rings0.9`` (the candidate rings at
 0.85 / 0.9 of the paper's radii), ``sitting8`` / ``empty0.05`` / ``empty0.15`` (the episode ends before the next
 flight where no view sees that share of the episode's most target frontier: never, the eighth sitting's default /
-0.05 / 0.15; the ninth sitting's default is 0.1), ``stale`` /
+0.05 / 0.15; the ninth sitting's default is 0.1), ``exhausted0.15`` (one quiet capture stops only where no view sees
+0.15 of the episode's most target frontier; ``+remaining0.15``: the map disagrees with a stop from 0.15 too), ``stale`` /
 ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground,
 the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline
 finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and
@@ -100,6 +101,8 @@ VARIANTS = {
     "sitting8": (("map_empty", 0.0),),
     "empty0.05": (("map_empty", 0.05),),
     "empty0.15": (("map_empty", 0.15),),
+    "exhausted0.15": (("map_exhausted", 0.15),),
+    "exhausted0.15+remaining0.15": (("map_exhausted", 0.15), ("map_remaining", 0.15)),
     "map_finish": (("map_view", True),),
     "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
     "default": (),
