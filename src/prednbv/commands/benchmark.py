@@ -1,5 +1,6 @@
 """``prednbv benchmark``: planners on every object of a suite (or a folder of meshes): the paper's Table II,
-every planner side by side, coverage curves and AUCs (:mod:`prednbv.analysis.benchmark_report`). Resumable: each
+every planner side by side and as ratios to frontier per seed, coverage curves and AUCs
+(:mod:`prednbv.analysis.benchmark_report`). Resumable: each
 finished episode is its own file under ``OUT/episodes``; rerunning with other settings into the same folder is
 refused."""
 
@@ -12,7 +13,8 @@ from prednbv.experiments import SUITES, arguments
 from prednbv.experiments.benchmark import EXECUTORS
 from prednbv.planning import PLANNERS
 
-HELP = "run planners on a suite of objects (paper20, real-dev, ...) or a folder of meshes; write Table II, curves"
+HELP = ("run planners on a suite of objects (paper20, real-dev, ...) or a folder of meshes; write Table II, ratios to "
+        "frontier, curves")
 
 
 def add_arguments(parser) -> None:
