@@ -1,8 +1,7 @@
 """``prednbv benchmark``: planners on every object of a suite (or a folder of meshes): the paper's Table II,
 every planner side by side and as ratios to frontier per seed, coverage curves and AUCs
-(:mod:`prednbv.analysis.benchmark_report`). Resumable: each
-finished episode is its own file under ``OUT/episodes``; rerunning with other settings into the same folder is
-refused."""
+(:mod:`prednbv.analysis.benchmark_report`). Resumable: each finished episode is its own file under
+``OUT/episodes``; rerunning with other settings into the same folder is refused."""
 
 from __future__ import annotations
 
