@@ -2,34 +2,34 @@
 
 Variants (labels in the tables): ``paper`` (PredNBVOptions.paper(): the paper's algorithm), ``release`` (the authors'
 code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain), ``+stop`` (the map's word on stopping),
-``+move`` (minimum useful move), ``patient`` (the stop before the consensus one), ``patient3`` (three quiet captures),
-``best_always`` (the check view before every stop), ``tau0.45``, ``tau0.5``, ``tau0.8``, ``rotations4`` (test-time
-rotations, predicted points weighted by agreement), ``exact_hpr`` / ``exact_map`` (every gain / the map's frontier
-gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the defaults before the fourth sitting / in it: the
-map's frontier gains by HPR on 3000 points / by lines of sight, neither with the ``map_exhausted`` stop), ``sitting4``
-/ ``sitting5`` / ``sitting6`` / ``sitting7`` (the fourth / fifth / sixth / seventh sitting's default),
-``surface0.003`` / ``surface0.006`` (a capture adds little too when its new surface is under that share of the points
-seen), ``target0.3`` / ``target0.4`` (the map's shares count the frontier voxels next to the target alone; the map
-disagrees with a stop from 0.3 / 0.4 of the episode's largest; ``target0.3`` with ``quiet_surface`` 0.006),
-``target0.3+surface0.003`` (the sixth sitting's default when it ran), ``disagree0.8`` / ``disagree0.9`` (where the map
-disagrees with a stop, the nearest view keeping that share of the best hybrid gain instead of the best one;
-``+remaining0.2``: the map disagrees from 0.2), ``checktarget`` (that view ranked by the target frontier it sees, at
-0.9; ``+remaining0.2`` / ``+remaining0.25``; ``+remaining0.2+disagree0.8``, the seventh sitting's default), ``quiet1``
-(one quiet capture is enough for the map's word: a check view where it disagrees), ``stale0`` / ``stale3`` (on the
-seventh sitting's default: frontier voxels never stale / stale after 3 captures), ``voxels20`` / ``voxels30`` /
-``voxels40`` (on ``stale3``: the map disagrees only while the best next view sees that many target frontier voxels;
-``voxels30`` is the eighth sitting's default), ``rings0.85`` / ``rings0.9`` (the candidate rings at 0.85 / 0.9 of the
-paper's radii), ``sitting8`` / ``empty0.05`` / ``empty0.15`` (the episode ends before the next flight where no view
-sees that share of the episode's most target frontier: never, the eighth sitting's default / 0.05 / 0.15; the ninth
-sitting's default is 0.1), ``exhausted0.15`` (one quiet capture stops only where no view sees 0.15 of the episode's
-most target frontier; ``+remaining0.15``: the map disagrees with a stop from 0.15 too), ``stale`` / ``stale+ground`` /
-``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box down to the ground, the next views' word
-on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the frontier baseline finishes where the map
-disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every mechanism), and the frontier baseline.
-Each variant changes the defaults of the code it runs on, so older variants ran on older defaults (RESULTS names them;
-``sitting4`` to ``sitting8`` pin those sittings'). Prints, per variant: mean points seen / frontier's, the worst
-per-object coverage / frontier's, mean distance / frontier's, collisions; the episodes and tables land in OUT
-(resumable).
+``+move`` / ``move0.2`` (minimum useful move: 0.3 / 0.2 of the prediction's radius), ``patient`` (the stop before the
+consensus one), ``patient3`` (three quiet captures), ``best_always`` (the check view before every stop), ``tau0.45``,
+``tau0.5``, ``tau0.8``, ``rotations4`` (test-time rotations, predicted points weighted by agreement), ``exact_hpr`` /
+``exact_map`` (every gain / the map's frontier gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the
+defaults before the fourth sitting / in it: the map's frontier gains by HPR on 3000 points / by lines of sight,
+neither with the ``map_exhausted`` stop), ``sitting4`` / ``sitting5`` / ``sitting6`` / ``sitting7`` (the fourth /
+fifth / sixth / seventh sitting's default), ``surface0.003`` / ``surface0.006`` (a capture adds little too when its
+new surface is under that share of the points seen), ``target0.3`` / ``target0.4`` (the map's shares count the
+frontier voxels next to the target alone; the map disagrees with a stop from 0.3 / 0.4 of the episode's largest;
+``target0.3`` with ``quiet_surface`` 0.006), ``target0.3+surface0.003`` (the sixth sitting's default when it ran),
+``disagree0.8`` / ``disagree0.9`` (where the map disagrees with a stop, the nearest view keeping that share of the
+best hybrid gain instead of the best one; ``+remaining0.2``: the map disagrees from 0.2), ``checktarget`` (that view
+ranked by the target frontier it sees, at 0.9; ``+remaining0.2`` / ``+remaining0.25``; ``+remaining0.2+disagree0.8``,
+the seventh sitting's default), ``quiet1`` (one quiet capture is enough for the map's word: a check view where it
+disagrees), ``stale0`` / ``stale3`` (on the seventh sitting's default: frontier voxels never stale / stale after 3
+captures), ``voxels20`` / ``voxels30`` / ``voxels40`` (on ``stale3``: the map disagrees only while the best next view
+sees that many target frontier voxels; ``voxels30`` is the eighth sitting's default), ``rings0.85`` / ``rings0.9``
+(the candidate rings at 0.85 / 0.9 of the paper's radii), ``sitting8`` / ``empty0.05`` / ``empty0.15`` (the episode
+ends before the next flight where no view sees that share of the episode's most target frontier: never, the eighth
+sitting's default / 0.05 / 0.15; the ninth sitting's default is 0.1), ``exhausted0.15`` (one quiet capture stops only
+where no view sees 0.15 of the episode's most target frontier; ``+remaining0.15``: the map disagrees with a stop from
+0.15 too), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box
+down to the ground, the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the
+frontier baseline finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every
+mechanism), and the frontier baseline. Each variant changes the defaults of the code it runs on, so older variants ran
+on older defaults (RESULTS names them; ``sitting4`` to ``sitting8`` pin those sittings'). Prints, per variant: mean
+points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the
+episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
@@ -49,6 +49,7 @@ VARIANTS = {
     "+calibrate+hybrid": (("stop", "paper"), ("min_move", 0.0)),
     "+stop": (("min_move", 0.0),),
     "+move": (("min_move", 0.3),),
+    "move0.2": (("min_move", 0.2),),
     "stop2.5": (("stop_frontiers", 0.025),),
     "stop2.5+tau0.8": (("stop_frontiers", 0.025), ("tau", 0.8)),
     "stop2.5+tau0.6": (("stop_frontiers", 0.025), ("tau", 0.6)),
