@@ -15,9 +15,9 @@ import time
 import numpy as np
 
 from prednbv.objects import generate
-from prednbv.planning.basic_nbv import BasicNBVOptions, BasicNBVPlanner
+from prednbv.planning.baselines.basic_nbv import BasicNBVOptions, BasicNBVPlanner
+from prednbv.planning.baselines.frontier import FrontierPlanner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
-from prednbv.planning.frontier import FrontierPlanner
 from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera
 

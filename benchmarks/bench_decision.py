@@ -7,8 +7,9 @@ planner so the completer's time is not counted), the state is an episode's first
 in the OctoMap and the observed cloud). Paths go only to the candidates that can win (``plan_winners``: the views
 with at least τ of the best reachable gain): straight segments checked for them at once, RRT-Connect only for
 blocked ones, and only while a blocked view's straight-line distance (a lower bound of its path) beats the
-cheapest path found. Median of RUNS decisions per setting, in one process, after a first decision that sets the
-robust default's trust below 1 (so its decisions score the map's frontiers too, as every later step does).
+cheapest path found. Median of RUNS decisions per setting, in one process (each with an empty step cache), after a
+first decision that sets the robust default's trust below 1 (so its decisions score the map's frontiers too, as every
+later step does).
 Side by side: the hulls in one thread (``scorer.HULL_THREADS = 1``, the loop before), and RRT-Connect for every
 eligible view (what ``plan_winners`` planned before it skipped runs that cannot win).
 
@@ -21,11 +22,12 @@ from dataclasses import replace
 import numpy as np
 
 from prednbv.objects import generate
-from prednbv.planning import scorer
-from prednbv.planning.base import eligible
+from prednbv.planning.baselines.oracle import OraclePlanner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
-from prednbv.planning.oracle import OraclePlanner
-from prednbv.planning.prednbv_planner import PredNBVOptions
+from prednbv.planning.prednbv import MapGainOptions, PredNBVOptions
+from prednbv.planning.prednbv.cache import StepCache
+from prednbv.planning.views import scorer
+from prednbv.planning.views.selection import eligible
 from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera
 
@@ -45,9 +47,9 @@ def main():
     settings = (("paper preset (exact HPR)", PredNBVOptions.paper()),
                 ("default (robust: hybrid gain, the map's frontiers by lines of sight)", PredNBVOptions()),
                 ("default, the map's frontiers by HPR on 3000 points (option; the default before)",
-                 PredNBVOptions(frontier_visibility="hpr")),
+                 PredNBVOptions(map_gain=MapGainOptions(visibility="hpr"))),
                 ("default, the map's frontiers by exact HPR (option)",
-                 PredNBVOptions(frontier_visibility="hpr", frontier_hpr_points=None)),
+                 PredNBVOptions(map_gain=MapGainOptions(visibility="hpr", hpr_points=None))),
                 ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer")))
     threads, decisions = scorer.HULL_THREADS, {}
     for name, options in settings:
@@ -64,6 +66,7 @@ def decide(name, options, state, prediction):
     planner.select(state)  # the first decision: the robust default's later ones score the map's frontiers too
     runs = []
     for _ in range(RUNS):
+        planner.cache = StepCache()  # every timed decision computes its step's values itself
         t = time.perf_counter()
         decision = planner.select(state)
         runs.append((time.perf_counter() - t, decision.timings["scoring"], decision.timings["path_planning"]))

@@ -22,8 +22,8 @@ from scipy.stats import spearmanr
 
 from prednbv.experiments import suite
 from prednbv.experiments.runner import build
+from prednbv.planning.baselines.frontier import FrontierPlanner
 from prednbv.planning.episode import EpisodeRunner
-from prednbv.planning.frontier import FrontierPlanner
 
 STATES = (("paper20", "rocket-0", 1), ("paper20", "watercraft-0", 1), ("paper20", "airplane-0", 0),
           ("paper20", "tower-3", 0), ("real-dev", "bottle", 1), ("real-dev", "spot", 1), ("real-dev", "panda_arm", 1))

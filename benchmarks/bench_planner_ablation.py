@@ -1,35 +1,18 @@
-"""Ablation of the robust Pred-NBV: each mechanism on and off, against the frontier baseline, on a suite.
+"""Ablation of the robust Pred-NBV, a layer at a time, against the frontier baseline, on a suite.
 
-Variants (labels in the tables): ``paper`` (PredNBVOptions.paper(): the paper's algorithm), ``release`` (the authors'
-code), ``+calibrate+hybrid`` (trust-weighted predicted + frontier gain), ``+stop`` (the map's word on stopping),
-``+move`` / ``move0.2`` (minimum useful move: 0.3 / 0.2 of the prediction's radius), ``patient`` (the stop before the
-consensus one), ``patient3`` (three quiet captures), ``best_always`` (the check view before every stop), ``tau0.45``,
-``tau0.5``, ``tau0.8``, ``rotations4`` (test-time rotations, predicted points weighted by agreement), ``exact_hpr`` /
-``exact_map`` (every gain / the map's frontier gains by exact hidden-point removal), ``hpr_map`` / ``rays_map`` (the
-defaults before the fourth sitting / in it: the map's frontier gains by HPR on 3000 points / by lines of sight,
-neither with the ``map_exhausted`` stop), ``sitting4`` / ``sitting5`` / ``sitting6`` / ``sitting7`` (the fourth /
-fifth / sixth / seventh sitting's default), ``surface0.003`` / ``surface0.006`` (a capture adds little too when its
-new surface is under that share of the points seen), ``target0.3`` / ``target0.4`` (the map's shares count the
-frontier voxels next to the target alone; the map disagrees with a stop from 0.3 / 0.4 of the episode's largest;
-``target0.3`` with ``quiet_surface`` 0.006), ``target0.3+surface0.003`` (the sixth sitting's default when it ran),
-``disagree0.8`` / ``disagree0.9`` (where the map disagrees with a stop, the nearest view keeping that share of the
-best hybrid gain instead of the best one; ``+remaining0.2``: the map disagrees from 0.2), ``checktarget`` (that view
-ranked by the target frontier it sees, at 0.9; ``+remaining0.2`` / ``+remaining0.25``; ``+remaining0.2+disagree0.8``,
-the seventh sitting's default), ``quiet1`` (one quiet capture is enough for the map's word: a check view where it
-disagrees), ``stale0`` / ``stale3`` (on the seventh sitting's default: frontier voxels never stale / stale after 3
-captures), ``voxels20`` / ``voxels30`` / ``voxels40`` (on ``stale3``: the map disagrees only while the best next view
-sees that many target frontier voxels; ``voxels30`` is the eighth sitting's default), ``rings0.85`` / ``rings0.9``
-(the candidate rings at 0.85 / 0.9 of the paper's radii), ``sitting8`` / ``empty0.05`` / ``empty0.15`` (the episode
-ends before the next flight where no view sees that share of the episode's most target frontier: never, the eighth
-sitting's default / 0.05 / 0.15; the ninth sitting's default is 0.1), ``exhausted0.15`` (one quiet capture stops only
-where no view sees 0.15 of the episode's most target frontier; ``+remaining0.15``: the map disagrees with a stop from
-0.15 too), ``stale`` / ``stale+ground`` / ``stale+next`` (the fifth sitting's steps: stale frontiers, the frontier box
-down to the ground, the next views' word on disagreeing), ``next0.3``, ``map_finish`` / ``map_finish_always`` (the
-frontier baseline finishes where the map disagrees with a stop / every episode), ``default`` (PredNBVOptions(), every
-mechanism), and the frontier baseline. Each variant changes the defaults of the code it runs on, so older variants ran
-on older defaults (RESULTS names them; ``sitting4`` to ``sitting8`` pin those sittings'). Prints, per variant: mean
-points seen / frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the
-episodes and tables land in OUT (resumable).
+Variants (labels in the tables): ``paper`` (every layer off: the paper's algorithm on the default's hulls and τ),
+``release`` (the authors' code), ``default`` (PredNBVOptions()); one layer off: ``-trust`` (trust stays 1, so the
+map never enters the gain), ``-consensus`` (the patient stop alone), ``-consensus-quiet`` (the ratio rule on one
+capture), ``-consensus-quiet-map`` (the predicted gain alone: ``paper`` with the default's τ and hulls); one
+layer's option changed: ``check_always`` (the map always disagrees with a stop: a check view before every stop),
+``finish`` / ``finish_always`` (the frontier baseline finishes where the map disagrees / every episode),
+``stale0`` / ``stale2`` (frontier voxels never stale / stale after 2 looks), ``voxels0`` / ``voxels40``,
+``empty0`` / ``empty0.05`` / ``empty0.15``, ``exhausted0`` / ``exhausted0.15``, ``quiet3`` (three quiet captures),
+``surface0`` (the ratio rule alone marks a quiet capture), ``hpr_map`` (the map's frontiers by HPR on 3000 points);
+the paper's options: ``tau0.5`` / ``tau0.8``, ``rotations4`` (test-time rotations, points weighted by agreement),
+``exact_hpr`` (exact hidden-point removal). The variants of earlier sittings' defaults are in git history and
+benchmarks/HISTORY.md. Prints, per variant: mean points seen / frontier's, the worst per-object coverage /
+frontier's, mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
@@ -44,68 +27,32 @@ import numpy as np
 from prednbv.experiments import PlannerConfig, run_experiments, suite
 
 VARIANTS = {
-    "paper": (("calibrate", False), ("frontier_gain", False), ("stop", "paper"), ("min_move", 0.0)),
+    "paper": (("trust", None), ("map_gain", None), ("quiet", None), ("consensus", None)),
     "release": (("release", True),),
-    "+calibrate+hybrid": (("stop", "paper"), ("min_move", 0.0)),
-    "+stop": (("min_move", 0.0),),
-    "+move": (("min_move", 0.3),),
-    "move0.2": (("min_move", 0.2),),
-    "stop2.5": (("stop_frontiers", 0.025),),
-    "stop2.5+tau0.8": (("stop_frontiers", 0.025), ("tau", 0.8)),
-    "stop2.5+tau0.6": (("stop_frontiers", 0.025), ("tau", 0.6)),
-    "patient": (("stop", "patient"),),
-    "patient3": (("stop", "patient"), ("quiet_captures", 3)),
-    "best_always": (("map_remaining", 0.0),),
-    "tau0.45": (("tau", 0.45),),
+    "default": (),
+    "-trust": (("trust", None),),
+    "-consensus": (("consensus", None),),
+    "-consensus-quiet": (("consensus", None), ("quiet", None)),
+    "-consensus-quiet-map": (("consensus", None), ("quiet", None), ("map_gain", None)),
+    "check_always": (("consensus.remaining", 0.0),),
+    "finish": (("frontier_finish", True),),
+    "finish_always": (("frontier_finish", True), ("consensus.remaining", 0.0)),
+    "stale0": (("map_gain.stale_after", 0),),
+    "stale2": (("map_gain.stale_after", 2),),
+    "voxels0": (("consensus.min_voxels", 0),),
+    "voxels40": (("consensus.min_voxels", 40),),
+    "empty0": (("consensus.empty", 0.0),),
+    "empty0.05": (("consensus.empty", 0.05),),
+    "empty0.15": (("consensus.empty", 0.15),),
+    "exhausted0": (("consensus.exhausted", 0.0),),
+    "exhausted0.15": (("consensus.exhausted", 0.15),),
+    "quiet3": (("quiet.captures", 3),),
+    "surface0": (("quiet.surface", 0.0),),
+    "hpr_map": (("map_gain.visibility", "hpr"),),
     "tau0.5": (("tau", 0.5),),
     "tau0.8": (("tau", 0.8),),
     "rotations4": (("rotations", 4),),
-    "exact_hpr": (("hpr_points", None), ("frontier_visibility", "hpr"), ("frontier_hpr_points", None),
-                  ("map_exhausted", 0.0)),
-    "exact_map": (("frontier_visibility", "hpr"), ("frontier_hpr_points", None), ("map_exhausted", 0.0)),
-    "hpr_map": (("frontier_visibility", "hpr"), ("map_exhausted", 0.0)),
-    "rays_map": (("frontier_visibility", "rays"), ("map_exhausted", 0.0)),
-    "rays_map+tau0.45": (("frontier_visibility", "rays"), ("tau", 0.45), ("map_exhausted", 0.0)),
-    "sitting4": (("stale_frontier", 0), ("frontier_floor", "flight"), ("disagree_by", "chosen"),
-                 ("map_remaining", 0.7), ("quiet_surface", 0.0), ("map_share", "weighted"), ("disagree_tau", 1.0),
-                 ("check_gain", "hybrid"), ("disagree_voxels", 0), ("map_empty", 0.0)),
-    "sitting5": (("quiet_surface", 0.0), ("map_share", "weighted"), ("map_remaining", 0.4), ("disagree_tau", 1.0),
-                 ("check_gain", "hybrid"), ("stale_frontier", 2), ("disagree_voxels", 0), ("map_empty", 0.0)),
-    "sitting6": (("disagree_tau", 1.0), ("check_gain", "hybrid"), ("map_remaining", 0.3), ("stale_frontier", 2),
-                 ("disagree_voxels", 0), ("map_empty", 0.0)),
-    "sitting7": (("stale_frontier", 2), ("disagree_voxels", 0), ("map_empty", 0.0)),
-    "stale": (("frontier_floor", "flight"), ("disagree_by", "chosen"), ("map_remaining", 0.7)),
-    "stale+ground": (("disagree_by", "chosen"), ("map_remaining", 0.7)),
-    "stale+next": (("frontier_floor", "flight"),),
-    "next0.3": (("map_share", "weighted"), ("map_remaining", 0.3)),
-    "surface0.003": (("quiet_surface", 0.003), ("map_share", "weighted"), ("map_remaining", 0.4)),
-    "surface0.006": (("quiet_surface", 0.006), ("map_share", "weighted"), ("map_remaining", 0.4)),
-    "target0.3": (("map_share", "target"), ("map_remaining", 0.3), ("quiet_surface", 0.006)),
-    "target0.4": (("map_share", "target"), ("map_remaining", 0.4)),
-    "target0.3+surface0.003": (("map_share", "target"), ("map_remaining", 0.3), ("quiet_surface", 0.003)),
-    "disagree0.8": (("disagree_tau", 0.8), ("check_gain", "hybrid"), ("map_remaining", 0.3)),
-    "disagree0.9": (("disagree_tau", 0.9), ("check_gain", "hybrid"), ("map_remaining", 0.3)),
-    "disagree0.9+remaining0.2": (("disagree_tau", 0.9), ("check_gain", "hybrid"), ("map_remaining", 0.2)),
-    "checktarget": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.3)),
-    "checktarget+remaining0.2": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.2)),
-    "checktarget+remaining0.25": (("check_gain", "target"), ("disagree_tau", 0.9), ("map_remaining", 0.25)),
-    "checktarget+remaining0.2+disagree0.8": (("check_gain", "target"), ("disagree_tau", 0.8), ("map_remaining", 0.2)),
-    "quiet1": (("quiet_captures", 1),),
-    "stale0": (("stale_frontier", 0), ("disagree_voxels", 0)),
-    "stale3": (("stale_frontier", 3), ("disagree_voxels", 0)),
-    "rings0.85": (("ring_scale", 0.85),),
-    "rings0.9": (("ring_scale", 0.9),),
-    "voxels20": (("disagree_voxels", 20),),
-    "voxels30": (("disagree_voxels", 30),),
-    "voxels40": (("disagree_voxels", 40),),
-    "sitting8": (("map_empty", 0.0),),
-    "empty0.05": (("map_empty", 0.05),),
-    "empty0.15": (("map_empty", 0.15),),
-    "exhausted0.15": (("map_exhausted", 0.15),),
-    "exhausted0.15+remaining0.15": (("map_exhausted", 0.15), ("map_remaining", 0.15)),
-    "map_finish": (("map_view", True),),
-    "map_finish_always": (("map_view", True), ("map_remaining", 0.0)),
-    "default": (),
+    "exact_hpr": (("hpr_points", None), ("map_gain.hpr_points", None)),
 }
 
 

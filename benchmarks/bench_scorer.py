@@ -21,8 +21,8 @@ import open3d as o3d
 from prednbv.geometry import look_at
 from prednbv.objects import generate
 from prednbv.observation import ObservedCloud
-from prednbv.planning.candidates import ring_candidates
-from prednbv.planning.scorer import ViewScorer, in_image, to_camera, unobserved_mask
+from prednbv.planning.views.candidates import ring_candidates
+from prednbv.planning.views.scorer import ViewScorer, in_image, to_camera, unobserved_mask
 from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera
 

@@ -56,3 +56,10 @@ class PlanningError(PredNBVError):
 class RecordError(PredNBVError):
     """An episode record (``result.json``, a benchmark episode file) that is truncated, of another schema or
     otherwise not what prednbv writes."""
+
+
+def check_choice(name: str, value, allowed, error: type[PredNBVError] = ConfigError):
+    """``value`` if it is one of ``allowed``; else raise ``error`` naming ``name``, the value and the choices."""
+    if value not in allowed:
+        raise error(f"{name} must be one of {', '.join(map(str, allowed))}, got {value!r}")
+    return value

@@ -8,8 +8,9 @@ import pytest
 from prednbv.errors import ConfigError, InvalidSceneConfig
 from prednbv.experiments import SUITES, Experiment, PlannerConfig, SceneConfig, SensorConfig, run_suite, suite
 from prednbv.experiments.config import build_options
+from prednbv.planning import planner_spec
 from prednbv.planning.episode import EpisodeConfig
-from prednbv.planning.prednbv_planner import PredNBVOptions
+from prednbv.planning.prednbv import PredNBVOptions
 
 
 def test_an_experiment_round_trips_through_json():
@@ -29,16 +30,43 @@ def test_an_experiment_round_trips_through_json():
     ((("tau", True),), "PredNBVOptions.tau must be float or none, got True"),
     ((("hpr_points", 1000.5),), "PredNBVOptions.hpr_points must be int or none, got 1000.5"),
     ((("prediction_obstacles", "maybe"),), "prediction_obstacles must be bool, got 'maybe'"),
-    ((("speed", 3),), "unknown planner option(s) speed"),
+    ((("speed", 3),), "unknown planner option 'speed'"),
+    ((("consensus.speed", 3),), "unknown planner option 'consensus.speed'; ConsensusOptions has"),
+    ((("consensus", 3),), "PredNBVOptions.consensus is a layer: give true"),
+    ((("tau.x", 3),), "PredNBVOptions.tau has no fields"),
 ])
 def test_options_are_type_checked(pairs, message):
     with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")):
-        build_options(PredNBVOptions(), pairs)
+        build_options("prednbv", pairs)
 
 
 def test_ints_pass_for_floats_and_none_for_optionals():
-    options = build_options(PredNBVOptions(), (("revisit_radius", 5), ("hpr_points", None)))
+    options = build_options("prednbv", (("revisit_radius", 5), ("hpr_points", None)))
     assert options.revisit_radius == 5.0 and isinstance(options.revisit_radius, float) and options.hpr_points is None
+
+
+def test_layer_options_nest_and_switch_off():
+    options = build_options("prednbv", (("consensus.remaining", 0), ("trust", None)))
+    assert options.consensus.remaining == 0.0 and options.consensus.check_tau == 0.8 and options.trust is None
+    off = build_options("prednbv", (("consensus", False), ("quiet", None)))
+    assert off.consensus is None and off.quiet is None and off.map_gain is not None
+    on = build_options("prednbv", (("release", True), ("quiet.captures", 3)))  # a layer off in the preset, set on
+    assert on.quiet.captures == 3 and on.gain == "pixels" and on.consensus is None
+
+
+def test_release_and_options_reach_the_planners_that_take_them_and_no_others():
+    runs = suite("tiny").experiments(["prednbv", "basic_nbv", "frontier"], options=(("release", True),
+                                                                                    ("tau", 0.9)))
+    by = {e.planner.name: e.planner for e in runs}
+    assert by["basic_nbv"].options == (("release", True),) and by["frontier"].options == ()
+    assert by["basic_nbv"].built_options() == planner_spec("basic_nbv").preset("release")
+    assert by["prednbv"].built_options().tau == 0.9
+    with pytest.raises(ConfigError, match="no chosen planner \\(frontier, random\\) takes option 'tau'"):
+        suite("tiny").experiments(["frontier", "random"], options=(("tau", 0.5),))
+    with pytest.raises(ConfigError, match="no chosen planner .* predicts with a completer"):
+        suite("tiny").experiments(["frontier"], checkpoint="x.pth")
+    with pytest.raises(ConfigError, match="planner frontier predicts with no completer"):
+        PlannerConfig("frontier", checkpoint="x.pth")
 
 
 @pytest.mark.parametrize("kwargs, error", [
@@ -58,10 +86,9 @@ def test_episode_config_refuses_a_negative_seed():
 
 def test_suites_expand_objects_then_seeds_then_planners():
     assert {"demo", "paper20", "real-dev", "tiny"} <= set(SUITES)
-    runs = suite("tiny").experiments(["random", "frontier"], seeds=2, options=(("tau", 0.5),))
+    runs = suite("tiny").experiments(["random", "frontier"], seeds=2)
     assert [(e.scene.label, e.seed, e.planner.name) for e in runs[:4]] == [
         ("rocket-0", 0, "random"), ("rocket-0", 0, "frontier"), ("rocket-0", 1, "random"), ("rocket-0", 1, "frontier")]
-    assert all(e.planner.options == () for e in runs)  # options only reach the planners that take them
     assert len(suite("paper20").scenes()) == 20
     with pytest.raises(ConfigError, match="unknown suite 'paper21'"):
         suite("paper21")

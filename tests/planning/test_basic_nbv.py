@@ -7,7 +7,7 @@ import trimesh
 from prednbv.errors import ConfigError
 from prednbv.geometry import look_at
 from prednbv.planning import make_planner
-from prednbv.planning.basic_nbv import (
+from prednbv.planning.baselines.basic_nbv import (
     BasicNBVOptions,
     BasicNBVPlanner,
     Geometry,
@@ -16,8 +16,8 @@ from prednbv.planning.basic_nbv import (
     view_gains,
 )
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner, run_episode
-from prednbv.planning.occupancy import OccupancyMap
-from prednbv.planning.raycast import (
+from prednbv.planning.mapping.occupancy import OccupancyMap
+from prednbv.planning.mapping.raycast import (
     BLOCKING,
     COUNTED,
     VoxelCodes,

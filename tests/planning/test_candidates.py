@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from prednbv.errors import ConfigError, PlanningError
-from prednbv.planning.candidates import ring_candidates
+from prednbv.planning.views.candidates import ring_candidates
 
 
 def _cloud():

@@ -1,8 +1,9 @@
 import numpy as np
 import pytest
 
-from prednbv.planning.base import Planner, eligible, plan_winners
-from prednbv.planning.paths import Path
+from prednbv.planning.base import Planner
+from prednbv.planning.mapping.paths import Path
+from prednbv.planning.views.selection import eligible, plan_winners
 
 
 class ScriptedPaths:

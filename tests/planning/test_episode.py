@@ -7,7 +7,7 @@ from prednbv.errors import ConfigError, PlanningError
 from prednbv.geometry import look_at
 from prednbv.planning import make_planner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner, run_episode
-from prednbv.planning.prednbv_planner import PredNBVOptions, PredNBVPlanner
+from prednbv.planning.prednbv import PredNBVOptions, PredNBVPlanner
 from prednbv.sensors import DepthCamera
 
 CAMERA = DepthCamera(96, 72)

@@ -2,7 +2,7 @@ import numpy as np
 import trimesh
 
 from prednbv.geometry import look_at
-from prednbv.planning.occupancy import OccupancyMap
+from prednbv.planning.mapping.occupancy import OccupancyMap
 from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera
 
@@ -63,7 +63,7 @@ def test_line_of_sight_sees_everything_in_an_empty_map_and_follows_updates():
 def test_frontier_gains_by_line_of_sight_count_the_weights_in_view():
     from types import SimpleNamespace
 
-    from prednbv.planning.frontier import FrontierPlanner
+    from prednbv.planning.baselines.frontier import FrontierPlanner
 
     m = _wall_map()
     frontier = np.array([[4.5, 0.5, 0.5], [4.5, 1.5, 0.5], [7.5, 0.5, 0.5], [-4.5, 0.5, 0.5]])
@@ -78,7 +78,7 @@ def test_frontier_gains_by_line_of_sight_count_the_weights_in_view():
 def test_the_ground_floor_counts_frontiers_below_the_flight_floor():
     from types import SimpleNamespace
 
-    from prednbv.planning.frontier import FrontierPlanner
+    from prednbv.planning.baselines.frontier import FrontierPlanner
 
     m = OccupancyMap(1.0)
     m.insert_hits(np.array([[0.5, 0.5, 0.5]]), np.array([0.5, 0.5, 6.5]))  # free above the hit, unknown beside

@@ -5,8 +5,7 @@ import trimesh
 from prednbv.errors import ConfigError
 from prednbv.geometry import look_at
 from prednbv.planning import make_planner
-from prednbv.planning.episode import EpisodeConfig, EpisodeRunner, run_episode
-from prednbv.planning.offline import (
+from prednbv.planning.baselines.offline import (
     OfflineOptions,
     OfflinePlanner,
     greedy_cover,
@@ -15,6 +14,7 @@ from prednbv.planning.offline import (
     tour_order,
     visibility,
 )
+from prednbv.planning.episode import EpisodeConfig, EpisodeRunner, run_episode
 from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera, Lidar
 

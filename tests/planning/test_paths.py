@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from prednbv.errors import ConfigError
-from prednbv.planning.paths import PathPlanner
+from prednbv.planning.mapping.paths import PathPlanner
 
 BOUNDS = np.array([[-5.0, -5, 0], [5, 5, 5]])
 
@@ -51,7 +51,7 @@ def test_bad_planner_settings():
 def test_unknown_space_in_the_inspection_box_is_not_flown():
     # an empty map (all unknown) and an inspection box |x|, |y| <= 1, z <= 3: the straight line from (-4, 0, 1)
     # to (4, 0, 1) crosses it, so the path goes round it (over or beside it), and a goal inside it is unreachable
-    from prednbv.planning.occupancy import OccupancyMap
+    from prednbv.planning.mapping.occupancy import OccupancyMap
 
     occupancy = OccupancyMap(0.25)
     box = np.array([[-1.0, -1, 0], [1, 1, 3]])
@@ -70,7 +70,7 @@ def test_unknown_space_in_the_inspection_box_is_not_flown():
 
 
 def test_ball_of_cells_depends_on_the_radius_asked_for_not_the_first():
-    from prednbv.planning.paths import _ball
+    from prednbv.planning.mapping.paths import _ball
 
     small, large = _ball(1.5), _ball(2.0)  # both span ceil(r) = 2 cells
     assert [2, 0, 0] not in small.tolist() and [2, 0, 0] in large.tolist()

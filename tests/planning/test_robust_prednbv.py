@@ -10,7 +10,7 @@ from prednbv.completion.base import IdentityCompleter
 from prednbv.errors import ConfigError
 from prednbv.observation import ObservedCloud
 from prednbv.planning import default_options, make_planner
-from prednbv.planning.prednbv_planner import PredNBVOptions, PredNBVPlanner, _frontier_key
+from prednbv.planning.prednbv import PredNBVOptions, PredNBVPlanner, _frontier_key
 
 
 def observed(points, voxel=0.1):
@@ -216,8 +216,8 @@ def test_the_episode_stops_before_the_next_flight_once_the_map_sees_next_to_noth
 @pytest.mark.parametrize("disagree_tau", [0.9, 1.0])
 def test_the_check_view_is_taken_at_disagree_tau_once(scene, monkeypatch, disagree_tau):
     from prednbv.planning import prednbv_planner
+    from prednbv.planning.baselines.oracle import OraclePlanner
     from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
-    from prednbv.planning.oracle import OraclePlanner
     from prednbv.sensors import DepthCamera
 
     fractions, plan_winners = [], prednbv_planner.plan_winners
@@ -235,8 +235,8 @@ def test_the_check_view_is_taken_at_disagree_tau_once(scene, monkeypatch, disagr
 @pytest.mark.parametrize("check_gain", ["hybrid", "target"])
 def test_the_check_view_ranks_by_the_target_frontier_it_sees(scene, monkeypatch, check_gain):
     from prednbv.planning import prednbv_planner
+    from prednbv.planning.baselines.oracle import OraclePlanner
     from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
-    from prednbv.planning.oracle import OraclePlanner
     from prednbv.sensors import DepthCamera
 
     ranked, plan_winners = [], prednbv_planner.plan_winners
@@ -272,9 +272,9 @@ def test_the_frontier_finish_takes_over_when_the_map_disagrees_and_stops_on_its_
 
 
 def test_the_frontier_finish_flies_the_frontier_baselines_view(scene):
+    from prednbv.planning.baselines.frontier import FrontierPlanner
+    from prednbv.planning.baselines.oracle import OraclePlanner
     from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
-    from prednbv.planning.frontier import FrontierPlanner
-    from prednbv.planning.oracle import OraclePlanner
     from prednbv.sensors import DepthCamera
 
     planner = OraclePlanner(scene.surface_samples(2000, seed=0), PredNBVOptions(map_view=True))
@@ -309,7 +309,7 @@ def test_bad_robust_options_are_config_errors():
 
 
 def test_rotations_weigh_predicted_points_by_agreement():
-    from prednbv.planning.oracle import FixedCompleter
+    from prednbv.planning.baselines.oracle import FixedCompleter
 
     cloud = np.random.default_rng(0).normal(size=(400, 3)) * [4.0, 1.0, 1.0] + [0, 0, 5.0]
     state = SimpleNamespace(step=0, observed=observed(cloud))
@@ -327,8 +327,8 @@ def test_rotations_weigh_predicted_points_by_agreement():
                                                    (0, [[11, 10], [11, 10], [11, 10]])])
 def test_frontiers_a_chosen_view_had_in_sight_go_stale(monkeypatch, stale_after, expected):
     from prednbv.geometry import look_at
-    from prednbv.planning.frontier import FrontierPlanner
-    from prednbv.planning.occupancy import OccupancyMap
+    from prednbv.planning.baselines.frontier import FrontierPlanner
+    from prednbv.planning.mapping.occupancy import OccupancyMap
     from prednbv.sensors import DepthCamera
 
     wall = OccupancyMap(1.0)  # an occupied wall at x in [5, 6) between the two views

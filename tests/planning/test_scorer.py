@@ -4,7 +4,7 @@ import trimesh
 
 from prednbv.errors import ConfigError
 from prednbv.geometry import invert, look_at, look_at_many, transform_points
-from prednbv.planning.scorer import ViewScorer, hpr_visible, to_camera
+from prednbv.planning.views.scorer import ViewScorer, hpr_visible, to_camera
 from prednbv.sensors import DepthCamera
 
 

@@ -249,7 +249,7 @@ def episode_layers(record, scene=None) -> list:
 
 def candidate_rings(positions: np.ndarray, per_ring: int = 12) -> list[np.ndarray]:
     """Closed (per_ring + 1, 3) polylines through each ring of (K, 3) candidate positions (K = rings × per_ring,
-    ring by ring as :func:`prednbv.planning.candidates.ring_offsets` orders them); [] if K is not a multiple."""
+    ring by ring as :func:`prednbv.planning.views.candidates.ring_offsets` orders them); [] if K is not a multiple."""
     if len(positions) == 0 or len(positions) % per_ring:
         return []
     rings = positions.reshape(-1, per_ring, 3)

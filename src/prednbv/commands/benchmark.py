@@ -38,8 +38,8 @@ def run(args) -> int:
     from prednbv.errors import ConfigError
     from prednbv.experiments import mesh_folder_suite, run_experiments, suite
     from prednbv.experiments.benchmark import check_jobs
-    from prednbv.experiments.runner import PREDICTING
     from prednbv.io import check_output_dir
+    from prednbv.planning import planner_spec
 
     if args.seeds < 1:
         raise ConfigError(f"--seeds must be >= 1, got {args.seeds}")
@@ -57,7 +57,7 @@ def run(args) -> int:
                                      camera=None if args.camera is None else arguments.parse_camera(args.camera),
                                      max_steps=args.max_steps, scene_changes=scene_changes)
     check_jobs(args.jobs)
-    if any(e.planner.name in PREDICTING for e in experiments):
+    if any(planner_spec(e.planner.name).needs == "completer" for e in experiments):
         from prednbv.completion.shipped import default_completer
 
         print(f"prednbv planner completer: {default_completer(args.checkpoint).description}", file=sys.stderr)

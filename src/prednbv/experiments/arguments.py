@@ -29,9 +29,12 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
         parser.add_argument("--camera", default="{}x{}".format(*DEFAULT_CAMERA), metavar="WxH",
                             help="depth-camera resolution, 90° FOV (default {}x{})".format(*DEFAULT_CAMERA))
     parser.add_argument("--release", action="store_true",
-                        help="Pred-NBV family: every setting of the authors' released code (PredNBVOptions.release)")
+                        help="start every planner that has one from its 'release' preset: the authors' released "
+                             "code (prednbv, prednbv-paper, oracle, observed, basic_nbv)")
     parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
-                        help="Pred-NBV family: set one PredNBVOptions field, e.g. revisit_radius=5 (repeatable)")
+                        help="set one field of the planners' options, e.g. tau=0.9, consensus.remaining=0 or "
+                             "trust=none (a layer off); it goes to every chosen planner that takes it "
+                             "(repeatable)")
 
 
 def experiment_from_args(args) -> Experiment:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numbers
 import types
 import typing
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, is_dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -118,55 +118,100 @@ class PlannerConfig:
     """Which planner, its options and its completer."""
 
     name: str = "prednbv"
-    """One of :data:`prednbv.planning.PLANNERS`."""
+    """A registered planner (:data:`prednbv.planning.PLANNERS`)."""
     options: tuple[tuple[str, object], ...] = ()
-    """Fields of the planner's options dataclass (:func:`prednbv.planning.options_class`) set on its defaults
-    (:func:`prednbv.planning.default_options`) as (name, value) pairs; ('release', True) starts from the authors'
-    release settings instead."""
+    """Fields of the planner's options (:class:`prednbv.planning.PlannerSpec` ``options``) set on its defaults as
+    (name, value) pairs; a dotted name sets a field of a nested layer's options ('consensus.remaining'), a layer's
+    own name takes None (off) or True (on, its defaults); ('release', True) starts from the planner's 'release'
+    preset instead."""
     checkpoint: str | None = None
-    """A PoinTr checkpoint for the planners that predict with one (``prednbv``, ``prednbv-paper``; None: the
-    shipped PoinTr-C)."""
+    """A PoinTr checkpoint for the planners that predict with a completer (None: the shipped PoinTr-C)."""
     label: str | None = None
     """The planner's name in tables and episode files (None: ``name``), e.g. an ablation's variant."""
 
     def __post_init__(self):
-        from prednbv.planning import PLANNERS
+        from prednbv.planning import planner_spec
 
-        if self.name not in PLANNERS:
-            raise ConfigError(f"unknown planner {self.name!r}; choose one of {', '.join(PLANNERS)}")
+        spec = planner_spec(self.name)
         object.__setattr__(self, "options", tuple((str(k), v) for k, v in self.options))
         object.__setattr__(self, "label", self.label or self.name)
+        if self.checkpoint is not None and spec.needs != "completer":
+            raise ConfigError(f"planner {self.name} predicts with no completer and reads no checkpoint; drop "
+                              "--checkpoint or choose a planner that predicts (prednbv, prednbv-paper)")
         self.built_options()
 
     def built_options(self):
         """The options dataclass instance (None for planners without options); ConfigError for a bad field."""
-        from prednbv.planning import default_options
-
-        return build_options(default_options(self.name), self.options, self.name)
+        return build_options(self.name, self.options)
 
 
-def build_options(default, pairs, planner: str = "planner"):
-    """``default`` (an options dataclass instance, or None for a planner without options) with the (name, value)
-    ``pairs`` set, each value type-checked against the field's annotation; a ``('release', True)`` pair starts
-    from ``type(default).release()``."""
+def planner_takes(planner: str, key: str) -> bool:
+    """Whether planner ``planner`` takes option ``key`` (a field, a dotted layer field, or 'release')."""
+    from prednbv.planning import planner_spec
+
+    spec = planner_spec(planner)
+    if key == "release":
+        return "release" in spec.presets
+    cls = spec.options
+    for part in key.split("."):
+        hints = typing.get_type_hints(cls) if cls is not None and is_dataclass(cls) else {}
+        if part not in hints:
+            return False
+        cls = _nested(hints[part])
+    return True
+
+
+def build_options(planner: str, pairs):
+    """The options planner ``planner`` runs with: its defaults (or its 'release' preset, for a ``('release',
+    True)`` pair) with the (name, value) ``pairs`` set, each value type-checked against the field's annotation."""
+    from prednbv.planning import planner_spec
+
+    spec = planner_spec(planner)
     values = dict(pairs)
     release = values.pop("release", False)
-    if default is None:
+    if spec.options is None:
         if values or release:
             raise ConfigError(f"planner {planner} takes no options, got {', '.join(k for k, _ in pairs)}")
         return None
-    cls = type(default)
+    options = spec.preset("release") if release is True else spec.default_options()
+    for key, value in values.items():
+        options = _set(options, key.split("."), value, key)
+    return options
+
+
+def _set(options, path: list[str], value, key: str):
+    """``options`` with the field at ``path`` set to ``value`` (a nested layer that is off starts from its
+    defaults)."""
+    cls = type(options)
     hints = typing.get_type_hints(cls)
-    known = [f.name for f in fields(cls)]
-    unknown = sorted(set(values) - set(known))
-    if unknown:
-        raise ConfigError(f"unknown planner option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-    base = cls.release() if release is True else default
-    return replace(base, **{k: _typed(cls.__name__, k, v, hints[k]) for k, v in values.items()})
+    if path[0] not in hints:
+        known = ", ".join(sorted(hints))
+        raise ConfigError(f"unknown planner option {key!r}; {cls.__name__} has: {known}")
+    nested = _nested(hints[path[0]])
+    if len(path) == 1:
+        return replace(options, **{path[0]: _typed(cls.__name__, path[0], value, hints[path[0]], nested)})
+    if nested is None:
+        raise ConfigError(f"planner option {key!r}: {cls.__name__}.{path[0]} has no fields")
+    inner = getattr(options, path[0]) or nested()
+    return replace(options, **{path[0]: _set(inner, path[1:], value, key)})
 
 
-def _typed(owner: str, name: str, value, hint):
-    """``value`` if it fits the annotation ``hint`` (ints pass for floats); ConfigError otherwise."""
+def _nested(hint):
+    """The options dataclass a field's annotation holds (None if it holds plain values)."""
+    kinds = typing.get_args(hint) if typing.get_origin(hint) in (typing.Union, types.UnionType) else (hint,)
+    return next((k for k in kinds if is_dataclass(k)), None)
+
+
+def _typed(owner: str, name: str, value, hint, nested=None):
+    """``value`` if it fits the annotation ``hint`` (ints pass for floats; a layer takes None/False for off and
+    True for its defaults); ConfigError otherwise."""
+    if nested is not None:
+        if value is None or value is False:
+            return None
+        if value is True:
+            return nested()
+        raise ConfigError(f"{owner}.{name} is a layer: give true (on), none (off) or one of its fields as "
+                          f"{name}.FIELD=VALUE, got {value!r}")
     allowed = typing.get_args(hint) if typing.get_origin(hint) in (typing.Union, types.UnionType) else (hint,)
     for kind in allowed:
         if kind is type(None) and value is None:

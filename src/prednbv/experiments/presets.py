@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Callable
 
 from prednbv.errors import ConfigError, InputFileError
-from prednbv.experiments.config import Experiment, PlannerConfig, SceneConfig, SensorConfig
+from prednbv.experiments.config import Experiment, PlannerConfig, SceneConfig, SensorConfig, planner_takes
 from prednbv.planning import PLANNERS
 from prednbv.planning.episode import EpisodeConfig
 
@@ -36,16 +36,24 @@ class Suite:
     def experiments(self, planners=None, seeds=1, options=(), checkpoint=None, camera=None,
                     max_steps=None, scene_changes=None) -> list[Experiment]:
         """Every episode to run, object instances outermost (a partial run covers whole objects), then seeds,
-        then planners. ``seeds``: a count (seeds 0..N-1) or the seeds themselves. ``options`` go to the planners
-        that take them (the Pred-NBV family); ``scene_changes`` (e.g. ``{"obstacles": 0}``) to every scene."""
-        from prednbv.experiments.runner import PREDICTING
-        from prednbv.planning import PREDNBV_FAMILY
+        then planners. ``seeds``: a count (seeds 0..N-1) or the seeds themselves. Each of ``options`` (and a
+        ``checkpoint``) goes to the planners that take it (:func:`~prednbv.experiments.config.planner_takes`), as
+        ``prednbv run`` would give it them; one no chosen planner takes is a ConfigError. ``scene_changes`` (e.g.
+        ``{"obstacles": 0}``) go to every scene."""
+        from prednbv.planning import planner_spec
 
         sensor = self.sensor if camera is None else replace(self.sensor, camera=tuple(camera))
         episode = self.episode if max_steps is None else replace(self.episode, max_steps=max_steps)
         planners = list(dict.fromkeys(planners or self.planners))
-        configs = {p: PlannerConfig(p, tuple(options) if p in PREDNBV_FAMILY else (),
-                                    checkpoint if p in PREDICTING else None) for p in planners}
+        for key, _ in options:
+            if not any(planner_takes(p, key) for p in planners):
+                raise ConfigError(f"no chosen planner ({', '.join(planners)}) takes option {key!r}")
+        predicting = [p for p in planners if planner_spec(p).needs == "completer"]
+        if checkpoint is not None and not predicting:
+            raise ConfigError(f"no chosen planner ({', '.join(planners)}) predicts with a completer: --checkpoint "
+                              "is read by prednbv and prednbv-paper only")
+        configs = {p: PlannerConfig(p, tuple((k, v) for k, v in options if planner_takes(p, k)),
+                                    checkpoint if p in predicting else None) for p in planners}
         scenes = [replace(scene, **(scene_changes or {})) for scene in self.scenes()]
         seeds = range(seeds) if isinstance(seeds, int) else seeds
         return [Experiment(scene, configs[p], sensor, replace(episode, seed=seed))

@@ -8,12 +8,6 @@ from typing import NamedTuple
 from prednbv.experiments.config import Experiment
 from prednbv.planning.episode import EpisodeRecord, run_episode
 
-PREDICTING = ("prednbv", "prednbv-paper")
-"""The planners that predict with a completer (the shipped PoinTr-C, or ``PlannerConfig.checkpoint``)."""
-
-COMPLETERS = {"observed": "observed cloud", "oracle": "true surface", "offline": "true surface"}
-"""What the other planners predict with."""
-
 
 class EpisodeSetup(NamedTuple):
     """What one episode runs with: a Scene, a Planner, a Sensor, the EpisodeConfig and the completer's name."""
@@ -27,11 +21,12 @@ class EpisodeSetup(NamedTuple):
 
 def build(experiment: Experiment, warn=None) -> EpisodeSetup:
     """The scene, planner, sensor and episode config of ``experiment``; ``warn`` gets one-line warnings."""
-    from prednbv.planning import make_planner
+    from prednbv.planning import make_planner, planner_spec
 
     scene = experiment.scene.build()
-    completer, description = None, COMPLETERS.get(experiment.planner.name, "none")
-    if experiment.planner.name in PREDICTING:
+    spec = planner_spec(experiment.planner.name)
+    completer, description = None, spec.predicts_with
+    if spec.needs == "completer":
         from prednbv.completion.shipped import default_completer
 
         completer, description = default_completer(experiment.planner.checkpoint, warn=warn)

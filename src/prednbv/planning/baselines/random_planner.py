@@ -7,7 +7,8 @@ import time
 import numpy as np
 
 from prednbv.planning.base import Planner, PlannerState, ViewDecision
-from prednbv.planning.candidates import ring_candidates
+from prednbv.planning.registry import PlannerInputs, register_planner
+from prednbv.planning.views.candidates import ring_candidates
 
 
 class RandomPlanner(Planner):
@@ -34,3 +35,8 @@ class RandomPlanner(Planner):
             keep[self.rng.choice(reachable)] = True
         return self.choose(poses, np.zeros(len(poses)), paths, keep, f"all {len(poses)} candidates unreachable",
                            timings={"path_planning": time.perf_counter() - t0})
+
+
+@register_planner("random", summary="a reachable ring view drawn uniformly")
+def _random(inputs: PlannerInputs) -> RandomPlanner:
+    return RandomPlanner()

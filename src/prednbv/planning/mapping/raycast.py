@@ -6,7 +6,7 @@ planes x = i·v, y = j·v, z = k·v; sorting each ray's plane crossings up to it
 voxels it crosses (the traversal of Amanatides & Woo 1987, as one sort per ray instead of one loop step per voxel),
 and the voxel of each piece is the floor of its midpoint. Rays are processed in chunks, never one by one.
 
-Voxel states come from an :class:`~prednbv.planning.occupancy.OccupancyMap` through :func:`occupied_keys` and
+Voxel states come from an :class:`~prednbv.planning.mapping.occupancy.OccupancyMap` through :func:`occupied_keys` and
 :func:`unknown_mask`, and go into a :class:`VoxelCodes` table: :data:`COUNTED` voxels add 1 to a ray, a
 :data:`BLOCKING` voxel ends it (weight 0), anything else adds 0.
 """
@@ -19,7 +19,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from prednbv.observation import pack_voxel_keys, voxel_keys
-from prednbv.planning.occupancy import UNKNOWN
+from prednbv.planning.mapping.occupancy import UNKNOWN
 
 NOTHING, COUNTED, BLOCKING = 0, 1, 2
 _MAX_DENSE = 1 << 26  # cells of a dense code grid (64 MB of uint8); sparser sets use sorted keys

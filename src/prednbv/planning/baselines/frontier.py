@@ -20,9 +20,11 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from prednbv.errors import ConfigError
-from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
-from prednbv.planning.candidates import RING_HEIGHTS, ring_candidates
-from prednbv.planning.scorer import ViewScorer, to_camera
+from prednbv.planning.base import Planner, PlannerState, ViewDecision
+from prednbv.planning.registry import PlannerInputs, register_planner
+from prednbv.planning.views.candidates import RING_HEIGHTS, ring_candidates
+from prednbv.planning.views.scorer import ViewScorer, to_camera
+from prednbv.planning.views.selection import plan_winners
 from prednbv.sensors.camera import DepthCamera
 
 VISIBILITIES = ("hpr", "rays")
@@ -111,3 +113,8 @@ class FrontierPlanner(Planner):
         timings = {"scoring": t1 - t0, "path_planning": time.perf_counter() - t1}
         return self.choose(poses, gains, winners.paths, winners.keep, f"all {len(poses)} candidates unreachable",
                            timings=timings)
+
+
+@register_planner("frontier", summary="our stronger baseline: frontier voxels weighted toward the target")
+def _frontier(inputs: PlannerInputs) -> FrontierPlanner:
+    return FrontierPlanner()

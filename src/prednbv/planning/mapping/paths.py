@@ -91,7 +91,7 @@ class Clearance:
 class PathPlanner:
     """RRT-Connect (OMPL) between positions, built once per decision over that decision's obstacles.
 
-    occupancy : the :class:`~prednbv.planning.occupancy.OccupancyMap`; its occupied voxels are obstacles.
+    occupancy : the :class:`~prednbv.planning.mapping.occupancy.OccupancyMap`; its occupied voxels are obstacles.
     points : (P, 3) extra obstacle points, world frame (the target's observed and predicted points).
     bounds : (2, 3) flight box, world frame; its lower z is the lowest altitude allowed.
     safety_radius : metres to keep from obstacle points and from the faces of occupied voxels.

@@ -29,9 +29,10 @@ import trimesh
 from prednbv.errors import ConfigError, PlanningError
 from prednbv.geometry import look_at_many
 from prednbv.planning.base import Planner, PlannerState, ViewDecision
-from prednbv.planning.candidates import ring_candidates
-from prednbv.planning.paths import Path, PathPlanner
-from prednbv.planning.scorer import to_camera
+from prednbv.planning.mapping.paths import Path, PathPlanner
+from prednbv.planning.registry import PlannerInputs, register_planner
+from prednbv.planning.views.candidates import ring_candidates
+from prednbv.planning.views.scorer import to_camera
 from prednbv.sensors.camera import DepthCamera
 from prednbv.sensors.lidar import R_OPTICAL_LIDAR, Lidar
 
@@ -360,3 +361,9 @@ class OfflinePlanner(Planner):
         paths[m] = path
         keep = np.arange(len(tour.poses)) == m
         return self.choose(tour.poses, tour.gains, paths, keep, "tour complete", timings=timings)
+
+
+@register_planner("offline", options=OfflineOptions, needs="scene", predicts_with="true surface",
+                  summary="the limit: the true mesh before take-off, a set cover of views flown as one short tour")
+def _offline(inputs: PlannerInputs) -> OfflinePlanner:
+    return OfflinePlanner(inputs.scene, inputs.options, surface_samples=inputs.surface_samples)

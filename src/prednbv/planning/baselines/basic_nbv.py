@@ -39,9 +39,8 @@ import numpy as np
 
 from prednbv.errors import ConfigError
 from prednbv.geometry import look_at_many
-from prednbv.planning.base import Planner, PlannerState, ViewDecision, plan_winners
-from prednbv.planning.candidates import validate_prediction
-from prednbv.planning.raycast import (
+from prednbv.planning.base import Planner, PlannerState, ViewDecision
+from prednbv.planning.mapping.raycast import (
     BLOCKING,
     COUNTED,
     VoxelCodes,
@@ -51,6 +50,9 @@ from prednbv.planning.raycast import (
     unknown_mask,
     unknown_per_ray,
 )
+from prednbv.planning.registry import PlannerInputs, register_planner
+from prednbv.planning.views.candidates import validate_prediction
+from prednbv.planning.views.selection import plan_winners
 
 ORIENTATIONS = ("center", "yaws")
 REGIONS = ("target", "all")
@@ -170,7 +172,7 @@ def view_gains(occupancy, poses: np.ndarray, directions: np.ndarray, geometry: G
                counted: np.ndarray | None) -> np.ndarray:
     """(K,) float unknown voxels seen per view, summed over its rays.
 
-    occupancy : the :class:`~prednbv.planning.occupancy.OccupancyMap`. poses : (K, 4, 4) T_world_camera.
+    occupancy : the :class:`~prednbv.planning.mapping.occupancy.OccupancyMap`. poses : (K, 4, 4) T_world_camera.
     directions : (D, 3) unit ray directions, camera frame. counted : (U, 3) int the unknown voxels that count
     (the near-target region), or None to count every unknown voxel a ray reaches.
     """
@@ -268,3 +270,9 @@ class BasicNBVPlanner(Planner):
             return np.ones(len(poses), dtype=bool)
         d = np.linalg.norm(poses[:, None, :3, 3] - state.visited[None], axis=2).min(axis=1)
         return d > geometry.revisit_radius
+
+
+@register_planner("basic_nbv", options=BasicNBVOptions, presets={"release": BasicNBVOptions.release},
+                  summary="the paper's baseline: Aleotti et al.'s basic NBV as the authors configured it")
+def _basic_nbv(inputs: PlannerInputs) -> BasicNBVPlanner:
+    return BasicNBVPlanner(inputs.options)

@@ -1,0 +1,63 @@
+"""Compare two benchmark folders episode by episode: the same planner, object and seed must give the same episode
+(every step's pose, path, points, coverage, choice, gains, diagnostics and the stop reason), timings aside.
+
+Run: .venv/bin/python benchmarks/compare_runs.py runs/before runs/after
+Prints one line per differing episode and a summary; exits 1 if any episode differs or none is shared.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from prednbv.planning.episode import EpisodeRecord
+
+IGNORED = {"wall_s", "timings", "machine", "experiment"}
+"""Timings, where it ran and the experiment's JSON (its options' layout may change while behaviour does not)."""
+
+
+def episodes(folder: Path) -> dict[str, Path]:
+    """Every episode file of a benchmark folder by its path below ``episodes/``."""
+    root = folder / "episodes"
+    return {str(p.relative_to(root)): p for p in sorted(root.rglob("*.json"))}
+
+
+def difference(a, b, where: str = "") -> str:
+    """Where JSON-like values ``a`` and ``b`` first differ ('' if equal); None-valued dict entries count as
+    absent, numbers compare exactly."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        a = {k: v for k, v in a.items() if v is not None and k not in IGNORED}
+        b = {k: v for k, v in b.items() if v is not None and k not in IGNORED}
+        if a.keys() != b.keys():
+            return f"{where}: keys {sorted(a.keys() ^ b.keys())}"
+        return next((d for k in a if (d := difference(a[k], b[k], f"{where}.{k}"))), "")
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        if len(a) != len(b):
+            return f"{where}: length {len(a)} != {len(b)}"
+        return next((d for i, (x, y) in enumerate(zip(a, b, strict=True)) if (d := difference(x, y, f"{where}[{i}]"))),
+                    "")
+    same = a == b or (isinstance(a, float) and isinstance(b, float) and np.isnan(a) and np.isnan(b))
+    return "" if same else f"{where}: {a!r} != {b!r}"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("before", type=Path)
+    parser.add_argument("after", type=Path)
+    args = parser.parse_args()
+    before, after = episodes(args.before), episodes(args.after)
+    shared = sorted(before.keys() & after.keys())
+    differing = 0
+    for name in shared:
+        a, b = (EpisodeRecord.load(p[name]).to_json(arrays=True) for p in (before, after))
+        if d := difference(a, b):
+            differing += 1
+            print(f"DIFFERS {name}{d}")
+    only = len(before.keys() ^ after.keys())
+    print(f"{len(shared)} episodes in both folders, {differing} differ; {only} in one folder only")
+    return 1 if differing or not shared else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

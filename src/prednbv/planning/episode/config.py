@@ -1,0 +1,103 @@
+"""How an episode runs: :class:`EpisodeConfig` (view budget, stop ratio, map resolution, safety, start, seed)."""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from prednbv.errors import ConfigError
+from prednbv.planning.episode.record import known_fields
+from prednbv.scene.scene import Scene
+
+START_POLICIES = ("random", "fixed")
+
+
+@dataclass
+class EpisodeConfig:
+    """How an episode runs. Lengths in metres; None means "derived from the target" as stated per field."""
+
+    max_steps: int = 20
+    """Views after the first before the episode stops."""
+    stop_ratio: float = 0.95
+    """Stop when points seen before / after a step >= this (the paper's rule; a planner may ask more before it
+    stops, :meth:`~prednbv.planning.base.Planner.stop_reason`)."""
+    voxel_size: float | None = None
+    """Voxel of the points-seen metric; None: the target's largest extent / 100."""
+    coverage_radius: float | None = None
+    """Radius of the coverage metric; None: 2 × voxel_size."""
+    surface_samples: int = 20000
+    """Ground-truth surface samples for coverage."""
+    map_resolution: float | None = None
+    """OctoMap voxel edge; None: the target's largest extent / 50."""
+    safety_radius: float | None = None
+    """Distance paths keep from occupied voxels and target points; None: 2.5 × map_resolution."""
+    collision_clearance: float | None = None
+    """A flown segment nearer than this to a true mesh counts as a collision (the UAV's radius);
+    None: safety_radius / 2."""
+    unknown_traversable: bool = True
+    """Whether paths may cross space never observed (MoveIt's default). The paper plans "through the observed
+    space" (False), but with a 90° camera the space observed from one view is a cone that holds none of the
+    neighbouring ring candidates, so most episodes would never leave the start view. Paths always keep the
+    safety radius from observed and predicted target points and from occupied voxels, and inside the
+    inspection box (below) fly observed-free space only, even when this is True."""
+    inspection_box: bool = True
+    """Give planners the target's bounding box as the inspection volume (an operator draws one around the object;
+    the flight box is grown from it too): inside it, grown by the safety radius, paths fly only space observed
+    free. False: unknown space is flown everywhere, and a path may cut through an unseen part of the target."""
+    max_free_range: float | None = None
+    """Rays that hit nothing clear free space up to this range; None: 3 × the target's bounding radius."""
+    plan_time: float = 0.6
+    """Seconds of RRT-Connect for all candidates of one decision."""
+    start: str = "random"
+    """Start pose policy: 'random' azimuth (from the seed) or 'fixed' (+x side), on a ring of radius
+    ``start_distance`` × the target's bounding radius at its centre height, aimed at its centre."""
+    start_distance: float = 1.5
+    start_pose: np.ndarray | None = None
+    """Explicit (4, 4) T_world_sensor start; overrides ``start``."""
+    seed: int = 0
+    """The episode's one seed (sensor noise, start pose, planner choices), a whole number >= 0."""
+
+    def __post_init__(self):
+        for name in ("max_steps", "seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+                raise ConfigError(f"{name} must be a whole number >= 0, got {value!r}")
+        if not 0 < self.stop_ratio <= 1:
+            raise ConfigError(f"stop_ratio must be in (0, 1], got {self.stop_ratio}")
+        for name in ("voxel_size", "coverage_radius", "map_resolution", "safety_radius", "collision_clearance",
+                     "max_free_range"):
+            value = getattr(self, name)
+            if value is not None and not (np.isfinite(value) and value > 0):
+                raise ConfigError(f"{name} must be positive metres or None, got {value}")
+        if self.start not in START_POLICIES:
+            raise ConfigError(f"start must be one of {START_POLICIES}, got {self.start!r}")
+        if not (self.start_distance > 1.0 and self.plan_time > 0 and self.surface_samples > 0):
+            raise ConfigError("need start_distance > 1 (× bounding radius), plan_time > 0 and surface_samples > 0")
+        if self.start_pose is not None and np.shape(self.start_pose) != (4, 4):
+            raise ConfigError(f"start_pose must be a (4, 4) transform, got shape {np.shape(self.start_pose)}")
+
+    def resolved(self, scene: Scene) -> EpisodeConfig:
+        """A copy with every None length derived from ``scene``'s target."""
+        extent = float(np.ptp(scene.target.bounds, axis=0).max())
+        c = EpisodeConfig(**{**asdict(self), "start_pose": self.start_pose})
+        c.voxel_size = c.voxel_size or extent / 100
+        c.coverage_radius = c.coverage_radius or 2 * c.voxel_size
+        c.map_resolution = c.map_resolution or extent / 50
+        c.safety_radius = c.safety_radius or 2.5 * c.map_resolution
+        c.collision_clearance = c.collision_clearance or c.safety_radius / 2
+        c.max_free_range = c.max_free_range or 3 * scene.target_radius
+        return c
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["start_pose"] = None if self.start_pose is None else np.asarray(self.start_pose).tolist()
+        return d
+
+    @classmethod
+    def from_json(cls, data: dict) -> EpisodeConfig:
+        """The config :meth:`to_json` wrote (unknown fields are a ConfigError)."""
+        return cls(**known_fields(cls, data, "EpisodeConfig"))
+
+

@@ -1,0 +1,193 @@
+"""The episode loop: start with a view of the object, then plan, fly, capture, until the stop rule.
+
+``run_episode(scene, planner, sensor, config)`` runs a whole episode; :class:`EpisodeRunner` is the same loop one
+step at a time (``reset()``, ``step(decision)`` or ``step_to(index)``) for the Gymnasium environment. Every flown
+segment is checked against the true meshes and collisions are counted.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from prednbv.errors import ConfigError, PlanningError
+from prednbv.geometry import look_at
+from prednbv.observation import ObservedCloud, coverage, new_surface
+from prednbv.planning.base import STAGES, Planner, PlannerState, ViewDecision
+from prednbv.planning.episode.config import EpisodeConfig
+from prednbv.planning.episode.record import EpisodeRecord, StepRecord
+from prednbv.planning.mapping.occupancy import OccupancyMap
+from prednbv.planning.mapping.paths import path_length
+from prednbv.provenance import machine
+from prednbv.scene.scene import Scene, segments_collide
+
+
+class EpisodeRunner:
+    """The episode loop one step at a time.
+
+    ``reset()`` takes the start view and returns the :class:`PlannerState`; ``step(decision)`` flies a
+    planner's decision and captures; ``step_to(index)`` plans a path to ``candidates()[index]`` and steps.
+    ``done`` and ``stop_reason`` tell when and why the episode ended; ``record()`` is the
+    :class:`EpisodeRecord` so far.
+    """
+
+    def __init__(self, scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None):
+        if not isinstance(planner, Planner):
+            raise ConfigError(f"planner must be a prednbv.planning.Planner, got {type(planner).__name__}")
+        self.scene, self.planner, self.sensor = scene, planner, sensor
+        self.config = (config or EpisodeConfig()).resolved(scene)
+        self.state: PlannerState | None = None
+
+    # ----------------------------------------------------------------- episode
+    def reset(self) -> PlannerState:
+        """Start a new episode from the configured start pose; PlanningError if it does not see the target."""
+        c = self.config
+        sensor_seed, planner_seed, start_seed = episode_seeds(c.seed)
+        self._sensor_rng = np.random.default_rng(sensor_seed)
+        self.planner.reset(np.random.default_rng(planner_seed))
+        self._surface = self.scene.surface_samples(c.surface_samples, seed=c.seed)
+        occupancy = OccupancyMap(c.map_resolution, c.max_free_range)
+        self.state = PlannerState(ObservedCloud(c.voxel_size), occupancy, np.eye(4), np.zeros((0, 3)), 0,
+                                  self.flight_bounds(), self.sensor, np.random.default_rng(planner_seed.spawn(1)[0]),
+                                  c.safety_radius, c.unknown_traversable, c.plan_time,
+                                  self.scene.target.bounds.copy() if c.inspection_box else None)
+        self.record_ = EpisodeRecord(self.planner.name, self.scene.name, c.seed, config=c.to_json())
+        self.done, self.stop_reason, self._decision = False, "", None
+        self._wall0 = time.perf_counter()
+        pose = self._start_pose(np.random.default_rng(start_seed))
+        self._capture_and_record(pose, np.stack([pose[:3, 3]] * 2), None, {})
+        return self.state
+
+    def candidates(self) -> np.ndarray:
+        """(K, 4, 4) the current planner's candidate poses (the Gymnasium action space)."""
+        return self.planner.candidates(self.state)
+
+    def step_to(self, index: int) -> StepRecord:
+        """Plan a path to ``candidates()[index]`` and take that view (unreachable: the episode stops)."""
+        t0 = time.perf_counter()
+        poses = self.candidates()
+        if not 0 <= int(index) < len(poses):
+            raise ConfigError(f"candidate index must be in [0, {len(poses)}), got {index}")
+        planner = self.state.path_planner(self.state.observed.points)
+        path = planner.plan(self.state.position, poses[index, :3, 3], time_limit=self.state.plan_time)
+        reachable = np.zeros(len(poses), dtype=bool)
+        reachable[index] = path is not None
+        timings = {"path_planning": time.perf_counter() - t0}
+        if path is None:
+            decision = ViewDecision(None, None, None, None, poses, np.zeros(len(poses)), reachable,
+                                    reason=f"candidate {index} is unreachable", timings=timings)
+        else:
+            decision = ViewDecision(int(index), poses[index], None, path, poses, np.zeros(len(poses)), reachable,
+                                    timings=timings)
+        return self.step(decision)
+
+    def step(self, decision: ViewDecision) -> StepRecord | None:
+        """Fly ``decision``'s path, capture at its pose and update; None (and ``done``) if it has no view."""
+        if self.done:
+            raise PlanningError("the episode has ended; call reset() first")
+        self._decision = decision
+        if decision.index is None:
+            self._stop(decision.reason or "no reachable candidate")
+            return None
+        return self._capture_and_record(decision.pose, decision.path.waypoints, decision, dict(decision.timings))
+
+    def record(self) -> EpisodeRecord:
+        """The :class:`EpisodeRecord` so far."""
+        r = self.record_
+        r.wall_s = time.perf_counter() - self._wall0
+        r.observed_points = self.state.observed.points.copy()
+        if self._decision is not None:
+            r.last_candidates = self._decision.candidates[:, :3, 3].copy()
+            if self._decision.prediction is not None:
+                r.last_prediction = np.asarray(self._decision.prediction).copy()
+        r.trajectory = np.concatenate([s.waypoints if i == 0 else s.waypoints[1:] for i, s in enumerate(r.steps)])
+        r.stop_reason, r.machine = self.stop_reason, machine()
+        return r
+
+    # ----------------------------------------------------------------- internals
+    def flight_bounds(self) -> np.ndarray:
+        """(2, 3) flight box: the target's box grown by 3 bounding radii, floor at the ground + safety radius."""
+        margin = 3 * self.scene.target_radius
+        lo, hi = self.scene.target.bounds[0] - margin, self.scene.target.bounds[1] + margin
+        lo[2] = self.scene.bounds[0, 2] + self.config.safety_radius
+        return np.stack([lo, hi])
+
+    def _start_pose(self, rng: np.random.Generator) -> np.ndarray:
+        c = self.config
+        if c.start_pose is not None:
+            return np.asarray(c.start_pose, dtype=np.float64)
+        radius = c.start_distance * self.scene.target_radius
+        first = rng.uniform(0, 2 * np.pi) if c.start == "random" else 0.0
+        for azimuth in first + np.radians(np.arange(0, 360, 30)):
+            eye = self.scene.target_center + radius * np.array([np.cos(azimuth), np.sin(azimuth), 0.0])
+            eye[2] = max(eye[2], self.flight_bounds()[0, 2])
+            if not self.scene.segment_collides(eye, eye, c.safety_radius):
+                return look_at(eye, self.scene.target_center)
+        raise PlanningError(f"no collision-free start pose on the ring of radius {radius:.2f} m around the target; "
+                            "pass EpisodeConfig(start_pose=...)")
+
+    def _capture_and_record(self, pose, waypoints, decision, timings) -> StepRecord:
+        c, s, r = self.config, self.state, self.record_
+        t0 = time.perf_counter()
+        collisions = int(segments_collide(self.scene, waypoints[:-1], waypoints[1:], c.collision_clearance).sum())
+        frame = self.sensor.capture(self.scene, pose, self._sensor_rng)
+        t1 = time.perf_counter()
+        if decision is None and len(frame.target_points) == 0:
+            raise PlanningError(f"the sensor does not see the target from the start pose at "
+                                f"{pose[:3, 3].round(3).tolist()}; start where the object is in view")
+        before = len(s.observed)
+        new = s.observed.add(frame.target_points)
+        s.occupancy.insert(frame)
+        t2 = time.perf_counter()
+        timings = {**dict.fromkeys(STAGES, 0.0), **timings, "capture": t1 - t0, "map_update": t2 - t1}
+        s.pose, s.visited = np.asarray(pose, np.float64), np.concatenate([s.visited, pose[None, :3, 3]])
+        length = path_length(waypoints)
+        gains = None if decision is None else decision.gains
+        record = StepRecord(
+            step=len(r.steps), pose=s.pose.copy(), waypoints=np.asarray(waypoints, np.float64), path_length=length,
+            distance=r.distance + length, points_seen=len(s.observed), new_points=new,
+            new_surface=new_surface(s.observed, before, c.coverage_radius),
+            coverage=coverage(s.observed.points, self._surface, c.coverage_radius),
+            index=None if decision is None else decision.index,
+            gain=None if decision is None else decision.gain,
+            max_gain=None if gains is None or len(gains) == 0 else float(np.max(gains)),
+            candidates=0 if decision is None else len(decision.candidates),
+            reachable=0 if decision is None else int(np.sum(decision.reachable)),
+            collisions=collisions, timings=timings, wall_s=sum(timings.values()),
+            diagnostics={} if decision is None else dict(decision.diagnostics))
+        r.steps.append(record)
+        r.points_seen, r.coverage, r.distance = record.points_seen, record.coverage, record.distance
+        r.views, r.collisions = len(r.steps), r.collisions + collisions
+        s.step = len(r.steps) - 1
+        if decision is not None:
+            self._check_stop(before)
+        return record
+
+    def _check_stop(self, before: int) -> None:
+        reason = self.planner.stop_reason(self.state, before, self.config.stop_ratio)
+        if reason:
+            self._stop(reason)
+        elif self.state.step >= self.config.max_steps:
+            self._stop(f"max_steps ({self.config.max_steps}) reached")
+
+    def _stop(self, reason: str) -> None:
+        self.done, self.stop_reason = True, reason
+
+
+def episode_seeds(seed: int) -> tuple[np.random.SeedSequence, np.random.SeedSequence, np.random.SeedSequence]:
+    """The (sensor, planner, start pose) streams of an episode with ``seed``: children of ``SeedSequence(seed)``.
+    A capture depends only on its pose and the sensor's stream, so a record's clouds can be rebuilt from its poses."""
+    sensor, planner, start = np.random.SeedSequence(seed).spawn(3)
+    return sensor, planner, start
+
+
+def run_episode(scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None) -> EpisodeRecord:
+    """Run one episode of ``planner`` in ``scene`` with ``sensor``; see :class:`EpisodeConfig`."""
+    runner = EpisodeRunner(scene, planner, sensor, config)
+    runner.reset()
+    if runner.config.max_steps == 0:
+        runner._stop("max_steps (0) reached")
+    while not runner.done:
+        runner.step(planner.select(runner.state))
+    return runner.record()

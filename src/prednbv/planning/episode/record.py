@@ -1,0 +1,168 @@
+"""The episode record schema: :class:`StepRecord` per view, :class:`EpisodeRecord` per episode, versioned JSON."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import MISSING, asdict, dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from prednbv.errors import RecordError
+
+
+@dataclass
+class StepRecord:
+    """One view of an episode (step 0 is the start view, flown to by no path)."""
+
+    step: int
+    pose: np.ndarray
+    waypoints: np.ndarray
+    path_length: float
+    distance: float
+    points_seen: int
+    new_points: int
+    coverage: float
+    index: int | None
+    gain: float | None
+    max_gain: float | None
+    candidates: int
+    reachable: int
+    collisions: int
+    timings: dict
+    wall_s: float
+    diagnostics: dict = field(default_factory=dict)
+    """The decision's planner-specific figures (:attr:`ViewDecision.diagnostics`), e.g. Pred-NBV's trust."""
+    new_surface: int | None = None
+    """Of the capture's new points, those farther than the coverage radius from every point seen before: the new
+    surface it added (None in records written before it was recorded)."""
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["pose"], d["waypoints"] = self.pose.tolist(), self.waypoints.tolist()
+        for key in ("gain", "max_gain"):
+            d[key] = None if d[key] is None else float(d[key])
+        return d
+
+    @classmethod
+    def from_json(cls, data: dict) -> StepRecord:
+        d = known_fields(cls, data, "step record")
+        d["pose"] = np.asarray(d["pose"], np.float64).reshape(4, 4)
+        d["waypoints"] = np.asarray(d["waypoints"], np.float64).reshape(-1, 3)
+        return cls(**d)
+
+    @property
+    def position(self) -> np.ndarray:
+        """(3,) where the view was taken, world frame."""
+        return self.pose[:3, 3]
+
+
+RECORD_SCHEMA = 2
+"""Version of the episode-record JSON :meth:`EpisodeRecord.to_json` writes (``"schema"``)."""
+
+ARRAY_FIELDS = ("observed_points", "last_prediction", "last_candidates", "trajectory")
+
+
+@dataclass
+class EpisodeRecord:
+    """A whole episode: totals, per-step records, what it ran with and the arrays reports draw.
+
+    The one owner of the episode schema: :meth:`to_json` / :meth:`from_json` (versioned by
+    :data:`RECORD_SCHEMA`) are what ``prednbv run``, the benchmark, the reports and the Gymnasium env read and write.
+    """
+
+    planner: str
+    """The planner's label in tables (its name, or a preset's name)."""
+    scene: str
+    """The scene's name."""
+    seed: int
+    points_seen: int = 0
+    coverage: float = 0.0
+    distance: float = 0.0
+    views: int = 0
+    collisions: int = 0
+    wall_s: float = 0.0
+    stop_reason: str = ""
+    steps: list[StepRecord] = field(default_factory=list)
+    config: dict = field(default_factory=dict)
+    """The resolved :class:`EpisodeConfig` (``to_json``)."""
+    object_name: str = ""
+    """The name of the object instance in tables (default: the scene's name)."""
+    object_class: str = ""
+    """The class the object instance counts under in tables ('mesh' for a user's mesh)."""
+    completer: str = ""
+    """What predicted for the planner ('PoinTr-C (pointr_c_small.pth)', 'true surface', 'none', ...)."""
+    experiment: dict = field(default_factory=dict)
+    """The :class:`prednbv.experiments.Experiment` that produced it (``to_json``), when run through one."""
+    observed_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    """(V, 3) the observed target cloud at the end, world frame."""
+    last_prediction: np.ndarray | None = None
+    """(P, 3) the last cloud views were scored against (None for planners without one)."""
+    last_candidates: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    """(K, 3) positions of the last decision's candidates."""
+    trajectory: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    """(T, 3) every flown waypoint in order, world frame."""
+    machine: dict = field(default_factory=dict)
+    """Where it ran (:func:`prednbv.provenance.machine`: CPU, Python and library versions; empty in older
+    records): the same seed gives the same episode on one machine, not always across machines."""
+
+    def __post_init__(self):
+        self.object_name = self.object_name or self.scene
+
+    def to_json(self, arrays: bool = False) -> dict:
+        """JSON-serialisable record: ``schema``, totals, config and ``steps``; the point arrays too if ``arrays``."""
+        d = {"schema": RECORD_SCHEMA, **{f.name: getattr(self, f.name) for f in fields(self)
+                                         if f.name not in ARRAY_FIELDS and f.name != "steps"}}
+        d["steps"] = [s.to_json() for s in self.steps]
+        if arrays:
+            d.update({k: None if getattr(self, k) is None else np.asarray(getattr(self, k)).tolist()
+                      for k in ARRAY_FIELDS})
+        return d
+
+    @classmethod
+    def from_json(cls, data: dict) -> EpisodeRecord:
+        """The record :meth:`to_json` wrote; RecordError for another schema or missing fields."""
+        if not isinstance(data, dict) or data.get("schema") != RECORD_SCHEMA:
+            found = data.get("schema") if isinstance(data, dict) else type(data).__name__
+            raise RecordError(f"not an episode record of schema {RECORD_SCHEMA} (found schema {found!r}); "
+                              "rerun the episode with this prednbv")
+        d = known_fields(cls, {k: v for k, v in data.items() if k != "schema"}, "episode record")
+        d["steps"] = [StepRecord.from_json(s) for s in d.get("steps", [])]
+        for key in ARRAY_FIELDS:
+            if d.get(key) is not None:
+                d[key] = np.asarray(d[key], np.float64).reshape(-1, 3)
+        return cls(**d)
+
+    def save(self, path, arrays: bool = False) -> None:
+        """Write :meth:`to_json` to ``path`` atomically (a reader never sees half a file)."""
+        from prednbv.io import atomic_write_text
+
+        atomic_write_text(path, json.dumps(self.to_json(arrays), indent=1))
+
+    @classmethod
+    def load(cls, path) -> EpisodeRecord:
+        """Read a record :meth:`save` wrote; RecordError naming the file if it is truncated or not a record."""
+        path = Path(path)
+        try:
+            return cls.from_json(json.loads(path.read_text()))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise RecordError(f"{path}: unreadable episode record ({exc}); delete it to rerun that episode") from None
+        except RecordError as exc:
+            raise RecordError(f"{path}: {exc}") from None
+
+
+def known_fields(cls, data: dict, what: str) -> dict:
+    """``data`` restricted to the dataclass fields of ``cls``; RecordError naming unknown or missing ones."""
+    if not isinstance(data, dict):
+        raise RecordError(f"a {what} must be a JSON object, got {type(data).__name__}")
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise RecordError(f"unknown {what} field(s) {', '.join(unknown)}")
+    required = {f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING}
+    missing = sorted(required - set(data))
+    if missing:
+        raise RecordError(f"{what} lacks field(s) {', '.join(missing)}")
+    return dict(data)
+
+

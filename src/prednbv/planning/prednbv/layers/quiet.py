@@ -1,0 +1,48 @@
+"""The patient stop: a capture is quiet when it adds under the ratio rule's share of points or little new surface,
+and the episode stops only after several quiet captures in a row."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from prednbv.observation import new_surface
+from prednbv.planning.prednbv.options import QuietOptions
+
+
+class QuietVerdict(NamedTuple):
+    """What the capture just taken says."""
+
+    reason: str
+    """Why it was quiet ('' if it was not)."""
+    run: int
+    """Quiet captures in a row, this one included (0 if it was not quiet)."""
+    enough: bool
+    """Whether the run is long enough to stop on."""
+
+
+class QuietRun:
+    """Counts the quiet captures in a row."""
+
+    def __init__(self, options: QuietOptions):
+        self.options = options
+        self.reset()
+
+    def reset(self) -> None:
+        self.run = 0
+
+    def verdict(self, observed, before: int, ratio_reason: str, radius: float) -> QuietVerdict:
+        """The verdict on a capture that left ``observed`` (``before`` points seen before it); ``ratio_reason``:
+        the paper's ratio rule's reason ('' if it holds no stop); ``radius``: the unobserved radius."""
+        reason = ratio_reason or self.little_surface(observed, before, radius)
+        self.run = self.run + 1 if reason else 0
+        return QuietVerdict(reason, self.run, self.run >= self.options.captures)
+
+    def little_surface(self, observed, before: int, radius: float) -> str:
+        """Why the capture added little new surface, or ''."""
+        share, after = self.options.surface, len(observed)
+        if share <= 0:
+            return ""
+        surface = new_surface(observed, before, radius)
+        if surface >= share * after:
+            return ""
+        return f"converged: new surface {surface} < {share:g} x {after} points seen"

@@ -1,0 +1,42 @@
+"""Calibration: how far the prediction is trusted, from what captures confirmed of what it promised."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from prednbv.planning.prednbv.options import TrustOptions
+
+
+class Calibration:
+    """The trust in [0, 1] a planner places in its prediction.
+
+    After a view is chosen, :meth:`promise` records the predicted points it promised; after its capture,
+    :meth:`update` averages the trust with the share of them the observed cloud now confirms (an observed point
+    within ``radius``). A capture that added no point confirms nothing.
+    """
+
+    def __init__(self, options: TrustOptions):
+        self.options = options
+        self.reset()
+
+    def reset(self) -> None:
+        self.trust, self._promised = 1.0, None
+
+    def promise(self, points: np.ndarray, points_seen: int) -> None:
+        """(N, 3) predicted points the chosen view promised, with the number of points seen before its capture."""
+        self._promised = (np.asarray(points, dtype=np.float64), points_seen)
+
+    def update(self, observed, radius: float) -> float:
+        """The trust after the capture of the promised view (unchanged if none is pending)."""
+        if self._promised is None:
+            return self.trust
+        promised, before = self._promised
+        self._promised = None
+        if len(observed) == before or len(promised) == 0:
+            confirmed = 0.0 if len(promised) else 1.0
+        else:
+            distance, _ = cKDTree(observed.points).query(promised, k=1)
+            confirmed = float(np.mean(distance <= radius))
+        self.trust = self.options.memory * self.trust + (1 - self.options.memory) * confirmed
+        return self.trust

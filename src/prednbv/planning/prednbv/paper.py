@@ -1,0 +1,148 @@
+"""The paper's Pred-NBV (§III-B), alone: predict the object from the observed cloud, score ring views around the
+prediction by the predicted points each would see that are not yet observed, and fly the shortest path among the
+views that keep at least τ of the best gain; stop when a capture adds under 5 % of the points.
+
+Every difference of the authors' release is an option (:meth:`~prednbv.planning.prednbv.options.PaperOptions.release`).
+The robust default (:class:`~prednbv.planning.prednbv.robust.PredNBVPlanner`) is this planner plus layers.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import NamedTuple
+
+import numpy as np
+
+from prednbv.completion.base import Completer, RotationEnsemble
+from prednbv.errors import ConfigError
+from prednbv.planning.base import Planner, PlannerState, ViewDecision
+from prednbv.planning.prednbv.cache import StepCache
+from prednbv.planning.prednbv.options import PaperOptions
+from prednbv.planning.views.candidates import ring_candidates, validate_prediction
+from prednbv.planning.views.scorer import Scores, ViewScorer
+from prednbv.planning.views.selection import Winners, plan_winners
+from prednbv.sensors.camera import DepthCamera
+
+
+class Prediction(NamedTuple):
+    """The completer's answer for one step."""
+
+    points: np.ndarray
+    """(P, 3) predicted cloud, world frame."""
+    agreement: np.ndarray | None
+    """(P,) agreement of each point across test-time rotations (None: one prediction)."""
+
+
+class Ranking(NamedTuple):
+    """What a decision ranks the candidates by."""
+
+    gains: np.ndarray
+    """(K,) the gain of each candidate."""
+    fraction: float
+    """Views keeping this share of the best gain are eligible; the nearest of them wins."""
+
+
+class PaperPredNBV(Planner):
+    """The paper's Pred-NBV with any :class:`~prednbv.completion.base.Completer`.
+
+    completer : maps the observed cloud (world frame) to a predicted cloud (world frame).
+    options : :class:`~prednbv.planning.prednbv.options.PaperOptions` (None: the paper's settings).
+    name : label in results.
+    """
+
+    options_type = PaperOptions
+
+    def __init__(self, completer: Completer, options: PaperOptions | None = None, name: str = "prednbv-paper"):
+        if not isinstance(completer, Completer):
+            raise ConfigError(f"completer must be a prednbv.completion.base.Completer, got {type(completer).__name__}")
+        if options is not None and type(options) is not self.options_type:
+            raise ConfigError(f"options must be {self.options_type.__name__}, got {type(options).__name__}")
+        self.completer, self.options, self.name = completer, options or self.options_type(), name
+        self.cache = StepCache()
+
+    def reset(self, rng: np.random.Generator) -> None:
+        super().reset(rng)
+        self.cache = StepCache()
+
+    # ----------------------------------------------------------------- the step's values
+    def predict(self, state: PlannerState) -> Prediction:
+        """The completer's :class:`Prediction` for ``state`` (once per step); PlanningError if degenerate."""
+        return self.cache.get(state, "prediction", "prediction", lambda: self._complete(state))
+
+    def _complete(self, state: PlannerState) -> Prediction:
+        if self.options.rotations > 1:
+            many = RotationEnsemble(self.completer, self.options.rotations).complete_many(state.observed.points)
+            return Prediction(validate_prediction(many.cloud), many.agreement)
+        return Prediction(validate_prediction(self.completer.complete(state.observed.points)), None)
+
+    def candidates(self, state: PlannerState) -> np.ndarray:
+        """(K, 4, 4) the paper's three rings of views about the prediction."""
+        return self.cache.get(state, "poses", "scoring", lambda: ring_candidates(
+            self.predict(state).points, self.options.ring_heights, bounds=state.bounds).poses)
+
+    def scorer(self, state: PlannerState) -> ViewScorer:
+        o = self.options
+        camera = state.sensor if isinstance(state.sensor, DepthCamera) else None
+        return ViewScorer(camera, o.gain, self.unobserved_radius(state), o.hpr_radius, o.hpr_exponent, o.hpr_points,
+                          hpr_set=o.hpr_set, visibility=o.visibility)
+
+    def unobserved_radius(self, state: PlannerState) -> float:
+        return self.options.unobserved_radius or 2 * state.observed.voxel_size
+
+    def scores(self, state: PlannerState) -> Scores:
+        """The predicted gain of every candidate (points weighed by their agreement where there is one)."""
+        def score():
+            prediction = self.predict(state)
+            scores = self.scorer(state).score(prediction.points, state.observed.points, self.candidates(state))
+            if prediction.agreement is None:
+                return scores
+            return scores._replace(gains=scores.counted.astype(np.float64) @ prediction.agreement)
+        return self.cache.get(state, "scores", "scoring", score)
+
+    # ----------------------------------------------------------------- the decision
+    def select(self, state: PlannerState) -> ViewDecision:
+        prediction, poses, scores = self.predict(state).points, self.candidates(state), self.scores(state)
+        ranking = self.rank(state)
+        t0 = time.perf_counter()
+        open_ = self.not_revisited(state, poses)
+        costs = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) if self.options.cost == "straight" else None
+        obstacles = np.concatenate([state.observed.points, prediction]) if self.options.prediction_obstacles \
+            else state.observed.points
+        winners = plan_winners(state.path_planner(obstacles), state.position, poses[:, :3, 3], ranking.gains, open_,
+                               self.options.threshold, ranking.fraction, state.plan_time, costs)
+        timings = {"prediction": 0.0, "scoring": 0.0, **self.cache.consume(),
+                   "path_planning": time.perf_counter() - t0}
+        decision = self.decide(poses, ranking.gains, winners, open_, costs, prediction, timings)
+        return decision._replace(diagnostics=self.diagnostics(state, decision, scores, len(prediction)))
+
+    def rank(self, state: PlannerState) -> Ranking:
+        """The paper ranks views by their predicted gain, keeping τ of the best."""
+        return Ranking(self.scores(state).gains, self.options.fraction)
+
+    def not_revisited(self, state: PlannerState, poses: np.ndarray) -> np.ndarray:
+        """(K,) bool the candidates farther than the revisit radius (default: the safety radius) from every
+        visited position."""
+        if len(state.visited) == 0:
+            return np.ones(len(poses), dtype=bool)
+        radius = self.options.revisit_radius or state.safety_radius
+        d = np.linalg.norm(poses[:, None, :3, 3] - state.visited[None], axis=2).min(axis=1)
+        return d > radius
+
+    def decide(self, poses, gains, winners: Winners, open_, costs, prediction, timings) -> ViewDecision:
+        """The cheapest reachable view among the winners (path length, or the straight-line ``costs``)."""
+        if winners.best is not None and not winners.keep.any():
+            reason = f"no candidate passes the release threshold (max gain {winners.best:g})"
+        else:
+            why = "unreachable" if open_.all() else "unreachable or too near a visited pose"
+            reason = f"all {len(poses)} candidates {why}"
+        return self.choose(poses, gains, winners.paths, winners.keep, reason, costs=costs, prediction=prediction,
+                           timings=timings)
+
+    def diagnostics(self, state: PlannerState, decision: ViewDecision, scores: Scores, predicted: int) -> dict:
+        """Per-step figures: the trust in the prediction (1: the paper trusts it fully), the chosen view's
+        predicted gain and that gain as a share of the prediction (it compares with the coverage the capture then
+        adds)."""
+        if decision.index is None:
+            return dict(trust=1.0)
+        gain = float(scores.gains[decision.index])
+        return dict(trust=1.0, predicted_gain=gain, predicted_share=gain / max(predicted, 1))

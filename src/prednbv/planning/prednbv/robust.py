@@ -1,0 +1,161 @@
+"""The robust Pred-NBV (planner ``prednbv``, the default): the paper's planner plus layers that keep it from
+trusting a wrong prediction, each switched off by setting its options to None
+(:class:`~prednbv.planning.prednbv.options.PredNBVOptions`):
+
+- ``trust`` (:class:`~.layers.trust.Calibration`): the share of a chosen view's promised points its capture
+  confirmed updates a trust in [0, 1];
+- ``map_gain`` (:class:`~.layers.map_gain.MapGain`): a view's gain is trust × its predicted gain + (1 − trust) ×
+  the map's target-weighted frontier voxels in its sight (each over its best), leaving out stale frontiers;
+- ``quiet`` (:class:`~.layers.quiet.QuietRun`): the episode stops only after captures in a row that add under
+  the ratio rule's share of points or little new surface;
+- ``consensus`` (:class:`~.layers.consensus.Consensus`): the map must agree with such a stop; where it does not,
+  a check view (the nearest keeping ``check_tau`` of the best target frontier count) comes first, or with
+  ``frontier_finish`` the frontier baseline finishes the episode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from prednbv.completion.base import Completer
+from prednbv.planning.base import PlannerState, ViewDecision
+from prednbv.planning.baselines.frontier import FrontierPlanner
+from prednbv.planning.prednbv.layers.consensus import Consensus
+from prednbv.planning.prednbv.layers.map_gain import MapGain, MapScores
+from prednbv.planning.prednbv.layers.quiet import QuietRun
+from prednbv.planning.prednbv.layers.trust import Calibration
+from prednbv.planning.prednbv.options import PaperOptions, PredNBVOptions
+from prednbv.planning.prednbv.paper import PaperPredNBV, Ranking
+from prednbv.planning.registry import PlannerInputs, register_planner
+
+
+class PredNBVPlanner(PaperPredNBV):
+    """The paper's Pred-NBV plus the layers its :class:`PredNBVOptions` switch on (module docstring).
+
+    completer : maps the observed cloud (world frame) to a predicted cloud (world frame).
+    options : :class:`PredNBVOptions` (None: the defaults, the robust planner).
+    name : label in results ('prednbv'; the baselines built on it use 'observed' and 'oracle').
+    """
+
+    options_type = PredNBVOptions
+
+    def __init__(self, completer: Completer, options: PredNBVOptions | None = None, name: str = "prednbv"):
+        super().__init__(completer, options, name)
+        o = self.options
+        self.calibration = None if o.trust is None else Calibration(o.trust)
+        self.map_gain = None if o.map_gain is None else MapGain(o.map_gain)
+        self.quiet = None if o.quiet is None else QuietRun(o.quiet)
+        self.consensus = None if o.consensus is None else Consensus(o.consensus)
+        self._forget()
+
+    def reset(self, rng: np.random.Generator) -> None:
+        super().reset(rng)
+        for layer in (self.calibration, self.map_gain, self.quiet, self.consensus):
+            if layer is not None:
+                layer.reset()
+        self._forget()
+
+    def _forget(self) -> None:
+        self.check_view = False  # the next view checks the map's disagreement with a stop
+        self.finishing = False  # the frontier baseline finishes the episode
+
+    @property
+    def trust(self) -> float:
+        """How far the prediction is trusted now (1 without calibration)."""
+        return 1.0 if self.calibration is None else self.calibration.trust
+
+    def map_scores(self, state: PlannerState) -> MapScores:
+        """The map's :class:`~.layers.map_gain.MapScores` of this step's candidates (once per step)."""
+        return self.cache.get(state, "map", "scoring", lambda: self.map_gain.score(state, self.candidates(state)))
+
+    # ----------------------------------------------------------------- the decision
+    def select(self, state: PlannerState) -> ViewDecision:
+        if self.finishing:
+            return self._finish(state)
+        if self.calibration is not None:
+            self.calibration.update(state.observed, self.unobserved_radius(state))
+        decision = super().select(state)
+        checked, self.check_view = self.check_view, False
+        scored = self.map_gain is not None and self.cache.has(state, "map")
+        if decision.index is not None:
+            if self.calibration is not None:
+                counted = self.scores(state).counted[decision.index]
+                self.calibration.promise(self.predict(state).points[counted], len(state.observed))
+            if scored:
+                self.map_gain.looked(self.map_scores(state), decision.index)
+        if self.consensus is not None and self._map_in_gain(state):
+            self.consensus.saw(float(self.map_scores(state).target.max(initial=0.0)))
+        return decision._replace(diagnostics=decision.diagnostics | ({"best_view": True} if checked else {}))
+
+    def rank(self, state: PlannerState) -> Ranking:
+        """Trust × predicted + (1 − trust) × the map's gain, each over its best; a check view ranks by the map's
+        target frontier count (where any view sees one) and keeps ``check_tau`` of the best."""
+        predicted = self.scores(state).gains
+        fraction = self.options.consensus.check_tau if self.check_view else self.options.fraction
+        if self.map_gain is None:
+            return Ranking(predicted, fraction)
+        if not self._map_in_gain(state):  # the map's weight is 0: the same ranking without scoring its frontiers
+            return Ranking(_unit(predicted), fraction)
+        map_ = self.map_scores(state)
+        gains = self.trust * _unit(predicted) + (1 - self.trust) * _unit(map_.gains)
+        if self.check_view and map_.target.max(initial=0.0) > 0:
+            gains = map_.target
+        return Ranking(gains, fraction)
+
+    def _map_in_gain(self, state: PlannerState) -> bool:
+        """Whether this step's gain weighs the map at all (trust under 1)."""
+        return self.map_gain is not None and self.trust != 1.0
+
+    def diagnostics(self, state: PlannerState, decision: ViewDecision, scores, predicted: int) -> dict:
+        """The paper's figures with the trust and, where the map is in the gain, the chosen view's map gain, the
+        candidates' best map gain and their best count of frontier voxels next to the target; ``best_view``
+        marks a check view."""
+        figures = super().diagnostics(state, decision, scores, predicted) | dict(trust=self.trust)
+        if decision.index is None or not self._map_in_gain(state):
+            return figures
+        map_ = self.map_scores(state)
+        return figures | dict(frontier_gain=float(map_.gains[decision.index]),
+                              frontier_best=float(map_.gains.max(initial=0.0)),
+                              frontier_target_best=float(map_.target.max(initial=0.0)))
+
+    def _finish(self, state: PlannerState) -> ViewDecision:
+        """The frontier baseline's decision (``frontier_finish``)."""
+        decision = FrontierPlanner().select(state)
+        return decision._replace(diagnostics=dict(trust=self.trust, frontier_gain=decision.gain, best_view=True,
+                                                  map_view=True))
+
+    # ----------------------------------------------------------------- the stop
+    def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
+        """The paper's ratio rule; with ``quiet``, only once it (or little new surface) held on several captures
+        in a row; with ``consensus``, besides only once the map agrees, or the check view it asked for was quiet
+        too, or at once where the map sees next to nothing left. The frontier finish stops on the ratio rule."""
+        reason = super().stop_reason(state, before, ratio)
+        if self.quiet is None or self.finishing:
+            return reason
+        quiet = self.quiet.verdict(state.observed, before, reason, self.unobserved_radius(state))
+        if self.consensus is None:
+            return f"{quiet.reason}, on {quiet.run} captures in a row" if quiet.reason and quiet.enough else ""
+        verdict = self.consensus.verdict(quiet, lambda: float(self.map_scores(state).target.max(initial=0.0)))
+        if verdict.disagrees:
+            self.finishing, self.check_view = self.options.frontier_finish, not self.options.frontier_finish
+        return verdict.reason
+
+
+def _unit(values: np.ndarray) -> np.ndarray:
+    """``values`` / their maximum (zeros stay zeros)."""
+    top = float(np.max(values, initial=0.0))
+    return values / top if top > 0 else np.zeros_like(values, dtype=np.float64)
+
+
+@register_planner("prednbv", options=PredNBVOptions, presets={"paper": PredNBVOptions.paper,
+                                                              "release": PredNBVOptions.release},
+                  needs="completer", summary="the default: the paper's Pred-NBV plus layers robust to a wrong "
+                                             "prediction")
+def _robust(inputs: PlannerInputs) -> PredNBVPlanner:
+    return PredNBVPlanner(inputs.completer, inputs.options, name="prednbv")
+
+
+@register_planner("prednbv-paper", options=PaperOptions, presets={"release": PaperOptions.release}, needs="completer",
+                  summary="the paper's Pred-NBV exactly (--release: the authors' code)")
+def _paper(inputs: PlannerInputs) -> PaperPredNBV:
+    return PaperPredNBV(inputs.completer, inputs.options, name="prednbv-paper")

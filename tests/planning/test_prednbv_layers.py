@@ -1,0 +1,129 @@
+"""Each layer of the robust Pred-NBV alone, on hand-computable inputs, through its public methods. A template for a
+new layer: build it from its options, feed it what the planner would, check its named result."""
+
+import numpy as np
+import pytest
+
+from prednbv.errors import ConfigError
+from prednbv.observation import ObservedCloud
+from prednbv.planning.prednbv import ConsensusOptions, MapGainOptions, PredNBVOptions, QuietOptions, TrustOptions
+from prednbv.planning.prednbv.layers.consensus import Consensus, MapLeft
+from prednbv.planning.prednbv.layers.quiet import QuietRun, QuietVerdict
+from prednbv.planning.prednbv.layers.trust import Calibration
+
+
+def observed(points, voxel=0.1):
+    cloud = ObservedCloud(voxel)
+    cloud.add(np.asarray(points, dtype=np.float64))
+    return cloud
+
+
+HUNDRED = observed(np.arange(300.0).reshape(100, 3))  # 100 points seen after each capture
+
+
+# ----------------------------------------------------------------- calibration
+def test_trust_averages_in_the_share_of_promised_points_a_capture_confirmed():
+    calibration = Calibration(TrustOptions())
+    promised = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0.0]])
+    seen = observed([[0, 0, 0.05], [1, 0, 0.05]])  # 2 of 4 now within 0.2 m
+    calibration.promise(promised, 0)
+    assert calibration.update(seen, radius=0.2) == pytest.approx(0.5 * 1.0 + 0.5 * 0.5)
+    calibration.promise(promised, len(seen))  # a capture that added nothing confirms nothing
+    assert calibration.update(seen, radius=0.2) == pytest.approx(0.5 * 0.75)
+    assert calibration.update(seen, radius=0.2) == pytest.approx(0.375)  # no promise pending: unchanged
+    calibration.reset()
+    assert calibration.trust == 1.0
+
+
+def test_trust_memory_weighs_the_previous_trust():
+    calibration = Calibration(TrustOptions(memory=0.0))
+    calibration.promise(np.array([[9.0, 9, 9]]), 0)
+    assert calibration.update(observed([[0, 0, 0.0]]), radius=0.2) == 0.0
+
+
+# ----------------------------------------------------------------- the patient stop
+def test_the_quiet_run_needs_two_quiet_captures_in_a_row():
+    run = QuietRun(QuietOptions(surface=0.0))
+    ratio = "converged: points seen before/after"
+    verdicts = [run.verdict(HUNDRED, before, ratio if before >= 95 else "", 0.2) for before in (99, 70, 96, 97)]
+    assert [v.run for v in verdicts] == [1, 0, 1, 2] and [v.enough for v in verdicts] == [False, False, False, True]
+    three = QuietRun(QuietOptions(surface=0.0, captures=3))
+    assert [three.verdict(HUNDRED, 99, ratio, 0.2).enough for _ in range(3)] == [False, False, True]
+
+
+def test_a_capture_that_adds_little_new_surface_is_quiet_too():
+    line = np.column_stack([np.arange(100) * 0.1 + 0.05, np.full(100, 0.05), np.full(100, 0.05)])
+    # 60 points on a line, then 40 more: 30 fill in beside them (0.1 m apart), 10 lie 14 m beyond it (new surface)
+    cloud = observed(line[:60])
+    cloud.add(line[:30] + [0, 0.1, 0])
+    cloud.add(line[:10] + [20, 0, 0])
+    assert len(cloud) == 100
+    assert QuietRun(QuietOptions(surface=0.05)).verdict(cloud, 60, "", 0.2).reason == ""  # 10 >= 0.05 x 100
+    quiet = QuietRun(QuietOptions(surface=0.2)).verdict(cloud, 60, "", 0.2)  # 10 < 0.2 x 100
+    assert quiet.reason == "converged: new surface 10 < 0.2 x 100 points seen" and quiet.run == 1
+
+
+# ----------------------------------------------------------------- the consensus stop
+def quiet(run, captures=2):
+    return QuietVerdict("converged: quiet", run, run >= captures)
+
+
+LOUD = QuietVerdict("", 0, False)
+
+
+@pytest.mark.parametrize("best, outcome", [(150.0, "the map sees little left"), (250.0, "")])
+def test_one_quiet_capture_stops_once_the_map_sees_little_left(best, outcome):
+    consensus = Consensus(ConsensusOptions())  # exhausted 0.2
+    assert consensus.verdict(quiet(1), lambda: best).reason == ""  # the map never scored: the patient rule alone
+    consensus.saw(1000.0)
+    consensus.saw(400.0)
+    assert consensus.left(best) == MapLeft(best / 1000, best)
+    assert outcome in consensus.verdict(quiet(1), lambda: best).reason
+
+
+@pytest.mark.parametrize("best, stops", [(99.0, True), (100.0, False)])
+def test_the_episode_stops_before_the_next_flight_once_the_map_sees_next_to_nothing_left(best, stops):
+    consensus = Consensus(ConsensusOptions())  # empty 0.1
+    consensus.saw(1000.0)
+    reason = consensus.verdict(LOUD, lambda: best).reason  # a loud capture
+    assert reason == ("converged: the map sees next to nothing left: 99 target frontier voxels in the best view's "
+                      "sight, 0.10 of the episode's most" if stops else "")
+    off = Consensus(ConsensusOptions(empty=0.0))
+    off.saw(1000.0)
+    assert off.verdict(LOUD, lambda: best).reason == ""
+
+
+@pytest.mark.parametrize("best, voxels, disagrees", [(250.0, 30, True), (250.0, 251, False), (250.0, 0, True),
+                                                     (190.0, 0, False)])
+def test_the_map_disagrees_while_the_best_next_view_sees_enough(best, voxels, disagrees):
+    consensus = Consensus(ConsensusOptions(exhausted=0.0, min_voxels=voxels))  # remaining 0.2
+    consensus.saw(1000.0)
+    assert consensus.verdict(quiet(1), lambda: best) == ("", False)  # one quiet capture: go on
+    second = consensus.verdict(quiet(2), lambda: best)  # two in a row: the patient stop would end here
+    assert second.disagrees == disagrees and (second.reason == "") == disagrees
+    if disagrees:  # the check view's capture is quiet too: stop; a loud one starts the run again
+        assert "3 captures in a row" in consensus.verdict(quiet(3), lambda: best).reason
+        assert consensus.verdict(LOUD, lambda: best).reason == ""
+        assert consensus.verdict(quiet(2), lambda: best).disagrees  # a new quiet run may ask again
+
+
+def test_with_nothing_remaining_required_the_map_always_disagrees():
+    consensus = Consensus(ConsensusOptions(remaining=0.0, exhausted=0.0))
+    assert consensus.verdict(quiet(2), lambda: 0.0).disagrees  # even before the map was ever scored
+
+
+# ----------------------------------------------------------------- options
+@pytest.mark.parametrize("make", [
+    lambda: QuietOptions(captures=0), lambda: QuietOptions(captures=2.5), lambda: QuietOptions(surface=-0.01),
+    lambda: ConsensusOptions(remaining=-0.1), lambda: ConsensusOptions(min_voxels=-1),
+    lambda: ConsensusOptions(check_tau=0.0), lambda: ConsensusOptions(check_tau=1.5),
+    lambda: ConsensusOptions(empty=float("nan")), lambda: MapGainOptions(visibility="zbuffer"),
+    lambda: MapGainOptions(floor="sea"), lambda: MapGainOptions(stale_after=1.5), lambda: TrustOptions(memory=1.0),
+    lambda: PredNBVOptions(quiet=None), lambda: PredNBVOptions(map_gain=None),
+    lambda: PredNBVOptions(consensus=None, frontier_finish=True), lambda: PredNBVOptions(trust=0.5),
+    lambda: PredNBVOptions(tau=0.0), lambda: PredNBVOptions(gain="voxels"),
+    lambda: PredNBVOptions(rotations=2, gain="pixels"),
+])
+def test_bad_options_are_config_errors(make):
+    with pytest.raises(ConfigError):
+        make()
