@@ -19,7 +19,7 @@ import trimesh
 from prednbv.objects import _family, _params
 from prednbv.objects._mesh import MeshBuilder, Part, boxes, concat, loft, sections, struts
 from prednbv.objects._params import param
-from prednbv.objects.families import cruise_ship, motor_yacht, patrol_boat, sailing_yacht
+from prednbv.objects.families import _hulls, cruise_ship, motor_yacht, patrol_boat, sailing_yacht
 
 FAMILIES = {"classic": None, "cruise_ship": cruise_ship, "patrol_boat": patrol_boat, "motor_yacht": motor_yacht,
             "sailing_yacht": sailing_yacht}
@@ -75,31 +75,11 @@ def sample_params(rng: np.random.Generator, family: str | None = None) -> Waterc
     return _family.attach(p, FAMILIES, rng)
 
 
-def _hull_profile(power: float, m: int = 22) -> np.ndarray:
-    """Unit hull section: lower half superellipse from the right deck edge to the left, then back along the deck.
-
-    Returns (m + 3, 2) float64 in (y, z), y in [-1, 1], z in [-1, 0] (0: deck).
-    """
-    t = np.linspace(0.0, -np.pi, m)
-    c, s = np.cos(t), np.sin(t)
-    lower = np.stack([np.sign(c) * np.abs(c) ** (2 / power), -np.abs(s) ** (2 / power)], -1)
-    deck = np.stack([np.linspace(-1.0, 1.0, 5)[1:-1], np.zeros(3)], -1)
-    return np.concatenate([lower, deck])
-
-
 def _hull(p: WatercraftParams) -> tuple[Part, float]:
     """The hull loft from the transom (x = 0) to the stem (x = length). Returns it and the deck height amidships."""
-    t = np.concatenate([np.linspace(0.0, 1.0 - p.bow_fraction, 5), np.linspace(1.0 - p.bow_fraction, 1.0, 12)[1:]])
-    half_b, depth = 0.5 * p.beam * p.length, p.depth * p.length
-    u = np.clip((t - (1.0 - p.bow_fraction)) / p.bow_fraction, 0.0, 1.0)
-    stern = np.clip(t / 0.2, 0.0, 1.0)
-    width = half_b * (p.transom + (1.0 - p.transom) * np.sqrt(1 - (1 - stern) ** 2)) * np.sqrt(1 - u**1.8 + 1e-3)
-    keel = depth * (0.12 * (1 - stern) ** 2 + 0.55 * u**2.5)
-    deck = depth * (1.0 + p.sheer * u**2)
-    x = t * p.length + 0.04 * p.length * u**2
-    profile = _hull_profile(p.fullness)
-    half_d = deck - keel
-    return sections("x", x, width, half_d, 0.0, deck, profile=profile), depth
+    depth = p.depth * p.length
+    hull = _hulls.hull(p.length, p.beam * p.length, depth, p.fullness, p.bow_fraction, p.transom, p.sheer)
+    return hull, depth
 
 
 def _tiers(p: WatercraftParams, x_centre: float, length: float, z: float, height: float = 2.8) -> Part:
