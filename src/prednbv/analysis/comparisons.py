@@ -214,16 +214,29 @@ class PairRow(NamedTuple):
 def equal_flight(records, ours: str, baseline: str, budgets=BUDGETS) -> list[PairRow]:
     """A :class:`PairRow` per object both planners ran on with a common seed, in first-seen order; episodes are
     paired by seed (one seed, one start pose) and the figures averaged over the pairs."""
-    runs = defaultdict(lambda: defaultdict(dict))
-    for r in records:
-        runs[r.object_name][r.planner][r.seed] = r
     rows = []
-    for by_planner in runs.values():
-        a, b = by_planner.get(ours, {}), by_planner.get(baseline, {})
-        pairs = [_pair_values(a[s], b[s], budgets) for s in sorted(set(a) & set(b))]
+    for by_planner in _by_object_planner_seed(records).values():
+        a, b = _paired_by_seed(by_planner.get(ours, {}), by_planner.get(baseline, {}))
+        pairs = [_pair_values(x, y, budgets) for x, y in zip(a, b, strict=True)]
         if pairs:
-            rows.append(_pair_row(a[min(set(a) & set(b))], ours, baseline, pairs))
+            rows.append(_pair_row(a[0], ours, baseline, pairs))
     return rows
+
+
+def _by_object_planner_seed(rows) -> dict:
+    """``{object_name: {planner: {seed: row}}}`` for rows with ``object_name``, ``planner`` and ``seed`` (records or
+    summaries), objects and planners in first-seen order; a later row of the same triple replaces an earlier one."""
+    runs = defaultdict(lambda: defaultdict(dict))
+    for r in rows:
+        runs[r.object_name][r.planner][r.seed] = r
+    return runs
+
+
+def _paired_by_seed(a: dict, b: dict) -> tuple[list, list]:
+    """The rows of two ``{seed: row}`` maps on the seeds both have, in seed order: (a's rows, b's rows); one seed
+    is one start pose, so the pairs are like for like."""
+    seeds = sorted(set(a) & set(b))
+    return [a[s] for s in seeds], [b[s] for s in seeds]
 
 
 def _pair_values(a, b, budgets) -> dict:
@@ -300,16 +313,13 @@ def offline_ratios(summaries, reference: str = "offline", level: float = RATIO_L
     """An :class:`OfflineRatio` per object and planner (``reference`` itself included, ratio 1), episodes paired
     by seed. summaries : rows with object_name, object_class, planner, seed and ``distance_to[level]``
     (:class:`FlightSummary` or :class:`~prednbv.analysis.tables.EpisodeSummary`)."""
-    runs = defaultdict(lambda: defaultdict(dict))
-    for s in summaries:
-        runs[s.object_name][s.planner][s.seed] = s
     rows = []
-    for by_planner in runs.values():
+    for by_planner in _by_object_planner_seed(summaries).values():
         ref = by_planner.get(reference, {})
         for planner, by_seed in by_planner.items():
-            seeds = sorted(set(by_seed) & set(ref))
-            if seeds:
-                rows.append(_ratio_row(planner, [by_seed[s] for s in seeds], [ref[s] for s in seeds], level))
+            own, refs = _paired_by_seed(by_seed, ref)
+            if own:
+                rows.append(_ratio_row(planner, own, refs, level))
     return rows
 
 
