@@ -416,10 +416,9 @@ EXTRA_COLORS = {"basic_nbv": "#8c564b", "offline": "#000000", "prednbv-paper": "
 def plot_suite_curves(path, records, title: str = "", budgets=BUDGETS) -> Path:
     """A PNG (matplotlib, Agg) of every planner's mean coverage vs distance in object sizes with its interquartile
     band, the budgets as dotted lines."""
-    import matplotlib
+    from prednbv.analysis.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     from prednbv.analysis.reports import PLANNER_COLORS
 
@@ -435,10 +434,7 @@ def plot_suite_curves(path, records, title: str = "", budgets=BUDGETS) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)
 
 
 # ---------------------------------------------------------------------------------------------------- Markdown

@@ -130,7 +130,7 @@ def calibration_markdown(pooled) -> str:
 
 def plot_calibration(path, pooled) -> Path:
     """A PNG scatter of realised against promised gain per flown view, one colour per planner, and y = x."""
-    plt = _pyplot()
+    plt = viz.pyplot()
     fig, ax = plt.subplots(figsize=(5, 4), dpi=110)
     top = 0.0
     for name, (promised, realised) in pooled.items():
@@ -142,15 +142,12 @@ def plot_calibration(path, pooled) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return Path(path)
+    return viz.save_figure(fig, path)
 
 
 def plot_predicted_vs_realised(path, record) -> Path:
     """A PNG of the predicted and the realised gain of each view, with the planner's trust when it has one."""
-    plt = _pyplot()
+    plt = viz.pyplot()
     views, promised, realised = predicted_vs_realised(record)
     fig, ax = plt.subplots(figsize=(5, 3.5), dpi=110)
     ax.plot(views, promised, marker="o", markersize=3, label="promised (share of the prediction)")
@@ -162,31 +159,18 @@ def plot_predicted_vs_realised(path, record) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return Path(path)
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return viz.save_figure(fig, path)
 
 
 def _line_png(path: Path, x, y, xlabel: str, ylabel: str, label: str, step: bool = False) -> Path:
-    plt = _pyplot()
+    plt = viz.pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.5), dpi=110)
     _draw(ax, x, y, label, PLANNER_COLORS.get(label, "#333333"), step)
     ax.set(xlabel=xlabel, ylabel=ylabel)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return viz.save_figure(fig, path)
 
 
 def _draw(ax, x, y, label, color, step):
@@ -198,7 +182,7 @@ def _draw(ax, x, y, label, color, step):
 
 def plot_comparison(path, records, x: str = "distance", y: str = "coverage", title: str = "") -> Path:
     """One PNG with the ``y`` vs ``x`` curve of each record (fields of :class:`~prednbv.benchmarking.Curves`)."""
-    plt = _pyplot()
+    plt = viz.pyplot()
     fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
     for rec in records:
         c = episode_curves(rec)._asdict()
@@ -208,10 +192,7 @@ def plot_comparison(path, records, x: str = "distance", y: str = "coverage", tit
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return Path(path)
+    return viz.save_figure(fig, path)
 
 
 _AXIS = {"views": "views", "distance": "distance flown [m]", "coverage": "coverage",

@@ -163,13 +163,28 @@ def _vertices(layer):
     return np.asarray(layer.data.vertices) if layer.kind == "mesh" else layer.data
 
 
-def _snapshot_matplotlib(path, layers, width, height, eye):
+def pyplot():
+    """``matplotlib.pyplot`` on the Agg backend (files only, no display), imported when a figure is first drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(width / 100, height / 100), dpi=100)
+    return plt
+
+
+def save_figure(fig, path, **savefig) -> Path:
+    """Write a matplotlib figure to ``path`` (its folder made first) and close it. savefig : keyword arguments of
+    ``Figure.savefig`` (``dpi=...``). Returns ``Path(path)``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, **savefig)
+    pyplot().close(fig)
+    return path
+
+
+def _snapshot_matplotlib(path, layers, width, height, eye):
+    fig = pyplot().figure(figsize=(width / 100, height / 100), dpi=100)
     ax = fig.add_subplot(projection="3d")
     for layer in layers:
         pts = _vertices(layer)
@@ -186,8 +201,7 @@ def _snapshot_matplotlib(path, layers, width, height, eye):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    fig.savefig(path)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def _rgb(color: str) -> np.ndarray:

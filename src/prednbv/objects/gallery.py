@@ -56,10 +56,9 @@ def entries(classes: Sequence[str] | None = None) -> list[tuple[str, str | None]
 
 def gallery(path, rows: Sequence[tuple[str, str | None]], seeds: int = 4, tile: int = 160) -> None:
     """Write a PNG of ``rows`` x ``seeds`` rendered objects to ``path``."""
-    import matplotlib
+    from prednbv.analysis.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     from prednbv import objects
 
@@ -75,8 +74,7 @@ def gallery(path, rows: Sequence[tuple[str, str | None]], seeds: int = 4, tile: 
             if seed == 0:
                 ax.set_ylabel(name, fontsize=7)
     fig.tight_layout(pad=0.3)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -467,10 +467,9 @@ def load(name: str, cache=None, progress: bool = True, meshes=REAL_DEV) -> trime
 # ----------------------------------------------------------------------------------------------------------- gallery
 def gallery_png(path, names=None, cache=None, cols: int = 5, dpi: int = 70, meshes=REAL_DEV) -> Path:
     """Render every mesh of the suite (upright, world frame, shaded) into one PNG, titled with names and sizes."""
-    import matplotlib
+    from prednbv.analysis.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     names = list(names) if names is not None else [mesh.name for mesh in meshes]
     rows = -(-len(names) // cols)
@@ -478,9 +477,7 @@ def gallery_png(path, names=None, cache=None, cols: int = 5, dpi: int = 70, mesh
     for k, name in enumerate(names):
         _panel(fig.add_subplot(rows, cols, k + 1, projection="3d"), name, load(name, cache, meshes=meshes))
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.97, wspace=0, hspace=0.08)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, dpi=dpi)
 
 
 def _panel(ax, name: str, mesh: trimesh.Trimesh, max_faces: int = 40_000) -> None:

@@ -283,10 +283,9 @@ def _per_class_table(summary: dict, names: dict, labels: Sequence[str], sensor: 
 
 def figure(path: Path, examples: dict, labels: Sequence[str], max_rows: int = 6) -> Path:
     """PNG grid: one row per example (perturbed camera and LiDAR cases first), columns input, models, ground truth."""
-    import matplotlib
+    from prednbv.analysis.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     keys = sorted(examples, key=lambda k: (not k[1], k[0] != "lidar", k[2]))
     keys = _interleave(keys, max_rows)
@@ -309,9 +308,7 @@ def figure(path: Path, examples: dict, labels: Sequence[str], max_rows: int = 6)
                 title = f"{ex['class']} ({key[0]}, {'perturbed' if key[1] else 'canonical'})\n" + title
             ax.set_title(title, fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 def _interleave(keys: list, max_rows: int) -> list:

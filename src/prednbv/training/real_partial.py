@@ -588,10 +588,9 @@ def figure(views: Sequence[View], path, meshes: Sequence[str] | None = None, thr
     the partial cloud has a point within t, green where only the prediction has one and light grey where neither
     has. Default meshes: :func:`pick_meshes` on the camera views.
     """
-    import matplotlib
+    from prednbv.analysis.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     meshes = list(meshes) if meshes is not None else pick_meshes([v.row for v in views])
     chosen = [v for name in meshes for v in views if v.row.mesh == name]
@@ -609,9 +608,7 @@ def figure(views: Sequence[View], path, meshes: Sequence[str] | None = None, thr
     fig.suptitle("blue: partial cloud; predicted points green within t of the true surface, red farther; ground "
                  "truth: blue seen, green recovered by the prediction only, grey missed", fontsize=9)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=1 - 0.25 / len(chosen), wspace=0, hspace=0.1)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, dpi=dpi)
 
 
 GREY, GREEN, RED, BLUE = ([0.82, 0.82, 0.82], [0.1, 0.65, 0.2], [0.85, 0.15, 0.1], [0.15, 0.35, 0.85])
