@@ -56,3 +56,14 @@ class PlanningError(PredNBVError):
 class RecordError(PredNBVError):
     """An episode record (``result.json``, a benchmark episode file) that is truncated, of another schema or
     otherwise not what prednbv writes."""
+
+
+def check_choice(name: str, value, allowed, error: type[PredNBVError] = ConfigError):
+    """``value`` if it is one of ``allowed``; else raise ``error`` saying so.
+
+    The message reads ``f"{name} must be one of {', '.join(map(str, allowed))}, got {value!r}"``: what was wrong
+    and what would be right, as every error of prednbv does. ``allowed``: any container (a tuple, a registry dict).
+    """
+    if value in allowed:
+        return value
+    raise error(f"{name} must be one of {', '.join(map(str, allowed))}, got {value!r}")

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import NamedTuple
 
-from prednbv.errors import ConfigError, PredNBVError, RecordError
+from prednbv.errors import ConfigError, PredNBVError, RecordError, check_choice
 from prednbv.experiments.config import Experiment, json_equal
 from prednbv.planning.episode import EpisodeRecord
 
@@ -95,8 +95,7 @@ def run_benchmark(experiments: list[Experiment], out, executor: str = "processes
     """
     from tqdm import tqdm
 
-    if executor not in EXECUTORS:
-        raise ConfigError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+    check_choice("executor", executor, EXECUTORS)
     check_jobs(jobs)
     out = Path(out)
     todo = [e for e in experiments if not is_done(out, e, warn)]

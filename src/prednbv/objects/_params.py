@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from prednbv.errors import InvalidSceneConfig
+from prednbv.errors import InvalidSceneConfig, check_choice
 
 
 def param(default: Any, lo: float | None = None, hi: float | None = None, choices: tuple | None = None):
@@ -28,10 +28,9 @@ class Params:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if "choices" in f.metadata and value not in f.metadata["choices"]:
-                raise InvalidSceneConfig(
-                    f"{type(self).__module__}.{type(self).__name__}.{f.name} must be one of "
-                    f"{sorted(set(f.metadata['choices']))}, got {value!r}")
+            where = f"{type(self).__module__}.{type(self).__name__}.{f.name}"
+            if "choices" in f.metadata:
+                check_choice(where, value, f.metadata["choices"], InvalidSceneConfig)
             if "range" in f.metadata:
                 lo, hi = f.metadata["range"]
                 if not (isinstance(value, (int, float)) and np.isfinite(value) and lo <= value <= hi):

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from prednbv.errors import InputFileError, InvalidMesh, InvalidSceneConfig
+from prednbv.errors import InputFileError, InvalidMesh, InvalidSceneConfig, check_choice
 from prednbv.io import display
 
 MESH_FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
@@ -53,8 +53,7 @@ def _read(path: Path):
 def normalize_mesh(mesh: trimesh.Trimesh, size: float | None = None, up: str = "z", name: str = "mesh"):
     """Validate ``mesh``, rotate ``up`` onto +Z, rescale to ``size`` and place it on the ground at the origin."""
     validate_mesh(mesh, name)
-    if up not in UP_AXES:
-        raise InvalidSceneConfig(f"up axis must be one of x, y, z, got {up!r}")
+    check_choice("up axis", up, UP_AXES, InvalidSceneConfig)
     if size is not None and not (np.isfinite(size) and size > 0):
         raise InvalidSceneConfig(f"--size must be a positive number of metres, got {size}")
     mesh = mesh.copy()

@@ -32,7 +32,7 @@ import numpy as np
 import trimesh
 import yaml
 
-from prednbv.errors import ConfigError, InputFileError, PredNBVError
+from prednbv.errors import ConfigError, InputFileError, PredNBVError, check_choice
 from prednbv.scene.loading import UP_AXES, load_mesh
 
 MANIFEST = Path(__file__).with_name("real_dev.yaml")
@@ -142,8 +142,7 @@ def _validate_entry(mesh: RealDevMesh, origin: str) -> None:
     lo, hi = SIZE_RANGE
     if not lo <= mesh.size <= hi:
         raise InvalidManifest(f"{where}: size must be {lo:g} to {hi:g} m (an inspection size), got {mesh.size:g}")
-    if mesh.up not in UP_AXES:
-        raise InvalidManifest(f"{where}: up must be one of {', '.join(UP_AXES)}, got {mesh.up!r}")
+    check_choice(f"{where}: up", mesh.up, UP_AXES, InvalidManifest)
     if not mesh.licence.strip():
         raise InvalidManifest(f"{where}: the licence is empty; give the source wheel's licence (e.g. MIT)")
     if mesh.source.count("==") != 1 or not all(mesh.source.split("==")):

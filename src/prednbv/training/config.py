@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 from prednbv.training.curriculum import FRAMES, PAPER_STAGES
 
 
@@ -116,11 +116,10 @@ class TrainConfig:
     """Show a tqdm bar."""
 
     def __post_init__(self):
+        check_choice("training config: dataset", self.dataset, ("pcn", "shapenet55"))
+        check_choice("training config: input_frame", self.input_frame, FRAMES)
+        check_choice("training config: sampling", self.sampling, ("zero_pad", "upsample"))
         checks = [
-            (self.dataset in ("pcn", "shapenet55"), f"dataset must be 'pcn' or 'shapenet55', got {self.dataset!r}"),
-            (self.input_frame in FRAMES, f"input_frame must be one of {FRAMES}, got {self.input_frame!r}"),
-            (self.sampling in ("zero_pad", "upsample"), "sampling must be zero_pad or upsample, "
-                                                        f"got {self.sampling!r}"),
             (self.steps >= 1 and self.batch_size >= 1, f"need steps >= 1 and batch_size >= 1, got {self.steps}, "
                                                        f"{self.batch_size}"),
             (self.lr > 0 and self.weight_decay >= 0, f"need lr > 0 and weight_decay >= 0, got {self.lr}, "

@@ -33,7 +33,7 @@ from typing import NamedTuple
 
 import torch
 
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 
 #: The paper's stages: (max rotation in degrees, max translation in normalised units).
 PAPER_STAGES: tuple[tuple[float, float], ...] = (
@@ -195,8 +195,7 @@ def perturb(partial: torch.Tensor, gt: torch.Tensor, max_rotation_deg: float, ma
     -------
     Perturbed
     """
-    if frame not in FRAMES:
-        raise ConfigError(f"input frame must be one of {FRAMES}, got {frame!r}")
+    check_choice("input frame", frame, FRAMES)
     bsz = partial.shape[0]
     mask = valid_rows(partial).unsqueeze(-1)
     rot = random_rotations(bsz, max_rotation_deg, generator).to(partial.device, partial.dtype)
@@ -215,8 +214,7 @@ def perturb(partial: torch.Tensor, gt: torch.Tensor, max_rotation_deg: float, ma
 
 def to_input_frame(partial: torch.Tensor, gt: torch.Tensor, frame: str) -> Perturbed:
     """No perturbation, only the frame change (:func:`perturb` with zero bounds; draws nothing)."""
-    if frame not in FRAMES:
-        raise ConfigError(f"input frame must be one of {FRAMES}, got {frame!r}")
+    check_choice("input frame", frame, FRAMES)
     if frame == "canonical":
         one = torch.ones(partial.shape[0], dtype=partial.dtype, device=partial.device)
         return Perturbed(partial, gt, Normalisation(torch.zeros_like(partial[:, 0]), one))

@@ -41,7 +41,7 @@ from typing import NamedTuple
 import numpy as np
 import trimesh
 
-from prednbv.errors import ConfigError, DatasetError
+from prednbv.errors import ConfigError, DatasetError, check_choice
 from prednbv.geometry import look_at_many
 from prednbv.io import write_points
 
@@ -125,8 +125,7 @@ class DataSpec:
             lo, hi = getattr(self, name)
             if not 1.0 < lo <= hi:
                 raise ConfigError(f"{name} must satisfy 1 < low <= high (bounding radii), got {(lo, hi)}")
-        if self.families not in ("all", "classic"):
-            raise ConfigError(f"families must be 'all' or 'classic', got {self.families!r}")
+        check_choice("families", self.families, ("all", "classic"))
         for name in ("camera_noise", "lidar_noise"):
             noise = getattr(self, name)
             if len(noise) != 2 or not (np.isfinite(noise[0]) and noise[0] >= 0 and 0 <= noise[1] < 1):

@@ -28,7 +28,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from prednbv.errors import DatasetError, InputFileError, InvalidPointCloud
+from prednbv.errors import DatasetError, InputFileError, InvalidPointCloud, check_choice
 from prednbv.training.data import CAMERA_DIR, LIDAR_DIR, SPLITS, complete_path, partial_path, pc_norm
 
 __all__ = ["PCNDataset", "ShapeNet55Dataset", "RandomSamplePoints", "UpSamplePoints", "RandomMirrorPoints",
@@ -207,8 +207,7 @@ class PCNDataset(_EpochSeeded):
                  classes: Sequence[str] | None = None, seed: int = 0):
         if split not in SPLITS:
             raise DatasetError(f"unknown split {split!r}; PCN has {', '.join(SPLITS)}")
-        if sampling not in ("zero_pad", "upsample"):
-            raise DatasetError(f"sampling must be 'zero_pad' or 'upsample', got {sampling!r}")
+        check_choice("sampling", sampling, ("zero_pad", "upsample"), DatasetError)
         self.root, self.split, self.seed = Path(root), split, seed
         self.complete_points = complete_points
         self.partial_dirs = tuple(partial_dirs)
@@ -379,8 +378,7 @@ class ShapeNet55Dataset(_EpochSeeded):
 
     def __init__(self, data_path, pc_path, split: str = "train", n_points: int = 8192,
                  partial: str | None = None, seed: int = 0):
-        if partial not in (None, "random", *DIFFICULTY):
-            raise DatasetError(f"partial must be None, 'random' or one of {list(DIFFICULTY)}, got {partial!r}")
+        check_choice("partial", partial, (None, "random", *DIFFICULTY), DatasetError)
         self.pc_path, self.split, self.n_points, self.partial, self.seed = Path(pc_path), split, n_points, partial, seed
         list_file = Path(data_path) / f"{split}.txt"
         if not list_file.is_file():
