@@ -86,6 +86,30 @@ def test_official_checkpoint_without_config_needs_one(tmp_path, trained):
         load_pointr(tmp_path / "c.pth")
 
 
+def test_official_checkpoint_takes_the_yaml_of_its_stem(tmp_path, trained):
+    torch.save({"base_model": trained[0].state_dict()}, tmp_path / "c.pth")
+    (tmp_path / "c.yaml").write_text("model:\n" + "".join(f"  {k}: {v}\n" for k, v in TINY.items()))
+    torch.testing.assert_close(outputs(load_pointr(tmp_path / "c.pth"), trained[2])[1],
+                               outputs(trained[0], trained[2])[1], rtol=0, atol=1e-5)
+
+
+def test_no_arguments_load_the_shipped_pointr_c():
+    from prednbv.completion import DEFAULT_CHECKPOINT, default_completer
+    from prednbv.completion.pointr import model_config
+
+    model = load_pointr()
+    assert DEFAULT_CHECKPOINT.name == "pointr_c_small.pth" and DEFAULT_CHECKPOINT.with_suffix(".yaml").is_file()
+    assert not model.training and (model.trans_dim, model.num_query) == (96, 64)
+    expected = dict(load_pointr(DEFAULT_CHECKPOINT, str(DEFAULT_CHECKPOINT.with_suffix(".yaml"))).state_dict())
+    for name, value in model.state_dict().items():
+        torch.testing.assert_close(value, expected[name], rtol=0, atol=0)
+    with torch.no_grad():
+        _, fine = model(torch.rand(1, 2048, 3))
+    assert fine.shape == (1, 4096 + 2048, 3) and torch.isfinite(fine).all()
+    assert default_completer().description == "PoinTr-C (pointr_c_small.pth)"
+    assert model_config(DEFAULT_CHECKPOINT.with_suffix(".yaml"))["num_pred"] == 4096
+
+
 def test_mismatched_config_lists_keys_and_shapes(tmp_path, trained):
     path = save_pointr_checkpoint(tmp_path / "c.pth", trained[0])
     with pytest.raises(CheckpointError) as err:

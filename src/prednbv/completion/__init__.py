@@ -5,7 +5,9 @@ Public API
 - :func:`build_pointr` (registered variants ``pointr_pcn``, ``pointr_shapenet55``, ``pointr_small``, a mapping with
   the official YAML model keys, or an official YAML path) and :class:`PoinTr`; ``forward(xyz (B, N, 3)) ->
   (coarse (B, 2M, 3), fine (B, M·S + N, 3))``.
-- :func:`load_pointr` / :func:`save_pointr_checkpoint`: the official checkpoint format, loaded safely and strictly.
+- :func:`load_pointr` / :func:`save_pointr_checkpoint`: the official checkpoint format, loaded safely and strictly;
+  ``load_pointr()`` is the shipped PoinTr-C (:data:`DEFAULT_CHECKPOINT`), :func:`default_completer` the planner's
+  completer (the shipped PoinTr-C wrapped with its input size).
 - :func:`chamfer_l1`, :func:`chamfer_l2` (training losses), :func:`emd_approx`, :func:`emd_exact`,
   :func:`fscore`, :func:`compute_metrics`.
 - :class:`Completer` (the planner's interface, in :mod:`prednbv.completion.base`, which does not import torch) and
@@ -24,6 +26,8 @@ _LAZY = {
     "PoinTrCompleter": "completer",
     "load_pointr": "checkpoint",
     "save_pointr_checkpoint": "checkpoint",
+    "DEFAULT_CHECKPOINT": "shipped",
+    "default_completer": "shipped",
     "chamfer_l1": "losses",
     "chamfer_l2": "losses",
     "ChamferDistanceL1": "losses",

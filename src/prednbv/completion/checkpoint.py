@@ -148,18 +148,22 @@ def match_state_dict(model: nn.Module, state: Mapping[str, torch.Tensor], path: 
                           + _guess_config(state) + " Pass the config the checkpoint was trained with.")
 
 
-def load_pointr(checkpoint: str | os.PathLike, config: Any = None, map_location: Any = "cpu",
+def load_pointr(checkpoint: str | os.PathLike | None = None, config: Any = None, map_location: Any = "cpu",
                 trust_pickle: bool = False) -> PoinTr:
     """Load a PoinTr from an official (or our own) checkpoint; returns the model in eval mode.
 
+    ``load_pointr()`` is the PoinTr-C shipped with the package (``pointr_c_small.pth`` and its YAML).
+
     Parameters
     ----------
-    checkpoint : path-like
+    checkpoint : path-like, optional
         A file written by the official training code or :func:`save_pointr_checkpoint`: a dict with ``base_model`` or
         ``model`` (keys with or without a leading ``module.``), or a bare state dict. fp16 weights are cast to float32.
+        None: :data:`~prednbv.completion.shipped.DEFAULT_CHECKPOINT`, the shipped PoinTr-C.
     config : str, path or mapping, optional
         Registered variant name, official YAML path, or a mapping with the official model keys (see
-        :func:`~prednbv.completion.pointr.model_config`). Defaults to the checkpoint's own ``config`` entry.
+        :func:`~prednbv.completion.pointr.model_config`). Defaults to the checkpoint's own ``config`` entry, else
+        the YAML of the same stem beside the checkpoint (``ckpt.pth`` -> ``ckpt.yaml``).
     map_location : torch map_location
         Device the weights are loaded to (the model is moved there too).
     trust_pickle : bool
@@ -176,14 +180,12 @@ def load_pointr(checkpoint: str | os.PathLike, config: Any = None, map_location:
     ConfigError
         Invalid config, or none given and none stored in the checkpoint.
     """
+    if checkpoint is None:
+        from prednbv.completion.shipped import DEFAULT_CHECKPOINT as checkpoint
     path = str(checkpoint)
     ckpt = read_checkpoint(checkpoint, map_location=map_location, trust_pickle=trust_pickle)
     state = _state_dict_of(ckpt, path)
-    if config is None:
-        config = ckpt.get("config")
-        if config is None:
-            raise ConfigError(f"{path!r} stores no model config (an official checkpoint): pass config=, e.g. "
-                              "'pointr_pcn', 'pointr_shapenet55' or the official YAML file")
+    config = _config_of(ckpt, Path(checkpoint)) if config is None else config
     model = build_pointr(config)
     state = {k: (v.float() if torch.is_tensor(v) and v.is_floating_point() else v) for k, v in state.items()}
     match_state_dict(model, state, path)
@@ -191,6 +193,17 @@ def load_pointr(checkpoint: str | os.PathLike, config: Any = None, map_location:
     if isinstance(map_location, (str, torch.device)):
         model.to(map_location)
     return model.eval()
+
+
+def _config_of(ckpt: dict, path: Path):
+    """The model config a checkpoint stores, else the path of the YAML of the same stem beside it."""
+    if ckpt.get("config") is not None:
+        return ckpt["config"]
+    if path.with_suffix(".yaml").is_file():
+        return str(path.with_suffix(".yaml"))
+    raise ConfigError(f"{str(path)!r} stores no model config (an official checkpoint) and has no "
+                      f"{path.with_suffix('.yaml').name} beside it: pass config=, e.g. 'pointr_pcn', "
+                      "'pointr_shapenet55' or the official YAML file")
 
 
 def check_device(device: str | torch.device) -> torch.device:

@@ -50,16 +50,9 @@ def load_completer(path: Path, device: str = "cpu"):
     """A PoinTrCompleter from ``path``: its stored config, else the YAML of the same stem beside it, whose
     ``input: n_points`` (if any) sets how many points the model is fed."""
     from prednbv.completion import PoinTrCompleter, load_pointr
-    from prednbv.errors import ConfigError
 
-    yaml_path = path.with_suffix(".yaml")
-    try:
-        model = load_pointr(path, map_location=device)
-    except ConfigError:
-        if not yaml_path.is_file():
-            raise
-        model = load_pointr(path, config=str(yaml_path), map_location=device)
-    return PoinTrCompleter(model, num_input=_input_points(yaml_path), device=device)
+    model = load_pointr(path, map_location=device)
+    return PoinTrCompleter(model, num_input=_input_points(path.with_suffix(".yaml")), device=device)
 
 
 def _input_points(yaml_path: Path, default: int = 2048) -> int:
