@@ -1,7 +1,7 @@
 """Which estimate of the map's frontier gain predicts what a capture adds? Measured side by side in one process.
 
 On the first steps of default Pred-NBV episodes (shipped completer; the objects and seeds below include the
-collapses of benchmarks/RESULTS.md), each of the 36 candidates of a decision is scored three ways, the frontier
+collapses of benchmarks/HISTORY.md), each of the 36 candidates of a decision is scored three ways, the frontier
 baseline's target-weighted frontier voxels in view:
 - hidden-point removal over the observed cloud and the frontier voxels, exact (the frontier baseline's gain);
 - the same with 3000 points drawn per hull (``frontier_hpr_points=3000``);

@@ -1,7 +1,9 @@
 """Run every ``benchmarks/bench_*.py`` in turn and print their tables (``make bench``).
 
 Each benchmark is a flat script that measures ratios side by side in one process; copy the figures into
-``benchmarks/RESULTS.md`` with the machine they came from.
+``benchmarks/RESULTS.md`` with the command and the machine they came from (the tuning history is in
+``benchmarks/HISTORY.md``). The planner-quality tables come from ``prednbv benchmark`` (RESULTS.md says how), not
+from here.
 """
 
 import subprocess

@@ -5,7 +5,9 @@ report predates it or for a few planners: per planner and seed, over the objects
 points seen / frontier's, mean and worst coverage / frontier's (and which episode), the episodes under 0.97 x
 frontier's coverage, mean distance / frontier's (and the ratio of the summed distances), collisions.
 
-Run: .venv/bin/python benchmarks/suite_ratios.py runs/paper20_v7 [--planners prednbv prednbv-paper basic_nbv]
+Run (any folder ``prednbv benchmark`` wrote, e.g. a small one made from a fresh clone):
+    prednbv benchmark --suite tiny --planners prednbv frontier --out runs/tiny
+    .venv/bin/python benchmarks/suite_ratios.py runs/tiny --planners prednbv
 """
 
 import argparse

@@ -1,7 +1,7 @@
 """Where an episode ran: the CPU and the versions of the libraries its numbers depend on.
 
 An episode is deterministic on one machine, not across machines: the same seed and code can see other points where
-the CPU kernels round differently (benchmarks/RESULTS.md, "sixth sitting"). Episode records carry this so that a
+the CPU kernels round differently (benchmarks/HISTORY.md, "sixth sitting"). Episode records carry this so that a
 comparison of two runs can tell whether they ran alike.
 
 >>> describe(machine())   # e.g. 'AMD EPYC, Python 3.11.7, numpy 2.4.6, scipy 1.17.1, open3d-cpu 0.20.0, ...'
