@@ -59,7 +59,11 @@ class RecordError(PredNBVError):
 
 
 def check_choice(name: str, value, allowed, error: type[PredNBVError] = ConfigError):
-    """``value`` if it is one of ``allowed``; else raise ``error`` naming ``name``, the value and the choices."""
-    if value not in allowed:
-        raise error(f"{name} must be one of {', '.join(map(str, allowed))}, got {value!r}")
-    return value
+    """``value`` if it is one of ``allowed``; else raise ``error`` saying so.
+
+    The message reads ``f"{name} must be one of {', '.join(map(str, allowed))}, got {value!r}"``: what was wrong
+    and what would be right, as every error of prednbv does. ``allowed``: any container (a tuple, a registry dict).
+    """
+    if value in allowed:
+        return value
+    raise error(f"{name} must be one of {', '.join(map(str, allowed))}, got {value!r}")

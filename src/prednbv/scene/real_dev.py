@@ -32,7 +32,7 @@ import numpy as np
 import trimesh
 import yaml
 
-from prednbv.errors import ConfigError, InputFileError, PredNBVError
+from prednbv.errors import ConfigError, InputFileError, PredNBVError, check_choice
 from prednbv.scene.loading import UP_AXES, load_mesh
 
 MANIFEST = Path(__file__).with_name("real_dev.yaml")
@@ -142,8 +142,7 @@ def _validate_entry(mesh: RealDevMesh, origin: str) -> None:
     lo, hi = SIZE_RANGE
     if not lo <= mesh.size <= hi:
         raise InvalidManifest(f"{where}: size must be {lo:g} to {hi:g} m (an inspection size), got {mesh.size:g}")
-    if mesh.up not in UP_AXES:
-        raise InvalidManifest(f"{where}: up must be one of {', '.join(UP_AXES)}, got {mesh.up!r}")
+    check_choice(f"{where}: up", mesh.up, UP_AXES, InvalidManifest)
     if not mesh.licence.strip():
         raise InvalidManifest(f"{where}: the licence is empty; give the source wheel's licence (e.g. MIT)")
     if mesh.source.count("==") != 1 or not all(mesh.source.split("==")):
@@ -467,10 +466,9 @@ def load(name: str, cache=None, progress: bool = True, meshes=REAL_DEV) -> trime
 # ----------------------------------------------------------------------------------------------------------- gallery
 def gallery_png(path, names=None, cache=None, cols: int = 5, dpi: int = 70, meshes=REAL_DEV) -> Path:
     """Render every mesh of the suite (upright, world frame, shaded) into one PNG, titled with names and sizes."""
-    import matplotlib
+    from prednbv.analysis.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     names = list(names) if names is not None else [mesh.name for mesh in meshes]
     rows = -(-len(names) // cols)
@@ -478,9 +476,7 @@ def gallery_png(path, names=None, cache=None, cols: int = 5, dpi: int = 70, mesh
     for k, name in enumerate(names):
         _panel(fig.add_subplot(rows, cols, k + 1, projection="3d"), name, load(name, cache, meshes=meshes))
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.97, wspace=0, hspace=0.08)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, dpi=dpi)
 
 
 def _panel(ax, name: str, mesh: trimesh.Trimesh, max_faces: int = 40_000) -> None:
