@@ -9,7 +9,7 @@ with the highest gain is taken (ties: the shorter path). The episode's stop rule
 "Not hidden" is hidden-point removal over the observed cloud and the frontier voxels (the paper's operator,
 ``visibility='hpr'``), or a line of sight in the map (``visibility='rays'``: the segment from the view to the
 voxel crosses no occupied voxel), which predicts what a capture adds better and is several times faster
-(benchmarks/RESULTS.md); Pred-NBV's hybrid gain scores the map's frontiers so by default.
+(benchmarks/HISTORY.md); Pred-NBV's hybrid gain scores the map's frontiers so by default.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ predicted object occludes itself, observed parts included; the paper's sentence 
 distinct from the observed point cloud, then apply a hidden point removal operator on them") can also be read as
 HPR on the unobserved points only (``hpr_set='unobserved'``), where surfaces already seen hide nothing. On paper20
 that reading counts points behind observed surfaces, picks views that see little, and stops early: the oracle
-saw 11 % fewer points than the frontier baseline with it and 0.1 % more with the default (benchmarks/RESULTS.md).
+saw 11 % fewer points than the frontier baseline with it and 0.1 % more with the default (benchmarks/HISTORY.md).
 The authors' release counts instead the distinct pixels those points hit on a 480×480, 90° camera
 (``gain='pixels'``).
 
@@ -16,12 +16,12 @@ and keeps the points on the convex hull of the flipped cloud and the camera cent
 one step that cannot be vectorised (scipy's Qhull, about as fast as Open3D's); everything else is numpy over
 (K, N); the hulls run in threads (Qhull releases the GIL for part of its work: 1.3-1.7x on 2 cores, the same
 hulls). ``hpr_points`` draws fewer points per hull (the rest take the visibility of their nearest drawn point):
-faster, but HPR is density-sensitive and gains then come out too high (see benchmarks/RESULTS.md).
+faster, but HPR is density-sensitive and gains then come out too high (see benchmarks/HISTORY.md).
 
 ``visibility='zbuffer'`` replaces hidden-point removal by a point z-buffer for all candidates at once (not the
 paper's operator, an approximation ~10x faster): each in-image point is splatted into a cell of about
 ``zbuffer_splat`` point spacings, and is visible if its depth is within ``zbuffer_tolerance`` point spacings of
-the nearest depth in its cell. Its gains differ from HPR's (benchmarks/RESULTS.md, '## Planner speed').
+the nearest depth in its cell. Its gains differ from HPR's (benchmarks/HISTORY.md, 'Planner speed').
 """
 
 from __future__ import annotations
