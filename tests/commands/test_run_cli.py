@@ -68,7 +68,7 @@ def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
     (["--object", "rocket", "--max-steps", "-1"], "--max-steps must be >= 0"),
     (["--object", "rocket", "--obstacles", "many"], "--obstacles must be a number"),
     (["--object", "rocket", "--size", "-3"], "size must be a positive"),
-    (["--object", "rocket", "--option", "speed=3"], "unknown planner option(s) speed"),
+    (["--object", "rocket", "--option", "speed=3"], "unknown planner option 'speed'"),
     (["--object", "rocket", "--option", "tau"], "--option must be KEY=VALUE"),
     (["--object", "rocket", "--option", "tau=2"], "tau must be in (0, 1]"),
     (["--object", "rocket", "--option", "tau=abc"], "PredNBVOptions.tau must be float or none, got 'abc'"),
