@@ -80,6 +80,10 @@ def scan(scene: Scene, sensor: Sensor, poses: np.ndarray, voxel_size: float,
     """
     from tqdm import tqdm
 
+    from prednbv.limits import check_type
+
+    check_type("scene", scene, Scene, "build one with prednbv.scene.build.make_scene")
+    check_type("sensor", sensor, Sensor, "e.g. prednbv.sensors.DepthCamera(320, 240)")
     voxel_size = check_voxel_size(voxel_size)
     points, labels = np.zeros((0, 3)), np.zeros(0, dtype=np.int32)
     batch = []

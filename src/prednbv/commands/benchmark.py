@@ -40,9 +40,9 @@ def run(args) -> int:
     from prednbv.experiments.benchmark import check_jobs
     from prednbv.experiments.runner import PREDICTING
     from prednbv.io import check_output_dir
+    from prednbv.limits import MAX_SEEDS, check_count
 
-    if args.seeds < 1:
-        raise ConfigError(f"--seeds must be >= 1, got {args.seeds}")
+    check_count("--seeds", args.seeds, MAX_SEEDS, why="episodes per planner and object")
     if args.address and args.executor != "ray":
         raise ConfigError("--address needs --executor ray")
     check_output_dir(args.out)
@@ -56,7 +56,7 @@ def run(args) -> int:
                                      checkpoint=None if args.checkpoint is None else str(args.checkpoint),
                                      camera=None if args.camera is None else arguments.parse_camera(args.camera),
                                      max_steps=args.max_steps, scene_changes=scene_changes)
-    check_jobs(args.jobs)
+    args.jobs = check_jobs(args.jobs)
     if any(e.planner.name in PREDICTING for e in experiments):
         from prednbv.completion.shipped import default_completer
 

@@ -29,11 +29,13 @@ def run(args) -> int:
     from prednbv.completion.shipped import DEFAULT_CHECKPOINT
     from prednbv.errors import InputFileError
     from prednbv.io import check_output_file, display, read_points, write_points
+    from prednbv.limits import MAX_NUM_INPUT, check_count
 
     check_output_file(args.output, OUTPUT_SUFFIXES, what="-o")
     if args.html:
         check_output_file(args.html, (".html",), what="--html")
     check_device(args.device)
+    check_count("--num-input", args.num_input, MAX_NUM_INPUT, low=512, why="PoinTr's first FPS stage takes 512")
     checkpoint = args.checkpoint or DEFAULT_CHECKPOINT
     if not checkpoint.is_file():
         raise InputFileError(f"{checkpoint}: no such checkpoint file; pass a PoinTr .pth file with --checkpoint"

@@ -26,7 +26,7 @@ def experiments(args) -> list:
     """The demo suite's experiments with this command's overrides."""
     from prednbv.experiments import suite
 
-    arguments.check_whole("--seed", args.seed)
+    arguments.check_seed("--seed", args.seed)
     arguments.check_whole("--max-steps", args.max_steps)
     return suite("demo").experiments(seeds=[args.seed], checkpoint=None if args.checkpoint is None
                                      else str(args.checkpoint), camera=arguments.parse_camera(args.camera),

@@ -29,11 +29,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from prednbv.errors import ConfigError
     from prednbv.io import check_output_dir
+    from prednbv.limits import check_seed
     from prednbv.training.evaluate import check_counts, evaluate_checkpoints, load_model, write_report
 
     check_counts(**{"--max-per-class": args.max_per_class, "--examples": args.examples, "--threads": args.threads})
     if args.processes < 1:
         raise ConfigError(f"--processes must be at least 1, got {args.processes}")
+    check_seed("--seed", args.seed)
     check_output_dir(args.out, what="-o")
     labels = args.label or [None] * len(args.checkpoint)
     if len(labels) != len(args.checkpoint):

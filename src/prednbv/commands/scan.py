@@ -32,6 +32,7 @@ def run(args) -> int:
     from prednbv.analysis import viz
     from prednbv.errors import InvalidSceneConfig
     from prednbv.io import check_output_dir, display, native_output_silenced, write_points
+    from prednbv.limits import MAX_OBSTACLES, check_count, check_seed, check_size
     from prednbv.scan import check_views, check_voxel_size, orbit_poses, scan
     from prednbv.scene.build import make_scene
     from prednbv.sensors import make_sensor
@@ -39,8 +40,9 @@ def run(args) -> int:
     check_views(args.views, what="--views")
     if args.voxel is not None:
         check_voxel_size(args.voxel, what="--voxel")
-    if args.seed < 0:
-        raise InvalidSceneConfig(f"--seed must be a non-negative integer, got {args.seed}")
+    check_seed("--seed", args.seed, error=InvalidSceneConfig)
+    check_size("--size", args.size, error=InvalidSceneConfig)
+    check_count("--obstacles", args.obstacles, MAX_OBSTACLES, low=0, error=InvalidSceneConfig)
     out = check_output_dir(args.out)
     # make_scene draws from children 0 and 1 of SeedSequence(seed); the views and the noise use children 2 and 3
     scan_rng, noise_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(args.seed).spawn(4)[2:])

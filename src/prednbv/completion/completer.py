@@ -118,8 +118,10 @@ class PoinTrCompleter(Completer):
         if not isinstance(model, nn.Module):
             raise ConfigError(f"PoinTrCompleter needs a torch.nn.Module mapping (B, N, 3) to (coarse, fine), such as "
                               f"build_pointr(...) or load_pointr(checkpoint); got {type(model).__name__}")
-        if num_input < 512:
-            raise ConfigError(f"num_input must be at least 512 (PoinTr's first FPS stage), got {num_input}")
+        from prednbv.limits import MAX_NUM_INPUT, check_count
+
+        num_input = check_count("num_input", num_input, MAX_NUM_INPUT, low=512, why="PoinTr's first FPS stage "
+                                "takes 512")
         if batch_size < 1:
             raise ConfigError(f"batch_size must be >= 1, got {batch_size}")
         check_ensemble(rotations, agreement_radius)

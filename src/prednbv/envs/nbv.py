@@ -64,11 +64,15 @@ class NBVEnv(gymnasium.Env):
     def __init__(self, object_class: str | None = None, mesh=None, size: float | None = None, up: str = "z",
                  obstacles: int | str = 0, scene_seed: int | None = None, planner="random", completer=None,
                  camera: tuple[int, int] = (160, 120), fov: float = 90.0, max_points: int = 8192, config=None):
+        from prednbv.limits import MAX_POINTS, check_count
         from prednbv.planning.episode import EpisodeConfig
         from prednbv.sensors import DepthCamera
 
-        if int(max_points) != max_points or max_points < 1:
-            raise ConfigError(f"max_points must be a whole number >= 1, got {max_points}")
+        max_points = check_count("max_points", max_points, MAX_POINTS)
+        if config is not None and not isinstance(config, EpisodeConfig):
+            raise ConfigError(f"config must be an EpisodeConfig, got {type(config).__name__}")
+        if config is not None:
+            check_count("surface_samples", config.surface_samples, MAX_POINTS)
         self.scene_args = dict(object_class=object_class if object_class or mesh else "airplane", mesh=mesh,
                                size=size, up=up, obstacles=obstacles)
         self.scene_seed, self.max_points = scene_seed, int(max_points)

@@ -36,8 +36,11 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
 
 def experiment_from_args(args) -> Experiment:
     """The :class:`Experiment` of ``prednbv run``'s arguments."""
-    check_whole("--seed", args.seed)
+    check_seed("--seed", args.seed)
     check_whole("--max-steps", args.max_steps)
+    if args.mesh is not None and args.family is not None:
+        raise ConfigError(f"--family {args.family} is for a procedural --object class, not a --mesh file; "
+                          "drop --family")
     scene = SceneConfig(object_class=args.object, mesh=None if args.mesh is None else str(args.mesh),
                         size=check_size(args.size), up=args.up, obstacles=parse_obstacles(args.obstacles),
                         seed=args.seed, family=args.family)
@@ -53,15 +56,19 @@ def check_whole(flag: str, value, low: int = 0) -> int:
     return value
 
 
+def check_seed(flag: str, value) -> int:
+    """A seed flag: a whole number from 0 (:func:`prednbv.limits.check_seed`)."""
+    from prednbv.limits import check_seed as check
+
+    return check(flag, value)
+
+
 def check_size(size):
-    """None, or a positive finite number of metres."""
-    import math
+    """None, or a positive finite number of metres (at most :data:`prednbv.limits.MAX_SIZE`)."""
+    from prednbv.errors import InvalidSceneConfig
+    from prednbv.limits import check_size as check
 
-    if size is not None and not (math.isfinite(size) and size > 0):
-        from prednbv.errors import InvalidSceneConfig
-
-        raise InvalidSceneConfig(f"--size must be a positive, finite number of metres, got {size}")
-    return size
+    return check("--size", size, error=InvalidSceneConfig)
 
 
 def parse_camera(text: str) -> tuple[int, int]:
@@ -69,7 +76,9 @@ def parse_camera(text: str) -> tuple[int, int]:
     match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", str(text))
     if not match or min(int(match[1]), int(match[2])) < 1:
         raise ConfigError(f"--camera must be WIDTHxHEIGHT in pixels, e.g. 160x120, got {text!r}")
-    return int(match[1]), int(match[2])
+    from prednbv.limits import check_rays
+
+    return check_rays("--camera", int(match[1]), int(match[2]))
 
 
 def parse_obstacles(text) -> int | str:
@@ -79,9 +88,11 @@ def parse_obstacles(text) -> int | str:
 
     if str(text) in OBSTACLE_PRESETS:
         return str(text)
-    if not str(text).isdigit():
-        raise InvalidSceneConfig(f"--obstacles must be a number >= 0 or one of {', '.join(OBSTACLE_PRESETS)}, "
-                                 f"got {text!r}")
+    from prednbv.limits import MAX_OBSTACLES
+
+    if not str(text).isdigit() or int(text) > MAX_OBSTACLES:
+        raise InvalidSceneConfig(f"--obstacles must be a number from 0 to {MAX_OBSTACLES} or one of "
+                                 f"{', '.join(OBSTACLE_PRESETS)}, got {text!r}")
     return int(text)
 
 

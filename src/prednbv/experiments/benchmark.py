@@ -97,7 +97,7 @@ def run_benchmark(experiments: list[Experiment], out, executor: str = "processes
 
     if executor not in EXECUTORS:
         raise ConfigError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
-    check_jobs(jobs)
+    jobs = check_jobs(jobs, warn)
     out = Path(out)
     todo = [e for e in experiments if not is_done(out, e, warn)]
     bar = tqdm(total=len(experiments), initial=len(experiments) - len(todo), desc="episodes", unit="ep",
@@ -111,10 +111,11 @@ def run_benchmark(experiments: list[Experiment], out, executor: str = "processes
     return Outcome([EpisodeRecord.load(p) for p in paths if p.is_file()], [e for e in errors if e], len(experiments))
 
 
-def check_jobs(jobs) -> int:
-    if isinstance(jobs, bool) or int(jobs) != jobs or jobs < 1:
-        raise ConfigError(f"--jobs must be a whole number >= 1, got {jobs!r}")
-    return int(jobs)
+def check_jobs(jobs, warn=None) -> int:
+    """``jobs`` clamped to the cores (:func:`prednbv.limits.clamp_jobs`)."""
+    from prednbv.limits import clamp_jobs
+
+    return clamp_jobs(jobs, warn)
 
 
 def _init_worker() -> None:

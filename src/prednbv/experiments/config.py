@@ -18,17 +18,12 @@ from pathlib import Path
 import numpy as np
 
 from prednbv.errors import ConfigError, InvalidSceneConfig
+from prednbv.limits import MAX_OBSTACLES, check_count, check_rays, check_seed, check_size, check_type
 from prednbv.planning.episode import EpisodeConfig
 
 DEFAULT_CAMERA = (320, 240)
 """Depth-camera resolution of run, benchmark and demo (90° FOV): fine enough that one view samples every voxel it
 sees, and an episode takes seconds on 2 cores."""
-
-
-def _whole(name: str, value, low: int = 0) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ConfigError(f"{name} must be a whole number >= {low}, got {value!r}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -66,8 +61,12 @@ class SceneConfig:
             raise InvalidSceneConfig(f"obstacles must be a number >= 0 or one of {', '.join(OBSTACLE_PRESETS)}, "
                                      f"got {self.obstacles!r}")
         if not isinstance(self.obstacles, str):
-            _whole("obstacles", self.obstacles)
-        _whole("scene seed", self.seed)
+            check_count("obstacles", self.obstacles, MAX_OBSTACLES, low=0)
+        check_seed("scene seed", self.seed)
+        check_size("size", self.size)
+        if self.mesh is not None and self.family is not None:
+            raise InvalidSceneConfig(f"a family ({self.family!r}) is for a procedural object class, not a mesh "
+                                     "file; drop --family")
 
     @property
     def label(self) -> str:
@@ -103,7 +102,7 @@ class SensorConfig:
     def __post_init__(self):
         if len(self.camera) != 2:
             raise ConfigError(f"camera must be (width, height) in pixels, got {self.camera!r}")
-        object.__setattr__(self, "camera", tuple(_whole("camera width and height", v, 1) for v in self.camera))
+        object.__setattr__(self, "camera", check_rays("camera", *self.camera))
         if not (np.isfinite(self.fov) and 0 < self.fov < 180):
             raise ConfigError(f"fov must be in (0, 180) degrees, got {self.fov!r}")
 
@@ -195,6 +194,11 @@ class Experiment:
     """What captures them."""
     episode: EpisodeConfig = field(default_factory=EpisodeConfig)
     """How the episode runs (view budget, stop rule, map resolution, seed, ...)."""
+
+    def __post_init__(self):
+        for name, kind in (("scene", SceneConfig), ("planner", PlannerConfig), ("sensor", SensorConfig),
+                           ("episode", EpisodeConfig)):
+            check_type(f"Experiment.{name}", getattr(self, name), kind, f"pass a {kind.__name__}(...)")
 
     @property
     def seed(self) -> int:

@@ -8,12 +8,14 @@ One registry, :data:`SUITES`: ``demo`` (the airplane at the airport: Pred-NBV, f
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable
 
 from prednbv.errors import ConfigError, InputFileError
 from prednbv.experiments.config import Experiment, PlannerConfig, SceneConfig, SensorConfig
+from prednbv.limits import MAX_SEEDS, check_count, check_seed
 from prednbv.planning import PLANNERS
 from prednbv.planning.episode import EpisodeConfig
 
@@ -47,7 +49,8 @@ class Suite:
         configs = {p: PlannerConfig(p, tuple(options) if p in PREDNBV_FAMILY else (),
                                     checkpoint if p in PREDICTING else None) for p in planners}
         scenes = [replace(scene, **(scene_changes or {})) for scene in self.scenes()]
-        seeds = range(seeds) if isinstance(seeds, int) else seeds
+        seeds = range(check_count("seeds", seeds, MAX_SEEDS)) if isinstance(seeds, numbers.Integral) else \
+            [check_seed("seed", s) for s in seeds]
         return [Experiment(scene, configs[p], sensor, replace(episode, seed=seed))
                 for scene in scenes for seed in seeds for p in planners]
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from prednbv.errors import ConfigError
 from prednbv.experiments.config import Experiment
 from prednbv.planning.episode import EpisodeRecord, run_episode
 
@@ -27,8 +28,13 @@ class EpisodeSetup(NamedTuple):
 
 def build(experiment: Experiment, warn=None) -> EpisodeSetup:
     """The scene, planner, sensor and episode config of ``experiment``; ``warn`` gets one-line warnings."""
+    from prednbv.limits import MAX_POINTS, check_count
     from prednbv.planning import make_planner
 
+    if not isinstance(experiment, Experiment):
+        raise ConfigError(f"need an Experiment, got {type(experiment).__name__}; build one with "
+                          "Experiment(SceneConfig(...), PlannerConfig(...))")
+    check_count("surface_samples", experiment.episode.surface_samples, MAX_POINTS)
     scene = experiment.scene.build()
     completer, description = None, COMPLETERS.get(experiment.planner.name, "none")
     if experiment.planner.name in PREDICTING:

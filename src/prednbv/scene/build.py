@@ -49,6 +49,12 @@ def make_scene(object_class: str | None = None, mesh=None, size: float | None = 
     InvalidSceneConfig
         Neither or both of ``object_class`` and ``mesh``, an unknown class or preset, a negative count or seed.
     """
+    from prednbv.limits import check_size
+
+    check_size("size", size, error=InvalidSceneConfig)
+    if mesh is not None and family is not None:
+        raise InvalidSceneConfig(f"a family ({family!r}) is for a procedural --object class, not a --mesh file; "
+                                 "drop --family")
     object_rng, obstacle_rng = _split(seed)
     label = "" if isinstance(seed, np.random.Generator) else f"-{seed}"
     target, default_name = _target(object_class, mesh, size, up, object_rng, label, family)
@@ -85,9 +91,11 @@ def _obstacles(target, obstacles, rng) -> list:
     if isinstance(obstacles, str) and obstacles not in OBSTACLE_PRESETS:
         raise InvalidSceneConfig(f"unknown obstacle preset {obstacles!r}; use a count or one of "
                                  f"{', '.join(OBSTACLE_PRESETS)}")
-    if not isinstance(obstacles, str) and (isinstance(obstacles, bool) or not isinstance(obstacles, numbers.Integral)
-                                           or obstacles < 0):
-        raise InvalidSceneConfig(f"--obstacles must be a non-negative number of obstacles, got {obstacles!r}")
+    if not isinstance(obstacles, str):
+        from prednbv.limits import MAX_OBSTACLES, check_count
+
+        check_count("obstacles", obstacles, MAX_OBSTACLES, low=0, error=InvalidSceneConfig,
+                    why="or a preset name: " + ", ".join(OBSTACLE_PRESETS))
     if obstacles == 0:
         return []
     from prednbv.scene import obstacles as layout

@@ -84,6 +84,9 @@ class Scene:
 
     def surface_samples(self, count: int, seed: int = 0) -> np.ndarray:
         """(count, 3) points sampled uniformly by area on the target: the ground truth for coverage."""
+        from prednbv.limits import MAX_POINTS, check_count
+
+        count = check_count("surface samples", count, MAX_POINTS)
         key = ("samples", count, seed)
         if key not in self._cache:
             points, _ = trimesh.sample.sample_surface(self.target, count, seed=seed)

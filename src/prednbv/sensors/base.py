@@ -127,6 +127,9 @@ class Sensor(ABC):
         rng : needed only when the sensor has noise; without one, noise is drawn from a fixed seed.
         Raises InvalidPose unless ``T_world_sensor`` is a finite rigid transform.
         """
+        from prednbv.limits import check_type
+
+        check_type("scene", scene, Scene, "build one with prednbv.scene.build.make_scene")
         T_world_sensor = validate_pose(T_world_sensor, "T_world_sensor")
         rays = np.matmul(self._homogeneous_directions, _ray_matrix(T_world_sensor), out=self._ray_buffer)
         t_hit, labels = scene.cast(rays)

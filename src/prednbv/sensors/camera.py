@@ -24,8 +24,9 @@ class DepthCamera(Sensor):
     def __init__(self, width: int = 640, height: int = 480, fov_deg: float = 90.0, min_range: float = 0.1,
                  max_range: float = 100.0, noise: Noise | None = None):
         super().__init__(min_range, max_range, noise)
-        if int(width) != width or int(height) != height or width < 1 or height < 1:
-            raise InvalidSensorConfig(f"need a resolution of at least 1x1 pixels, got {width}x{height}")
+        from prednbv.limits import check_rays
+
+        width, height = check_rays("camera resolution", width, height, error=InvalidSensorConfig)
         if not 0 < fov_deg < 180:
             raise InvalidSensorConfig(f"need 0 < fov_deg < 180, got {fov_deg}")
         self.width, self.height, self.fov_deg = int(width), int(height), float(fov_deg)

@@ -38,6 +38,11 @@ class Lidar(Sensor):
             raise InvalidSensorConfig(f"need 0 <= vertical_fov_deg < 180, got {vertical_fov_deg}")
         if not 0 < azimuth_step_deg <= 360:
             raise InvalidSensorConfig(f"need 0 < azimuth_step_deg <= 360, got {azimuth_step_deg}")
+        from prednbv.limits import MAX_PIXELS
+
+        if channels * 360 / azimuth_step_deg > MAX_PIXELS:
+            raise InvalidSensorConfig(f"{channels} channels x {360 / azimuth_step_deg:g} azimuth steps are more than "
+                                      f"{MAX_PIXELS:_} rays per capture; use fewer channels or a coarser step")
         self.channels, self.vertical_fov_deg = int(channels), float(vertical_fov_deg)
         self.azimuth_step_deg, self.optical_mount = float(azimuth_step_deg), optical_mount
 

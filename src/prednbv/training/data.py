@@ -114,8 +114,17 @@ class DataSpec:
     (0.03, 0.05)."""
 
     def __post_init__(self):
-        if self.objects_per_class < 3:
-            raise ConfigError(f"objects_per_class must be >= 3 (one per split), got {self.objects_per_class}")
+        from prednbv.limits import MAX_OBJECTS_PER_CLASS, MAX_POINTS, check_count, check_rays, check_seed
+
+        check_count("objects_per_class (--objects-per-class)", self.objects_per_class, MAX_OBJECTS_PER_CLASS, low=3,
+                    why="at least one per split")
+        check_seed("seed (--data-seed)", self.seed)
+        check_count("min_partial_points (--min-view-points)", self.min_partial_points, MAX_POINTS, low=0)
+        check_count("complete_points", self.complete_points, MAX_POINTS)
+        for name in ("camera_views", "lidar_views"):
+            check_count(f"{name} (--{name.replace('_', '-')})", getattr(self, name), self.max_view_tries,
+                        low=0, why=f"views are drawn from max_view_tries {self.max_view_tries}")
+        check_rays("resolution (--resolution)", self.width, self.height)
         if self.complete_points < 1 or self.camera_views < 1 or self.lidar_views < 0:
             raise ConfigError("need complete_points >= 1, camera_views >= 1 and lidar_views >= 0, got "
                               f"{self.complete_points}, {self.camera_views}, {self.lidar_views}")
