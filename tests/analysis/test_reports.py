@@ -10,6 +10,7 @@ import trimesh
 from prednbv.analysis import reports
 from prednbv.errors import OutputError
 from prednbv.geometry import look_at
+from prednbv.outputs import MARKER
 from prednbv.planning.episode import EpisodeRecord, StepRecord
 from prednbv.scene.scene import Scene
 
@@ -74,11 +75,11 @@ def test_a_run_folder_is_replaced_whole_and_foreign_folders_are_refused(tmp_path
     out = tmp_path / "out"
     reports.write_report(out, hand_record())
     reports.write_report(out, hand_record(planner="frontier"))
-    assert sorted(p.name for p in out.iterdir()) == sorted(reports.RUN_FILES)
+    assert sorted(p.name for p in out.iterdir()) == sorted((*reports.RUN_FILES, MARKER))
     assert json.loads((out / "result.json").read_text())["planner"] == "frontier"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no staging folder left
     (out / "notes.txt").write_text("mine")
-    with pytest.raises(OutputError, match="holds notes.txt, not only a previous run's files"):
+    with pytest.raises(OutputError, match="holds files prednbv run did not write \\(notes.txt\\)"):
         reports.write_report(out, hand_record())
     assert (out / "notes.txt").read_text() == "mine"
 

@@ -80,7 +80,7 @@ def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
     (["--object", "rocket", "--option", "prediction_obstacles=maybe"],
      "PredNBVOptions.prediction_obstacles must be bool, got 'maybe'"),
     (["--object", "rocket", "--planner", "frontier", "--option", "tau=0.5"], "planner frontier takes no options"),
-    (["--object", "rocket", "--seed", "-1"], "--seed must be >= 0, got -1"),
+    (["--object", "rocket", "--seed", "-1"], "--seed must be a non-negative integer, got -1"),
     (["--object", "rocket", "--family", "zeppelin"], "unknown family 'zeppelin' of object class 'rocket'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
@@ -101,7 +101,8 @@ def test_an_unusable_out_is_refused_before_any_work(tmp_path, capsys, command, w
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--jobs", "0"], "--jobs must be a whole number >= 1"), (["--seeds", "0"], "--seeds must be >= 1"),
+    (["--jobs", "0"], "--jobs must be a whole number from 1 to 1_024"),
+    (["--seeds", "0"], "--seeds must be a whole number from 1 to 1_000"),
     (["--address", "auto"], "--address needs --executor ray"), (["--max-steps", "-2"], "--max-steps must be >= 0"),
     (["--planners", "astar"], "unknown planner 'astar'"), (["--option", "tau=abc"], "tau must be float or none"),
 ])

@@ -9,9 +9,6 @@ last prediction, last candidates, trajectory; a record read back from ``result.j
 from __future__ import annotations
 
 import html
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
@@ -19,8 +16,6 @@ import numpy as np
 
 from prednbv.analysis import viz
 from prednbv.analysis.tables import episode_curves
-from prednbv.errors import OutputError
-from prednbv.io import check_output_dir
 from prednbv.planning.base import STAGES
 
 PLANNER_COLORS = {"prednbv": "#d62728", "prednbv-paper": "#9467bd", "frontier": "#1f77b4", "basic_nbv": "#17becf",
@@ -47,39 +42,22 @@ def write_report(out_dir, record, scene=None, title: str | None = None) -> Repor
 
     record : an :class:`~prednbv.planning.episode.EpisodeRecord`. scene : the Scene it ran in (for the meshes).
     """
+    from prednbv.outputs import output_folder
+
     out = Path(out_dir)
-    check_run_folder(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    with output_folder(out, "run") as staging:
         record.save(staging / "result.json", arrays=True)
         plots = write_plots(staging, record)
         write_html_report(staging / "report.html", record, scene, title)
-        _replace_folder(staging, out)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
     return ReportFiles(out / "result.json", out / "report.html", tuple(out / p.name for p in plots))
 
 
 def check_run_folder(out: Path) -> None:
-    """OutputError unless ``out`` can take a run's files: a writable new folder, or one holding only
-    :data:`RUN_FILES` (a previous run's). Checked before any work, so a run never fails after flying."""
-    out = check_output_dir(out)
-    others = sorted(p.name for p in out.iterdir() if p.name not in RUN_FILES) if out.is_dir() else []
-    if others:
-        raise OutputError(f"--out {out} holds {', '.join(others[:3])}{' ...' if len(others) > 3 else ''}, not only "
-                          "a previous run's files; choose a new or empty folder")
+    """OutputError unless ``out`` can take a run's files: a writable new or empty folder, or a previous run's
+    (:func:`prednbv.outputs.claim`). Checked before any work, so a run never fails after flying."""
+    from prednbv.outputs import claim
 
-
-def _replace_folder(new: Path, out: Path) -> None:
-    """Rename ``new`` onto ``out`` (a previous run's folder is moved aside first and removed after)."""
-    old = None
-    if out.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
-        os.replace(out, old / "run")
-    os.replace(new, out)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+    claim(out, "run")
 
 
 # ------------------------------------------------------------------------------------------------------ PNG plots

@@ -37,23 +37,23 @@ def experiments(args) -> list:
 
 def run(args) -> int:
     from prednbv.analysis import tables
-    from prednbv.analysis.reports import check_run_folder, plot_comparison, write_report
+    from prednbv.analysis.reports import plot_comparison, write_report
     from prednbv.experiments.runner import build, fly
-    from prednbv.io import check_output_dir
+    from prednbv.outputs import claim, output_folder
 
     chosen = experiments(args)
-    check_output_dir(args.out)
-    for e in chosen:
-        check_run_folder(args.out / e.planner.name)
+    claim(args.out, "demo")
     records, lines = [], []
-    for experiment in chosen:
-        print(f"running {experiment.planner.name} ...", flush=True)
-        setup = build(experiment)
-        record = fly(experiment, setup)
-        files = write_report(args.out / experiment.planner.name, record, setup.scene)
-        records.append(record)
-        lines.append(f"  {record.planner:9s} {files.html}")
-    comparison = plot_comparison(args.out / "coverage_vs_distance.png", records, title=records[0].scene)
+    with output_folder(args.out, "demo") as staging:
+        for experiment in chosen:
+            print(f"running {experiment.planner.name} ...", flush=True)
+            setup = build(experiment)
+            record = fly(experiment, setup)
+            write_report(staging / experiment.planner.name, record, setup.scene)
+            records.append(record)
+            lines.append(f"  {record.planner:9s} {args.out / experiment.planner.name / 'report.html'}")
+        plot_comparison(staging / "coverage_vs_distance.png", records, title=records[0].scene)
+    comparison = args.out / "coverage_vs_distance.png"
     summaries = tables.summarize(records)
     print()
     print(short_table(tables.planner_table(summaries)), end="")

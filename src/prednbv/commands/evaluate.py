@@ -27,16 +27,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from prednbv.errors import ConfigError
-    from prednbv.io import check_output_dir
     from prednbv.limits import check_seed
+    from prednbv.outputs import claim, output_folder
     from prednbv.training.evaluate import check_counts, evaluate_checkpoints, load_model, write_report
 
     check_counts(**{"--max-per-class": args.max_per_class, "--examples": args.examples, "--threads": args.threads})
     if args.processes < 1:
         raise ConfigError(f"--processes must be at least 1, got {args.processes}")
     check_seed("--seed", args.seed)
-    check_output_dir(args.out, what="-o")
+    claim(args.out, "evaluate", what="-o")
     labels = args.label or [None] * len(args.checkpoint)
     if len(labels) != len(args.checkpoint):
         raise ConfigError(f"give one --label per --checkpoint ({len(args.checkpoint)}), got {len(labels)}")
@@ -51,7 +53,9 @@ def run(args: argparse.Namespace) -> int:
     rows, examples, taxonomy = evaluate_checkpoints(args.checkpoint, names, frames, args.data, args.split,
                                                     args.sensors, args.max_per_class, args.seed, args.examples,
                                                     args.processes, args.threads)
-    paths = write_report(args.out, rows, examples, taxonomy, names)
-    print(paths["markdown"].read_text())
-    print("wrote " + ", ".join(str(p) for p in paths.values()))
+    with output_folder(args.out, "evaluate", what="-o") as staging:
+        paths = write_report(staging, rows, examples, taxonomy, names)
+        table = paths["markdown"].read_text()
+    print(table)
+    print("wrote " + ", ".join(str(Path(args.out) / p.name) for p in paths.values()))
     return 0

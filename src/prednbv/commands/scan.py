@@ -31,8 +31,9 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from prednbv.analysis import viz
     from prednbv.errors import InvalidSceneConfig
-    from prednbv.io import check_output_dir, display, native_output_silenced, write_points
+    from prednbv.io import display, native_output_silenced, write_points
     from prednbv.limits import MAX_OBSTACLES, check_count, check_seed, check_size
+    from prednbv.outputs import claim, output_folder
     from prednbv.scan import check_views, check_voxel_size, orbit_poses, scan
     from prednbv.scene.build import make_scene
     from prednbv.sensors import make_sensor
@@ -43,7 +44,7 @@ def run(args) -> int:
     check_seed("--seed", args.seed, error=InvalidSceneConfig)
     check_size("--size", args.size, error=InvalidSceneConfig)
     check_count("--obstacles", args.obstacles, MAX_OBSTACLES, low=0, error=InvalidSceneConfig)
-    out = check_output_dir(args.out)
+    claim(args.out, "scan")
     # make_scene draws from children 0 and 1 of SeedSequence(seed); the views and the noise use children 2 and 3
     scan_rng, noise_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(args.seed).spawn(4)[2:])
     scene = make_scene(object_class=args.object, mesh=args.mesh, size=args.size, up=args.up,
@@ -54,13 +55,15 @@ def run(args) -> int:
     result = scan(scene, sensor, poses, voxel, noise_rng, progress=args.views > PROGRESS_VIEWS)
     if len(result.target_points) == 0:
         raise InvalidSceneConfig(_unseen(scene, sensor, poses, args.sensor))
-    for stem, points in (("target", result.target_points), ("scene", result.scene_points)):
-        write_points(out / f"{stem}.ply", points)
-        write_points(out / f"{stem}.pcd", points, binary=True)
-    layers = _layers(scene, result)
-    with native_output_silenced():  # Open3D's EGL log and Mesa's XDG_RUNTIME_DIR line, on every headless run
-        viz.snapshot_png(out / "snapshot.png", layers)
-    viz.write_html(out / "scene.html", layers, title=f"{scene.name}: {args.views} {args.sensor} views")
+    with output_folder(args.out, "scan") as staging:
+        for stem, points in (("target", result.target_points), ("scene", result.scene_points)):
+            write_points(staging / f"{stem}.ply", points)
+            write_points(staging / f"{stem}.pcd", points, binary=True)
+        layers = _layers(scene, result)
+        with native_output_silenced():  # Open3D's EGL log and Mesa's XDG_RUNTIME_DIR line, on every headless run
+            viz.snapshot_png(staging / "snapshot.png", layers)
+        viz.write_html(staging / "scene.html", layers, title=f"{scene.name}: {args.views} {args.sensor} views")
+    out = args.out
     print(display(f"{scene.name}: {len(result.target_points)} target points, {len(result.scene_points)} scene "
                   f"points from {args.views} {args.sensor} views -> {out}/(target|scene).(ply|pcd), snapshot.png, "
                   "scene.html"))

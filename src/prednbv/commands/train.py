@@ -46,11 +46,13 @@ def overrides_of(args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    import os
+
     if args.make_data:
         from prednbv.training.generation import generate
 
         return generate(args.make_data, args)
-    from prednbv.io import check_output_dir
+    from prednbv.outputs import claim, output_folder
     from prednbv.training.config import PRESETS, load_config
     from prednbv.training.train import train
 
@@ -60,10 +62,13 @@ def run(args: argparse.Namespace) -> int:
                   f"curriculum={cfg.curriculum}")
         return 0
     cfg = load_config(args.config, overrides_of(args))
-    check_output_dir(cfg.out_dir, what="--out" if args.out else "out_dir")
-    result = train(cfg, resume=args.resume)
-    import os
-
+    what, settings = "--out" if args.out else "out_dir", {"model": cfg.model}
+    claim(cfg.out_dir, "train", settings, what=what)
+    if os.environ.get("RANK", "0") != "0":  # rank 0 owns the folder; the others only read its checkpoint
+        result = train(cfg, resume=args.resume)
+    else:
+        with output_folder(cfg.out_dir, "train", settings, mode="resume", what=what, keep="ckpt-*.pth"):
+            result = train(cfg, resume=args.resume)
     if os.environ.get("RANK", "0") == "0":
         print(f"step {result.step}: loss {result.last_loss * 1000:.3f} (x1000); checkpoints in {result.out_dir}")
     return 0

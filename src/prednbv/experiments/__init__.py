@@ -9,7 +9,6 @@ One episode: ``run_experiment(Experiment(SceneConfig(object_class="rocket"), Pla
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import NamedTuple
 
 from prednbv.experiments.config import DEFAULT_CAMERA, Experiment, PlannerConfig, SceneConfig, SensorConfig
@@ -44,8 +43,10 @@ def run_experiments(experiments, out, executor: str = "processes", jobs: int = 1
     """Run ``experiments`` into ``out`` as a benchmark (resumable) and write its tables and curves."""
     from prednbv.analysis.benchmark_report import write_benchmark_outputs
     from prednbv.experiments.benchmark import run_benchmark
+    from prednbv.outputs import output_folder
 
-    Path(out).mkdir(parents=True, exist_ok=True)
-    outcome = run_benchmark(experiments, out, executor, jobs, address)
-    text = write_benchmark_outputs(out, outcome.records, outcome.errors, title)
+    settings = {"objects": sorted({e.scene.label for e in experiments})}
+    with output_folder(out, "benchmark", settings, mode="resume", keep="episodes/*/*.json"):
+        outcome = run_benchmark(experiments, out, executor, jobs, address)
+        text = write_benchmark_outputs(out, outcome.records, outcome.errors, title)
     return SuiteOutcome(outcome.records, outcome.errors, outcome.total, text)

@@ -37,15 +37,15 @@ def generate(root: str, args: argparse.Namespace) -> int:
     Refuses a ``root`` it cannot write before any work; if no object at all could be rendered, removes the
     folder it created and raises DatasetError saying why.
     """
-    import shutil
-    from pathlib import Path
+    from dataclasses import asdict
 
     from prednbv.errors import ConfigError, DatasetError
     from prednbv.io import check_output_dir
+    from prednbv.outputs import claim, output_folder
     from prednbv.sensors import DepthCamera
     from prednbv.training.data import DataSpec, make_dataset, mesh_folder_jobs
 
-    fresh = not check_output_dir(root, what="ROOT").exists()
+    check_output_dir(root, what="ROOT")
     width, height = args.resolution
     DepthCamera(width, height)  # InvalidSensorConfig for an impossible resolution, before any work
     if args.processes < 1:
@@ -55,12 +55,13 @@ def generate(root: str, args: argparse.Namespace) -> int:
                     objects_per_class=args.objects_per_class,
                     camera_views=args.camera_views, lidar_views=args.lidar_views, width=width, height=height,
                     min_partial_points=args.min_view_points, seed=args.data_seed, binary=not args.ascii)
-    jobs = mesh_folder_jobs(root, args.meshes, spec, up=args.up) if args.meshes else None
-    report = make_dataset(root, spec, processes=args.processes, jobs=jobs)
-    if report.skipped and not report.records:
-        if fresh:
-            shutil.rmtree(Path(root), ignore_errors=True)
-        raise DatasetError(f"no object could be rendered: {_why_skipped(spec, len(report.skipped))}")
+    settings = {"spec": asdict(spec), "meshes": args.meshes, "up": args.up if args.meshes else None}
+    claim(root, "make-data", settings, what="ROOT")
+    with output_folder(root, "make-data", settings, mode="resume", what="ROOT"):
+        jobs = mesh_folder_jobs(root, args.meshes, spec, up=args.up) if args.meshes else None
+        report = make_dataset(root, spec, processes=args.processes, jobs=jobs)
+        if report.skipped and not report.records:
+            raise DatasetError(f"no object could be rendered: {_why_skipped(spec, len(report.skipped))}")
     print(f"wrote {len(report.records)} objects to {root} in {report.seconds:.1f} s "
           f"({len(report.records) / max(report.seconds, 1e-9):.2f} objects/s); skipped {len(report.skipped)}")
     for message in report.skipped:
