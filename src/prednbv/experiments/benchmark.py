@@ -119,8 +119,17 @@ def check_jobs(jobs, warn=None) -> int:
 
 
 def _init_worker() -> None:
+    """Each worker: one thread, headless EGL, default SIGINT/SIGTERM (the driver ends them), and killed by the
+    kernel when the driver dies (Linux ``PR_SET_PDEATHSIG``), so that no worker outlives its benchmark."""
+    import signal
+
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     os.environ.setdefault("EGL_PLATFORM", "surfaceless")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group; the driver ends the workers
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
 
 
 def _process_map(todo: list[Experiment], jobs: int):
@@ -131,10 +140,25 @@ def _process_map(todo: list[Experiment], jobs: int):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(min(jobs, len(todo)), mp_context=multiprocessing.get_context("spawn"),
-                             initializer=_init_worker) as pool:
+    pool = ProcessPoolExecutor(min(jobs, len(todo)), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_init_worker)
+    try:
         futures = {pool.submit(run_one, e): e for e in todo}
         yield from ((futures[f], f.result()) for f in as_completed(futures))
+    except BaseException:  # an error, Ctrl-C, SIGTERM (prednbv.cli.Terminated), or the consumer stopped early
+        _end_workers(pool)
+        raise
+    pool.shutdown()
+
+
+def _end_workers(pool) -> None:
+    """Kill ``pool``'s worker processes and wait for them, so none is left running."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.kill()
+    for process in processes:
+        process.join(timeout=10)
 
 
 def _ray_map(todo: list[Experiment], address: str | None):
