@@ -43,7 +43,21 @@ def read_points(path) -> np.ndarray:
     readers = {".pcd": read_pcd, ".ply": _read_ply, ".npy": _read_npy, ".xyz": _read_text, ".txt": _read_text}
     if suffix not in readers:
         raise InputFileError(f"{path}: unknown point-cloud extension {suffix!r}; use one of {', '.join(POINT_FORMATS)}")
-    return validate_points(readers[suffix](path), what=str(path))
+    with library_warnings_captured():
+        points = readers[suffix](path)
+    return validate_points(points, what=str(path))
+
+
+@contextmanager
+def library_warnings_captured() -> Iterator[list]:
+    """Collect the Python warnings libraries raise while reading an input (numpy's "empty input file", torch's
+    pickle notes) instead of printing them: the error that follows says what was wrong, on one line. Yields the
+    list of caught ``warnings.WarningMessage``."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield caught
 
 
 def atomic_write(path, write) -> Path:
@@ -275,7 +289,7 @@ def _read_ply(path: Path) -> np.ndarray:
 def _read_with_open3d(path: Path) -> np.ndarray:
     import open3d as o3d
 
-    with _utf8_name(path) as name:
+    with _utf8_name(path) as name, native_output_silenced():  # Open3D's "[Open3D WARNING] Read PLY failed" lines
         points = np.asarray(o3d.io.read_point_cloud(name).points)
         if len(points) == 0:
             points = np.asarray(o3d.io.read_triangle_mesh(name).vertices)
@@ -325,6 +339,8 @@ def _read_text(path: Path) -> np.ndarray:
         arr = np.loadtxt(path, dtype=np.float64, ndmin=2)
     except ValueError as exc:
         raise InputFileError(f"{path}: not a table of numbers ({exc})") from None
+    if arr.size == 0:
+        raise InvalidPointCloud(f"{path}: holds no points (an empty file); need rows of x y z")
     return arr[:, :3] if arr.shape[1] >= 3 else arr
 
 

@@ -25,7 +25,7 @@ from torch import nn
 
 from prednbv.completion.pointr import PoinTr, build_pointr, checkpoint_filter_fn
 from prednbv.errors import CheckpointError, ConfigError
-from prednbv.io import atomic_write
+from prednbv.io import atomic_write, library_warnings_captured
 
 __all__ = ["check_device", "load_pointr", "save_pointr_checkpoint", "read_checkpoint", "match_state_dict",
            "unwrap_model"]
@@ -65,11 +65,12 @@ def read_checkpoint(path: str | os.PathLike, map_location: Any = "cpu", trust_pi
         raise CheckpointError(f"{str(path)!r} is not a PyTorch checkpoint (neither a torch zip archive nor a "
                               "legacy torch pickle); give the .pth file written by training")
     try:
-        if trust_pickle:
-            obj = torch.load(path, map_location=map_location, weights_only=False)
-        else:
-            with torch.serialization.safe_globals(_numpy_safe_globals()):
-                obj = torch.load(path, map_location=map_location, weights_only=True)
+        with library_warnings_captured():  # torch's notes on legacy or raw pickles: the error below says it
+            if trust_pickle:
+                obj = torch.load(path, map_location=map_location, weights_only=False)
+            else:
+                with torch.serialization.safe_globals(_numpy_safe_globals()):
+                    obj = torch.load(path, map_location=map_location, weights_only=True)
     except pickle.UnpicklingError as exc:
         unsafe = re.search(r"Unsupported global: GLOBAL (\S+)", str(exc))
         if unsafe:
