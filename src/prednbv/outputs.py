@@ -30,6 +30,8 @@ MARKER = ".prednbv-output.json"
 """The file that says which command wrote a folder, with which settings."""
 LOCK = ".prednbv-lock"
 """The file a resumable command holds an exclusive ``flock`` on while it writes."""
+NAME_MAX = 200
+"""Bytes in one name of an output path: file systems take 255, less what the staging folder's name adds."""
 TEMPORARY = ".*.tmp*"
 """What :func:`prednbv.io.atomic_write` names its temporary files (left behind only by a killed process)."""
 
@@ -47,7 +49,14 @@ def claim(path, command: str, settings: dict | None = None, what: str = "--out")
     """``path`` if ``command`` may write there: a new or empty folder, or one marked as ``command``'s output (with
     equal ``settings`` when given, and no file the marker does not list); OutputError saying why otherwise.
     Creates nothing."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise OutputError(f"{what} must be a folder path, got {type(path).__name__}")
     path = check_output_dir(path, what)
+    long = [part for part in path.parts if len(os.fsencode(part)) > NAME_MAX]
+    if long:
+        size = len(os.fsencode(long[0]))
+        raise OutputError(f"{what} {display(path)}: the name {display(long[0][:24])}... is {size} bytes, more than the "
+                          f"{NAME_MAX} bytes an output folder's name may have; pass a shorter path")
     names = sorted(p.name for p in path.iterdir()) if path.is_dir() else []
     if not names:
         return path
@@ -125,8 +134,12 @@ def lock(folder, command: str = "prednbv", what: str = "--out") -> Iterator[None
 
 @contextmanager
 def _staged(path: Path, command: str, settings, created: list[Path]) -> Iterator[Path]:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.staging-", dir=path.parent))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{path.name}.staging-", dir=path.parent))
+    except OSError:
+        _remove_empty(created)
+        raise
     try:
         yield staging
         write_marker(staging, command, settings, files=[p.name for p in staging.iterdir()])

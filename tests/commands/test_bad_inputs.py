@@ -5,6 +5,7 @@ One row per case: an id, the command line (``{out}`` a fresh path, ``{file}`` an
 existing folder, ``{partial}`` a small point cloud), and a piece of the message. Add rows for new commands here.
 """
 
+import pickle
 import re
 
 import numpy as np
@@ -13,9 +14,12 @@ import torch
 
 from prednbv.cli import main
 from prednbv.completion.shipped import DEFAULT_CHECKPOINT
+from prednbv.outputs import write_marker
 
 SCAN = ["scan", "--object", "rocket", "--size", "10", "--views", "1"]
 MAKE_DATA = ["--objects-per-class", "3", "--classes", "rocket", "--camera-views", "1", "--lidar-views", "0"]
+RUN = ["run", "--object", "rocket", "--size", "10", "--planner", "random", "--camera", "32x24"]
+BENCH = ["benchmark", "--suite", "tiny", "--planners", "random"]
 CHECKPOINT = str(DEFAULT_CHECKPOINT)
 NO_CUDA = not torch.cuda.is_available()
 
@@ -62,6 +66,52 @@ CASES = [
     ("evaluate --processes 0", ["evaluate", "--checkpoint", CHECKPOINT, "--processes", "0", "-o", "{out}"],
      "--processes must be at least 1, got 0"),
     ("evaluate -o FILE", ["evaluate", "--checkpoint", CHECKPOINT, "-o", "{file}"], "-o {file} is an existing file"),
+    # numbers beyond what a laptop holds, negative seeds, impossible combinations (prednbv.limits)
+    ("run --camera 100000x100000", RUN + ["--camera", "100000x100000", "--out", "{out}"],
+     "--camera 100000x100000 is too large: at most 4096x4096"),
+    ("benchmark --camera 8000x8000", BENCH + ["--camera", "8000x8000", "--out", "{out}"], "at most 4096x4096"),
+    ("benchmark --seeds 1e9", BENCH + ["--seeds", "1000000000", "--out", "{out}"],
+     "--seeds must be a whole number from 1 to 1_000"),
+    ("benchmark --jobs 100000", BENCH + ["--jobs", "100000", "--out", "{out}"],
+     "--jobs must be a whole number from 1 to 1_024"),
+    ("benchmark --size 1e30", BENCH + ["--size", "1e30", "--out", "{out}"], "--size must be a positive number of "
+                                                                           "metres up to 100000"),
+    ("run --seed -1", RUN + ["--seed", "-1", "--out", "{out}"], "--seed must be a non-negative integer, got -1"),
+    ("run --mesh --family", ["run", "--mesh", "{file}", "--family", "fighter", "--out", "{out}"],
+     "--family fighter is for a procedural --object class, not a --mesh file"),
+    ("run --obstacles 100000", RUN + ["--obstacles", "100000", "--out", "{out}"],
+     "--obstacles must be a number from 0 to 64"),
+    ("scan --obstacles 100000", SCAN + ["--obstacles", "100000", "--out", "{out}"],
+     "--obstacles must be a whole number from 0 to 64"),
+    ("scan --size 1e30", SCAN[:3] + ["--size", "1e30", "--out", "{out}"], "up to 100000, got 1e+30"),
+    ("demo --seed -1", ["demo", "--seed", "-1", "--out", "{out}"], "--seed must be a non-negative integer"),
+    ("make-data --data-seed -1", ["make-data", "{out}", "--data-seed", "-1"] + MAKE_DATA,
+     "seed (--data-seed) must be a non-negative integer, got -1"),
+    ("make-data --min-view-points -1", ["make-data", "{out}", "--min-view-points", "-1"] + MAKE_DATA,
+     "(--min-view-points) must be a whole number from 0"),
+    ("make-data --objects-per-class 1e9", ["make-data", "{out}"] + MAKE_DATA + ["--objects-per-class", "1000000000"],
+     "(--objects-per-class) must be a whole number from 3 to 100_000"),
+    ("make-data --resolution 9000 9000", ["make-data", "{out}", "--resolution", "9000", "9000"] + MAKE_DATA,
+     "9000x9000 is too large"),
+    ("complete --num-input 1e8", ["complete", "{partial}", "-o", "{out}.ply", "--num-input", "100000000"],
+     "--num-input must be a whole number from 512 to 16_384"),
+    ("evaluate --seed -1", ["evaluate", "--checkpoint", CHECKPOINT, "--seed", "-1", "-o", "{out}"],
+     "--seed must be a non-negative integer, got -1"),
+    # inputs whose libraries warn before prednbv's error: still one line
+    ("complete empty.xyz", ["complete", "{empty_xyz}", "-o", "{out}.ply"], "holds no points"),
+    ("complete corrupt.pcd", ["complete", "{corrupt_pcd}", "-o", "{out}.ply"], "no points could be read"),
+    ("complete 0-vertex.ply", ["complete", "{zero_ply}", "-o", "{out}.ply"], "no points could be read"),
+    ("complete --checkpoint raw-pickle", ["complete", "{partial}", "-o", "{out}.ply", "--checkpoint", "{pickle}"],
+     "is not a readable PyTorch checkpoint"),
+    # an output folder holding a user's file is never written into (prednbv.outputs)
+    *[(f"{argv[0]} --out USER-FOLDER", [a.replace("{out}", "{user}") for a in argv], "prednbv did not write (mine.txt)")
+      for argv in (SCAN + ["--out", "{out}"], RUN + ["--max-steps", "0", "--out", "{out}"],
+                   ["make-data", "{out}"] + MAKE_DATA, ["train", "--config", "tiny", "--out", "{out}"],
+                   ["evaluate", "--checkpoint", CHECKPOINT, "-o", "{out}"], ["demo", "--out", "{out}"],
+                   BENCH + ["--out", "{out}"])],
+    ("run --out REPORT-ONLY", RUN + ["--out", "{report_only}"], "prednbv did not write (report.html)"),
+    ("scan --out RUN-FOLDER", SCAN + ["--out", "{run_folder}"], "is the output of prednbv run, not scan"),
+    ("scan --out NAME-TOO-LONG", SCAN + ["--out", "{out}/" + "n" * 300], "more than the 200 bytes"),
 ]
 
 PROGRESS = re.compile(r"\d+%\|.*\| *\d+/\d+ \[")  # a tqdm bar a command drew before it failed
@@ -69,22 +119,46 @@ PROGRESS = re.compile(r"\d+%\|.*\| *\d+/\d+ \[")  # a tqdm bar a command drew be
 
 @pytest.fixture
 def places(tmp_path):
-    (tmp_path / "inputs").mkdir()
-    file = tmp_path / "inputs" / "a-file.txt"
+    inputs = tmp_path / "inputs"
+    inputs.mkdir()
+    file = inputs / "a-file.txt"
     file.write_text("not a folder")
-    partial = tmp_path / "inputs" / "partial.xyz"
+    partial = inputs / "partial.xyz"
     np.savetxt(partial, np.random.default_rng(0).normal(size=(600, 3)))
-    return {"out": str(tmp_path / "out"), "file": str(file), "folder": str(tmp_path / "inputs"),
-            "partial": str(partial)}
+    (inputs / "empty.xyz").write_text("")
+    (inputs / "corrupt.pcd").write_bytes(b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 5\n"
+                                         b"HEIGHT 1\nPOINTS 5\nDATA binary_compressed\ngarbage")
+    (inputs / "zero.ply").write_text("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                                     "property float z\nend_header\n")
+    (inputs / "raw.pth").write_bytes(pickle.dumps({"base_model": 1}))
+    for name in ("user", "report_only", "run_folder"):
+        (tmp_path / name).mkdir()
+    (tmp_path / "user" / "mine.txt").write_text("a user's notes")
+    (tmp_path / "report_only" / "report.html").write_text("<p>a user's report</p>")
+    write_marker(tmp_path / "run_folder", "run", files=["result.json"])
+    places = {"out": tmp_path / "out", "file": file, "folder": inputs, "partial": partial,
+              "empty_xyz": inputs / "empty.xyz", "corrupt_pcd": inputs / "corrupt.pcd", "zero_ply": inputs / "zero.ply",
+              "pickle": inputs / "raw.pth"}
+    return {k: str(v) for k, v in places.items()} | {k: str(tmp_path / k) for k in ("user", "report_only",
+                                                                                     "run_folder")}
+
+
+def snapshot(folder):
+    """Every path under ``folder`` with its bytes (None for a folder)."""
+    return {p: (None if p.is_dir() else p.read_bytes()) for p in sorted(folder.rglob("*"))}
+
+
+def one_line(err: str) -> list[str]:
+    return [line for line in re.split(r"[\r\n]", err) if line.strip() and not PROGRESS.search(line)]
 
 
 @pytest.mark.parametrize("argv, message", [c if hasattr(c, "values") else pytest.param(*c[1:], id=c[0]) for c in CASES])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, places, capsys, argv, message):
-    before = sorted(tmp_path.rglob("*"))
+    before = snapshot(tmp_path)
     assert main([arg.format(**places) for arg in argv]) == 2
     err = capsys.readouterr().err
-    lines = [line for line in re.split(r"[\r\n]", err) if line.strip() and not PROGRESS.search(line)]
+    lines = one_line(err)
     assert len(lines) == 1, err
     assert lines[0].startswith(f"prednbv {argv[0]}: error: ") and message.format(**places) in lines[0], lines[0]
     assert "Traceback" not in err
-    assert sorted(tmp_path.rglob("*")) == before  # nothing half-written, not even an empty folder
+    assert snapshot(tmp_path) == before  # nothing half-written, nothing replaced, not even an empty folder

@@ -39,13 +39,13 @@ def run(args) -> int:
     from prednbv.experiments import mesh_folder_suite, run_experiments, suite
     from prednbv.experiments.benchmark import check_jobs
     from prednbv.experiments.runner import PREDICTING
-    from prednbv.io import check_output_dir
     from prednbv.limits import MAX_SEEDS, check_count
+    from prednbv.outputs import claim
 
     check_count("--seeds", args.seeds, MAX_SEEDS, why="episodes per planner and object")
     if args.address and args.executor != "ray":
         raise ConfigError("--address needs --executor ray")
-    check_output_dir(args.out)
+    claim(args.out, "benchmark")  # before any work; the objects are compared when the run starts
     arguments.check_whole("--max-steps", args.max_steps)
     scene_changes = {k: v for k, v in (("size", arguments.check_size(args.size)), ("up", args.up),
                                        ("obstacles", None if args.obstacles is None
