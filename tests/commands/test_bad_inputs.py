@@ -162,3 +162,125 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, places, ca
     assert lines[0].startswith(f"prednbv {argv[0]}: error: ") and message.format(**places) in lines[0], lines[0]
     assert "Traceback" not in err
     assert snapshot(tmp_path) == before  # nothing half-written, nothing replaced, not even an empty folder
+
+
+# --- under a 2 GB address-space limit, in a subprocess ---------------------------------------------------------------
+
+LIMITED = """import resource, sys
+resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+from prednbv.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+MEMORY_CASES = [
+    ("run --camera 8000x8000", RUN + ["--camera", "8000x8000", "--out", "{out}"], "at most 4096x4096"),
+    ("complete --num-input 1e8", ["complete", "{partial}", "-o", "{out}.ply", "--num-input", "100000000"],
+     "--num-input must be a whole number from 512"),
+    ("benchmark --jobs 1000 --seeds 1e9", BENCH + ["--jobs", "1000", "--seeds", "1000000000", "--out", "{out}"],
+     "--seeds must be a whole number from 1 to 1_000"),
+    ("make-data --objects-per-class 1e9", ["make-data", "{out}"] + MAKE_DATA + ["--objects-per-class", "1000000000"],
+     "--objects-per-class"),
+]
+
+
+def run_limited(argv, timeout=30):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    return subprocess.run([sys.executable, "-c", LIMITED, *argv], capture_output=True, text=True, timeout=timeout,
+                          env=env)
+
+
+@pytest.mark.parametrize("argv, message", [pytest.param(*c[1:], id=c[0]) for c in MEMORY_CASES])
+def test_unbounded_requests_fail_fast_within_2_gb(tmp_path, places, argv, message):
+    before = snapshot(tmp_path)
+    done = run_limited([a.format(**places) for a in argv])
+    lines = one_line(done.stderr)
+    assert done.returncode == 2 and len(lines) == 1 and message in lines[0], done.stderr
+    assert snapshot(tmp_path) == before
+
+
+def test_benchmark_jobs_beyond_the_cores_are_clamped_with_one_warning(capsys):
+    from prednbv.limits import clamp_jobs
+
+    assert clamp_jobs(3, cores=2) == 2 and clamp_jobs(2, cores=2) == 2
+    assert capsys.readouterr().err == "warning: --jobs 3 is more than the 2 cores here; running 2\n"
+
+
+# --- a full disk ----------------------------------------------------------------------------------------------------
+
+@pytest.fixture
+def small_disk(tmp_path):
+    import subprocess
+
+    mount = tmp_path / "small"
+    mount.mkdir()
+    made = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(mount)], capture_output=True)
+    if made.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs here (needs root and CAP_SYS_ADMIN): {made.stderr.decode().strip()}")
+    yield mount
+    subprocess.run(["umount", str(mount)], check=False)
+
+
+def test_a_full_disk_is_one_line_and_leaves_nothing(small_disk, capsys):
+    assert main(SCAN[:3] + ["--size", "10", "--views", "8", "--out", str(small_disk / "scan")]) == 2
+    lines = one_line(capsys.readouterr().err)
+    assert len(lines) == 1 and "the disk is full" in lines[0], lines
+    assert list(small_disk.iterdir()) == []
+
+
+# --- two writers of one benchmark folder ------------------------------------------------------------------------------
+
+def test_a_second_benchmark_writer_is_refused_while_the_first_holds_the_folder(tmp_path, capsys):
+    from prednbv.outputs import lock
+
+    out = tmp_path / "bench"
+    out.mkdir()
+    write_marker(out, "benchmark", {"objects": ["rocket-0", "tower-1"]})
+    with lock(out, "benchmark"):
+        assert main(BENCH + ["--max-steps", "0", "--out", str(out)]) == 2
+    lines = one_line(capsys.readouterr().err)
+    assert len(lines) == 1 and "is being written by another prednbv benchmark" in lines[0], lines
+    assert not (out / "episodes").exists()
+
+
+def test_a_benchmark_folder_of_other_objects_is_refused(tmp_path, capsys):
+    out = tmp_path / "bench"
+    out.mkdir()
+    write_marker(out, "benchmark", {"objects": ["airplane-0"]})
+    assert main(BENCH + ["--out", str(out)]) == 2
+    assert "was written with other settings (objects:" in capsys.readouterr().err
+
+
+# --- the Python API -----------------------------------------------------------------------------------------------
+
+def test_python_api_refuses_bad_values_with_project_errors(tmp_path):
+    from prednbv.errors import PredNBVError
+    from prednbv.experiments import Experiment, SceneConfig, run_experiment
+    from prednbv.scan import scan
+    from prednbv.scene.build import make_scene
+    from prednbv.sensors import DepthCamera
+
+    scene = make_scene(object_class="rocket", size=10.0)
+    (tmp_path / "a-file").write_text("mine")
+    cases = [lambda: scene.surface_samples(-5), lambda: scene.surface_samples(10**12),
+             lambda: scan(None, DepthCamera(8, 6), np.eye(4)[None], 0.1),
+             lambda: scan(scene, None, np.eye(4)[None], 0.1),
+             lambda: DepthCamera(8, 6).capture(None, np.eye(4)), lambda: Experiment({"object_class": "rocket"}),
+             lambda: run_experiment({"scene": {}}), lambda: DepthCamera(100_000, 100_000),
+             lambda: make_scene(object_class="rocket", size=1e30), lambda: SceneConfig(mesh="a.obj", family="x")]
+    for case in cases:
+        with pytest.raises(PredNBVError):
+            case()
+    from prednbv.envs.nbv import NBVEnv
+
+    with pytest.raises(PredNBVError, match="max_points must be a whole number from 1 to 1_000_000"):
+        NBVEnv(max_points=10**12)
+    from prednbv.outputs import claim
+
+    for out in (None, tmp_path / "a-file"):
+        with pytest.raises(PredNBVError):
+            claim(out, "run")
+    assert (tmp_path / "a-file").read_text() == "mine"
