@@ -284,3 +284,39 @@ def test_python_api_refuses_bad_values_with_project_errors(tmp_path):
         with pytest.raises(PredNBVError):
             claim(out, "run")
     assert (tmp_path / "a-file").read_text() == "mine"
+
+
+# --- signals and leftovers ------------------------------------------------------------------------------------------
+
+def test_sigterm_ends_every_benchmark_worker(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    psutil = pytest.importorskip("psutil")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    driver = subprocess.Popen([sys.executable, "-m", "prednbv.cli", *BENCH, "--seeds", "2", "--jobs", "2", "--out",
+                               str(tmp_path / "bench")], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 20
+    workers = []
+    while time.monotonic() < deadline and len(workers) < 2:
+        workers = [p for p in psutil.Process(driver.pid).children(recursive=True) if "spawn" in " ".join(p.cmdline())]
+        time.sleep(0.2)
+    assert workers, "the benchmark started no worker processes"
+    driver.send_signal(signal.SIGTERM)
+    assert driver.wait(timeout=15) == 143
+    _, alive = psutil.wait_procs(workers, timeout=10)
+    assert not alive, alive
+
+
+def test_a_resumed_output_loses_the_temporaries_of_a_killed_run(tmp_path):
+    from prednbv.outputs import output_folder
+
+    out = tmp_path / "train"
+    with output_folder(out, "train", {"model": "x"}, mode="resume"):
+        (out / "ckpt-last.pth").write_bytes(b"saved")
+    (out / ".ckpt-last.k3j2.tmp.pth").write_bytes(b"half")  # what SIGKILL during a save leaves
+    with output_folder(out, "train", {"model": "x"}, mode="resume"):
+        assert sorted(p.name for p in out.iterdir() if p.suffix == ".pth") == ["ckpt-last.pth"]
