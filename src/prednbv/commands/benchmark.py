@@ -38,14 +38,14 @@ def run(args) -> int:
     from prednbv.errors import ConfigError
     from prednbv.experiments import mesh_folder_suite, run_experiments, suite
     from prednbv.experiments.benchmark import check_jobs
-    from prednbv.io import check_output_dir
+    from prednbv.limits import MAX_SEEDS, check_count
+    from prednbv.outputs import claim
     from prednbv.planning import planner_spec
 
-    if args.seeds < 1:
-        raise ConfigError(f"--seeds must be >= 1, got {args.seeds}")
+    check_count("--seeds", args.seeds, MAX_SEEDS, why="episodes per planner and object")
     if args.address and args.executor != "ray":
         raise ConfigError("--address needs --executor ray")
-    check_output_dir(args.out)
+    claim(args.out, "benchmark")  # before any work; the objects are compared when the run starts
     arguments.check_whole("--max-steps", args.max_steps)
     scene_changes = {k: v for k, v in (("size", arguments.check_size(args.size)), ("up", args.up),
                                        ("obstacles", None if args.obstacles is None
@@ -56,7 +56,7 @@ def run(args) -> int:
                                      checkpoint=None if args.checkpoint is None else str(args.checkpoint),
                                      camera=None if args.camera is None else arguments.parse_camera(args.camera),
                                      max_steps=args.max_steps, scene_changes=scene_changes)
-    check_jobs(args.jobs)
+    args.jobs = check_jobs(args.jobs)
     if any(planner_spec(e.planner.name).needs == "completer" for e in experiments):
         from prednbv.completion.shipped import default_completer
 
