@@ -98,3 +98,16 @@ def test_degenerate_prediction_is_a_planning_error(scene):
     state = runner.reset()
     with pytest.raises(PlanningError, match="one spot"):
         runner.planner.select(state)
+
+
+@pytest.mark.parametrize("which, value, message", [
+    ("scene", None, "scene must be a prednbv.scene.scene.Scene, got NoneType"),
+    ("sensor", None, "sensor must be a prednbv.sensors.base.Sensor, got NoneType"),
+    ("config", {"max_steps": 3}, "config must be an EpisodeConfig"),
+])
+def test_the_episode_loop_refuses_what_is_not_a_scene_sensor_or_config(scene, which, value, message):
+    from prednbv.planning.baselines.random_planner import RandomPlanner
+
+    parts = dict(scene=scene, planner=RandomPlanner(), sensor=CAMERA, config=None) | {which: value}
+    with pytest.raises(ConfigError, match=message):
+        EpisodeRunner(**parts)

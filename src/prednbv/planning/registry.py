@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, NamedTuple
 
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 
 NEEDS = ("", "completer", "scene")
 
@@ -76,8 +76,7 @@ def register_planner(name: str, **spec):
     def register(factory):
         if name in REGISTRY:
             raise ConfigError(f"a planner named {name!r} is registered already")
-        if spec.get("needs", "") not in NEEDS:
-            raise ConfigError(f"needs must be one of {NEEDS}, got {spec['needs']!r}")
+        check_choice("needs", spec.get("needs", ""), NEEDS)
         REGISTRY[name] = PlannerSpec(name, factory, **spec)
         return factory
     return register

@@ -37,7 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 from prednbv.geometry import look_at_many
 from prednbv.planning.base import Planner, PlannerState, ViewDecision
 from prednbv.planning.mapping.raycast import (
@@ -97,8 +97,7 @@ class BasicNBVOptions:
 
     def __post_init__(self):
         for name, allowed in (("orientation", ORIENTATIONS), ("region", REGIONS), ("distances", DISTANCES)):
-            if getattr(self, name) not in allowed:
-                raise ConfigError(f"BasicNBVOptions.{name} must be one of {allowed}, got {getattr(self, name)!r}")
+            check_choice(f"BasicNBVOptions.{name}", getattr(self, name), allowed)
         for name in ("near_target", "radius_scale", "range_scale"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):

@@ -19,7 +19,7 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 from prednbv.planning.base import Planner, PlannerState, ViewDecision
 from prednbv.planning.registry import PlannerInputs, register_planner
 from prednbv.planning.views.candidates import RING_HEIGHTS, ring_candidates
@@ -53,12 +53,9 @@ class FrontierPlanner(Planner):
         if not (target_weight >= 1 and margin >= 0 and near_target > 0):
             raise ConfigError(f"need target_weight >= 1, margin >= 0, near_target > 0; got {target_weight}, "
                               f"{margin}, {near_target}")
-        if ring_heights not in RING_HEIGHTS:
-            raise ConfigError(f"ring_heights must be one of {RING_HEIGHTS}, got {ring_heights!r}")
-        if visibility not in VISIBILITIES:
-            raise ConfigError(f"visibility must be one of {VISIBILITIES}, got {visibility!r}")
-        if floor not in FLOORS:
-            raise ConfigError(f"floor must be one of {FLOORS}, got {floor!r}")
+        check_choice("ring_heights", ring_heights, RING_HEIGHTS)
+        check_choice("visibility", visibility, VISIBILITIES)
+        check_choice("floor", floor, FLOORS)
         self.target_weight, self.margin, self.near_target = target_weight, margin, near_target
         self.ring_heights, self.hpr_points, self.visibility, self.floor = ring_heights, hpr_points, visibility, floor
 

@@ -26,7 +26,7 @@ from typing import NamedTuple
 import numpy as np
 import trimesh
 
-from prednbv.errors import ConfigError, PlanningError
+from prednbv.errors import ConfigError, PlanningError, check_choice
 from prednbv.geometry import look_at_many
 from prednbv.planning.base import Planner, PlannerState, ViewDecision
 from prednbv.planning.mapping.paths import Path, PathPlanner
@@ -78,8 +78,7 @@ class OfflineOptions:
         if self.visibility_tolerance is not None and not self.visibility_tolerance > 0:
             raise ConfigError(f"OfflineOptions.visibility_tolerance must be positive metres or None, got "
                               f"{self.visibility_tolerance}")
-        if self.tour not in TOURS:
-            raise ConfigError(f"OfflineOptions.tour must be one of {TOURS}, got {self.tour!r}")
+        check_choice("OfflineOptions.tour", self.tour, TOURS)
         if not self.obstacle_density > 0:
             raise ConfigError(f"OfflineOptions.obstacle_density must be positive, got {self.obstacle_density}")
 

@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 from prednbv.planning.episode.record import known_fields
 from prednbv.scene.scene import Scene
 
@@ -71,8 +71,7 @@ class EpisodeConfig:
             value = getattr(self, name)
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise ConfigError(f"{name} must be positive metres or None, got {value}")
-        if self.start not in START_POLICIES:
-            raise ConfigError(f"start must be one of {START_POLICIES}, got {self.start!r}")
+        check_choice("start", self.start, START_POLICIES)
         if not (self.start_distance > 1.0 and self.plan_time > 0 and self.surface_samples > 0):
             raise ConfigError("need start_distance > 1 (× bounding radius), plan_time > 0 and surface_samples > 0")
         if self.start_pose is not None and np.shape(self.start_pose) != (4, 4):

@@ -33,8 +33,13 @@ class EpisodeRunner:
     """
 
     def __init__(self, scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None):
-        if not isinstance(planner, Planner):
-            raise ConfigError(f"planner must be a prednbv.planning.Planner, got {type(planner).__name__}")
+        from prednbv.sensors.base import Sensor
+
+        for name, value, kind in (("scene", scene, Scene), ("planner", planner, Planner), ("sensor", sensor, Sensor)):
+            if not isinstance(value, kind):
+                raise ConfigError(f"{name} must be a {kind.__module__}.{kind.__name__}, got {type(value).__name__}")
+        if config is not None and not isinstance(config, EpisodeConfig):
+            raise ConfigError(f"config must be an EpisodeConfig (or None for the defaults), got {type(config).__name__}")
         self.scene, self.planner, self.sensor = scene, planner, sensor
         self.config = (config or EpisodeConfig()).resolved(scene)
         self.state: PlannerState | None = None

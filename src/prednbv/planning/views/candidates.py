@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from prednbv.errors import ConfigError, PlanningError
+from prednbv.errors import PlanningError, check_choice
 from prednbv.geometry import look_at_many
 
 RING_HEIGHTS = ("paper", "release")
@@ -56,8 +56,7 @@ def ring_offsets(d_max: float, z_range: float, top: float, heights: str = "paper
     top : metres from the centre up to the cloud's highest point (used by ``heights='release'``).
     scale : the rings' radii × this (1: the paper's 1.5 and 1.2 d_max).
     """
-    if heights not in RING_HEIGHTS:
-        raise ConfigError(f"ring heights must be one of {RING_HEIGHTS}, got {heights!r}")
+    check_choice("ring heights", heights, RING_HEIGHTS)
     dz = 0.25 * z_range if heights == "paper" else 0.5 * top
     azimuth = np.radians(np.arange(0.0, 360.0 - 1e-9, step_deg))
     circle = np.stack([np.cos(azimuth), np.sin(azimuth), np.zeros_like(azimuth)], axis=1)

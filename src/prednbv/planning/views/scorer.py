@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 from prednbv.sensors.camera import DepthCamera
 
 GAINS = ("points", "pixels")
@@ -158,14 +158,10 @@ class ViewScorer:
                  hpr_radius: str = "katz", hpr_exponent: float = 2.0, hpr_points: int | None = None,
                  seed: int = 0, hpr_set: str = "prediction", visibility: str = "hpr", zbuffer_splat: float = 4.0,
                  zbuffer_tolerance: float = 8.0):
-        if gain not in GAINS:
-            raise ConfigError(f"gain must be one of {GAINS}, got {gain!r}")
-        if hpr_radius not in HPR_RADII:
-            raise ConfigError(f"hpr_radius must be one of {HPR_RADII}, got {hpr_radius!r}")
-        if hpr_set not in HPR_SETS:
-            raise ConfigError(f"hpr_set must be one of {HPR_SETS}, got {hpr_set!r}")
-        if visibility not in VISIBILITIES:
-            raise ConfigError(f"visibility must be one of {VISIBILITIES}, got {visibility!r}")
+        check_choice("gain", gain, GAINS)
+        check_choice("hpr_radius", hpr_radius, HPR_RADII)
+        check_choice("hpr_set", hpr_set, HPR_SETS)
+        check_choice("visibility", visibility, VISIBILITIES)
         if not (np.isfinite(unobserved_radius) and unobserved_radius > 0):
             raise ConfigError(f"unobserved_radius must be positive metres, got {unobserved_radius}")
         if not (np.isfinite(hpr_exponent) and hpr_exponent > 0):
