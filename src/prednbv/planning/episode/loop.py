@@ -39,7 +39,7 @@ class EpisodeRunner:
             if not isinstance(value, kind):
                 raise ConfigError(f"{name} must be a {kind.__module__}.{kind.__name__}, got {type(value).__name__}")
         if config is not None and not isinstance(config, EpisodeConfig):
-            raise ConfigError(f"config must be an EpisodeConfig (or None for the defaults), got {type(config).__name__}")
+            raise ConfigError(f"config must be an EpisodeConfig (None: the defaults), got {type(config).__name__}")
         self.scene, self.planner, self.sensor = scene, planner, sensor
         self.config = (config or EpisodeConfig()).resolved(scene)
         self.state: PlannerState | None = None
