@@ -22,10 +22,10 @@ from dataclasses import replace
 import numpy as np
 
 from prednbv.objects import generate
-from prednbv.planning.baselines.oracle import OraclePlanner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
 from prednbv.planning.prednbv import MapGainOptions, PredNBVOptions
 from prednbv.planning.prednbv.cache import StepCache
+from prednbv.planning.prednbv.oracle import OraclePlanner
 from prednbv.planning.views import scorer
 from prednbv.planning.views.selection import eligible
 from prednbv.scene.scene import Scene

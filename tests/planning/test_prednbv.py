@@ -9,9 +9,9 @@ from prednbv.completion.base import IdentityCompleter
 from prednbv.errors import ConfigError
 from prednbv.observation import ObservedCloud
 from prednbv.planning import make_planner, planner_spec
-from prednbv.planning.baselines.oracle import FixedCompleter, OraclePlanner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
 from prednbv.planning.prednbv import ConsensusOptions, PaperOptions, PaperPredNBV, PredNBVOptions, PredNBVPlanner
+from prednbv.planning.prednbv.oracle import FixedCompleter, OraclePlanner
 from prednbv.sensors import DepthCamera
 
 

@@ -2,8 +2,9 @@
 
 - :mod:`.mapping`: the occupancy map (OctoMap), ray casting through it, collision-free paths (OMPL RRT-Connect);
 - :mod:`.views`: candidate views, scoring them against a prediction, choosing among them (:func:`plan_winners`);
-- :mod:`.prednbv`: Pred-NBV, the paper's planner and the robust default (the paper's plus layers);
-- :mod:`.baselines`: frontier, basic_nbv, oracle, observed, offline, random;
+- :mod:`.prednbv`: Pred-NBV, the paper's planner and the robust default (the paper's plus layers), and the default
+  handed its prediction (oracle: the true surface; observed: the observed cloud);
+- :mod:`.baselines`: frontier, basic_nbv, offline, random;
 - :mod:`.episode`: the episode loop and the record it writes.
 
 Every planner implements :class:`~prednbv.planning.base.Planner` and is registered by name in
@@ -16,8 +17,8 @@ from __future__ import annotations
 import prednbv.planning.baselines.basic_nbv  # noqa: F401
 import prednbv.planning.baselines.frontier  # noqa: F401
 import prednbv.planning.baselines.offline  # noqa: F401
-import prednbv.planning.baselines.oracle  # noqa: F401  oracle, observed
 import prednbv.planning.baselines.random_planner  # noqa: F401
+import prednbv.planning.prednbv.oracle  # noqa: F401  oracle, observed
 import prednbv.planning.prednbv.robust  # noqa: F401  prednbv, prednbv-paper
 from prednbv.planning.registry import REGISTRY, PlannerInputs, PlannerSpec, make_planner, planner_spec, register_planner
 
