@@ -13,12 +13,12 @@ import numpy as np
 
 from prednbv.errors import ConfigError, PlanningError
 from prednbv.geometry import look_at
-from prednbv.observation import ObservedCloud, coverage, new_surface
+from prednbv.observation import coverage, new_surface
 from prednbv.planning.base import STAGES, Planner, PlannerState, ViewDecision
 from prednbv.planning.episode.config import EpisodeConfig
 from prednbv.planning.episode.record import EpisodeRecord, StepRecord
-from prednbv.planning.mapping.occupancy import OccupancyMap
 from prednbv.planning.mapping.paths import path_length
+from prednbv.planning.session import PlanningSession, SessionSettings
 from prednbv.provenance import machine
 from prednbv.scene.scene import Scene, segments_collide
 
@@ -42,7 +42,7 @@ class EpisodeRunner:
             raise ConfigError(f"config must be an EpisodeConfig (None: the defaults), got {type(config).__name__}")
         self.scene, self.planner, self.sensor = scene, planner, sensor
         self.config = (config or EpisodeConfig()).resolved(scene)
-        self.state: PlannerState | None = None
+        self.session: PlanningSession | None = None
 
     # ----------------------------------------------------------------- episode
     def reset(self) -> PlannerState:
@@ -50,19 +50,26 @@ class EpisodeRunner:
         c = self.config
         sensor_seed, planner_seed, start_seed = episode_seeds(c.seed)
         self._sensor_rng = np.random.default_rng(sensor_seed)
-        self.planner.reset(np.random.default_rng(planner_seed))
         self._surface = self.scene.surface_samples(c.surface_samples, seed=c.seed)
-        occupancy = OccupancyMap(c.map_resolution, c.max_free_range)
-        self.state = PlannerState(ObservedCloud(c.voxel_size), occupancy, np.eye(4), np.zeros((0, 3)), 0,
-                                  self.flight_bounds(), self.sensor, np.random.default_rng(planner_seed.spawn(1)[0]),
-                                  c.safety_radius, c.unknown_traversable, c.plan_time,
-                                  self.scene.target.bounds.copy() if c.inspection_box else None)
+        self.session = PlanningSession(self.planner, self.sensor, self.settings(), planner_seed)
         self.record_ = EpisodeRecord(self.planner.name, self.scene.name, c.seed, config=c.to_json())
         self.done, self.stop_reason, self._decision = False, "", None
         self._wall0 = time.perf_counter()
         pose = self._start_pose(np.random.default_rng(start_seed))
         self._capture_and_record(pose, np.stack([pose[:3, 3]] * 2), None, {})
         return self.state
+
+    @property
+    def state(self) -> PlannerState | None:
+        """What the planner knows now (None before :meth:`reset`)."""
+        return None if self.session is None else self.session.state
+
+    def settings(self) -> SessionSettings:
+        """The session settings of this episode: the resolved config's lengths, the target's box."""
+        c = self.config
+        return SessionSettings(c.voxel_size, c.map_resolution, c.safety_radius, self.flight_bounds(),
+                               self.scene.target.bounds.copy() if c.inspection_box else None, c.max_free_range,
+                               c.unknown_traversable, c.plan_time, c.stop_ratio)
 
     def candidates(self) -> np.ndarray:
         """(K, 4, 4) the current planner's candidate poses (the Gymnasium action space)."""
@@ -133,7 +140,7 @@ class EpisodeRunner:
                             "pass EpisodeConfig(start_pose=...)")
 
     def _capture_and_record(self, pose, waypoints, decision, timings) -> StepRecord:
-        c, s, r = self.config, self.state, self.record_
+        c, r = self.config, self.record_
         t0 = time.perf_counter()
         collisions = int(segments_collide(self.scene, waypoints[:-1], waypoints[1:], c.collision_clearance).sum())
         frame = self.sensor.capture(self.scene, pose, self._sensor_rng)
@@ -141,19 +148,17 @@ class EpisodeRunner:
         if decision is None and len(frame.target_points) == 0:
             raise PlanningError(f"the sensor does not see the target from the start pose at "
                                 f"{pose[:3, 3].round(3).tolist()}; start where the object is in view")
-        before = len(s.observed)
-        new = s.observed.add(frame.target_points)
-        s.occupancy.insert(frame)
+        added = self.session.add(frame, pose)
         t2 = time.perf_counter()
         timings = {**dict.fromkeys(STAGES, 0.0), **timings, "capture": t1 - t0, "map_update": t2 - t1}
-        s.pose, s.visited = np.asarray(pose, np.float64), np.concatenate([s.visited, pose[None, :3, 3]])
+        observed, before = self.state.observed, added.points_seen - added.new_points
         length = path_length(waypoints)
         gains = None if decision is None else decision.gains
         record = StepRecord(
-            step=len(r.steps), pose=s.pose.copy(), waypoints=np.asarray(waypoints, np.float64), path_length=length,
-            distance=r.distance + length, points_seen=len(s.observed), new_points=new,
-            new_surface=new_surface(s.observed, before, c.coverage_radius),
-            coverage=coverage(s.observed.points, self._surface, c.coverage_radius),
+            step=len(r.steps), pose=self.state.pose.copy(), waypoints=np.asarray(waypoints, np.float64),
+            path_length=length, distance=r.distance + length, points_seen=added.points_seen,
+            new_points=added.new_points, new_surface=new_surface(observed, before, c.coverage_radius),
+            coverage=coverage(observed.points, self._surface, c.coverage_radius),
             index=None if decision is None else decision.index,
             gain=None if decision is None else decision.gain,
             max_gain=None if gains is None or len(gains) == 0 else float(np.max(gains)),
@@ -164,17 +169,11 @@ class EpisodeRunner:
         r.steps.append(record)
         r.points_seen, r.coverage, r.distance = record.points_seen, record.coverage, record.distance
         r.views, r.collisions = len(r.steps), r.collisions + collisions
-        s.step = len(r.steps) - 1
-        if decision is not None:
-            self._check_stop(before)
+        if added.stop_reason:
+            self._stop(added.stop_reason)
+        elif decision is not None and self.state.step >= c.max_steps:
+            self._stop(f"max_steps ({c.max_steps}) reached")
         return record
-
-    def _check_stop(self, before: int) -> None:
-        reason = self.planner.stop_reason(self.state, before, self.config.stop_ratio)
-        if reason:
-            self._stop(reason)
-        elif self.state.step >= self.config.max_steps:
-            self._stop(f"max_steps ({self.config.max_steps}) reached")
 
     def _stop(self, reason: str) -> None:
         self.done, self.stop_reason = True, reason
