@@ -69,18 +69,24 @@ class OfflineOptions:
     def __post_init__(self):
         if not 0 < self.coverage <= 1:
             raise ConfigError(f"OfflineOptions.coverage must be a fraction in (0, 1], got {self.coverage}")
-        if not self.radii or not all(np.isfinite(r) and r > 1 for r in self.radii):
-            raise ConfigError(f"OfflineOptions.radii must be bounding radii > 1 (outside the object), got {self.radii}")
-        if not all(-90 <= e <= 90 for e in self.elevations_deg):
-            raise ConfigError(f"OfflineOptions.elevations_deg must lie in [-90, 90], got {self.elevations_deg}")
-        if not 0 < self.azimuth_step_deg <= 360:
-            raise ConfigError(f"OfflineOptions.azimuth_step_deg must be in (0, 360], got {self.azimuth_step_deg}")
+        check_lattice("OfflineOptions", self.radii, self.elevations_deg, self.azimuth_step_deg, "bounding radii")
         if self.visibility_tolerance is not None and not self.visibility_tolerance > 0:
             raise ConfigError(f"OfflineOptions.visibility_tolerance must be positive metres or None, got "
                               f"{self.visibility_tolerance}")
         check_choice("OfflineOptions.tour", self.tour, TOURS)
         if not self.obstacle_density > 0:
             raise ConfigError(f"OfflineOptions.obstacle_density must be positive, got {self.obstacle_density}")
+
+
+def check_lattice(owner: str, radii, elevations_deg, azimuth_step_deg, unit: str) -> None:
+    """ConfigError unless a :func:`sphere_views` lattice is sound: ``radii`` in ``unit`` > 1 (outside the
+    object), elevations in [-90, 90], an azimuth step in (0, 360]."""
+    if not radii or not all(np.isfinite(r) and r > 1 for r in radii):
+        raise ConfigError(f"{owner}.radii must be {unit} > 1 (outside the object), got {radii}")
+    if not all(-90 <= e <= 90 for e in elevations_deg):
+        raise ConfigError(f"{owner}.elevations_deg must lie in [-90, 90], got {elevations_deg}")
+    if not 0 < azimuth_step_deg <= 360:
+        raise ConfigError(f"{owner}.azimuth_step_deg must be in (0, 360], got {azimuth_step_deg}")
 
 
 class Tour(NamedTuple):
@@ -181,14 +187,19 @@ def _ray_spacing(sensor) -> float:
     return float(np.radians(sensor.azimuth_step_deg))
 
 
-def greedy_cover(seen: np.ndarray, covered: np.ndarray, goal: int) -> list[int]:
+def greedy_cover(seen: np.ndarray, covered: np.ndarray, goal: float, weights: np.ndarray | None = None) -> list[int]:
     """Rows of (K, S) bool ``seen`` picked greedily (most samples not yet covered first, ties: the lowest row)
-    until at least ``goal`` samples are covered; ``covered`` (S,) bool are covered already."""
+    until at least ``goal`` samples are covered; ``covered`` (S,) bool are covered already. weights : (S,) float
+    what each sample counts (None: 1 each; ``goal`` is then in those units)."""
     covered, picks = covered.copy(), []
-    while covered.sum() < goal:
-        new = (seen & ~covered).sum(axis=1)
+
+    def count(mask):  # (..., S) bool -> (...) samples counted
+        return mask.sum(axis=-1) if weights is None else mask @ np.asarray(weights, np.float64)
+
+    while count(covered) < goal:
+        new = count(seen & ~covered)
         k = int(np.argmax(new))
-        if new[k] == 0:
+        if new[k] <= 0:
             break
         picks.append(k)
         covered |= seen[k]
@@ -212,17 +223,27 @@ def pair_paths(planner: PathPlanner, positions: np.ndarray, time_limit: float) -
 
     Straight segments are checked for every pair at once; RRT-Connect runs for the blocked ones.
     """
-    n = len(positions)
-    dist, paths = np.full((n, n), np.inf), {}
-    np.fill_diagonal(dist, 0.0)
-    i, j = np.triu_indices(n, 1)
-    straight = planner.segments_valid(positions[i], positions[j])
-    for a, b, ok in zip(i, j, straight, strict=True):
+    dist, paths = straight_lengths(planner, positions), {}
+    i, j = np.triu_indices(len(positions), 1)
+    for a, b, ok in zip(i, j, np.isfinite(dist[i, j]), strict=True):
         path = Path(positions[[a, b]], float(np.linalg.norm(positions[b] - positions[a]))) if ok else \
             planner.plan(positions[a], positions[b], time_limit)
         if path is not None:
             paths[a, b], dist[a, b], dist[b, a] = path, path.length, path.length
     return dist, paths
+
+
+def straight_lengths(planner: PathPlanner, positions: np.ndarray) -> np.ndarray:
+    """(N, N) straight-line lengths between (N, 3) positions where ``planner`` finds the segment free (every pair
+    checked at once), inf where it is blocked."""
+    n = len(positions)
+    dist = np.full((n, n), np.inf)
+    np.fill_diagonal(dist, 0.0)
+    i, j = np.triu_indices(n, 1)
+    free = planner.segments_valid(positions[i], positions[j]) if len(i) else np.zeros(0, dtype=bool)
+    length = np.linalg.norm(positions[j] - positions[i], axis=1)
+    dist[i[free], j[free]] = dist[j[free], i[free]] = length[free]
+    return dist
 
 
 def tour_order(dist: np.ndarray, method: str = "threshold_accepting", seed: int = 0) -> list[int]:
