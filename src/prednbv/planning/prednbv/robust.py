@@ -74,7 +74,7 @@ class PredNBVPlanner(PaperPredNBV):
             return self._finish(state)
         if self.calibration is not None:
             self.calibration.update(state.observed, self.unobserved_radius(state))
-        decision = super().select(state)
+        decision = self.view(state)
         checked, self.check_view = self.check_view, False
         scored = self.map_gain is not None and self.cache.has(state, "map")
         if decision.index is not None:
@@ -86,6 +86,10 @@ class PredNBVPlanner(PaperPredNBV):
         if self.consensus is not None and self._map_in_gain(state):
             self.consensus.saw(float(self.map_scores(state).target.max(initial=0.0)))
         return decision._replace(diagnostics=decision.diagnostics | ({"best_view": True} if checked else {}))
+
+    def view(self, state: PlannerState) -> ViewDecision:
+        """The view chosen before the layers hear of it: the paper's decision on :meth:`rank`'s gains."""
+        return super().select(state)
 
     def rank(self, state: PlannerState) -> Ranking:
         """Trust × predicted + (1 − trust) × the map's gain, each over its best; a check view ranks by the map's

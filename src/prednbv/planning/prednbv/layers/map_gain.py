@@ -25,6 +25,8 @@ class MapScores(NamedTuple):
     """(S,) the candidate of every (view, voxel) pair in sight."""
     voxel: np.ndarray
     """(S,) the packed voxel key of every pair in sight."""
+    targets: np.ndarray
+    """(S,) bool whether each pair's voxel is a frontier voxel next to the target and not stale."""
 
 
 class MapGain:
@@ -44,13 +46,14 @@ class MapGain:
         voxels, weights = self.frontier.frontiers(state)
         if len(voxels) == 0:
             empty = np.zeros(0, dtype=np.int64)
-            return MapScores(np.zeros(len(poses)), np.zeros(len(poses)), empty, empty)
+            return MapScores(np.zeros(len(poses)), np.zeros(len(poses)), empty, empty, np.zeros(0, dtype=bool))
         keys = pack_voxel_keys(voxel_keys(voxels, state.occupancy.resolution))
         fresh = ~self.stale(keys)
         target = ((weights > 1) & fresh).astype(np.float64)
         view, voxel = self.frontier.sight(state, poses, voxels)
         return MapScores(np.bincount(view, weights=np.where(fresh, weights, 0.0)[voxel], minlength=len(poses)),
-                         np.bincount(view, weights=target[voxel], minlength=len(poses)), view, keys[voxel])
+                         np.bincount(view, weights=target[voxel], minlength=len(poses)), view, keys[voxel],
+                         target[voxel] > 0)
 
     def stale(self, keys: np.ndarray) -> np.ndarray:
         """(F,) bool the voxels of packed ``keys`` that ``stale_after`` chosen views had in sight."""
