@@ -2,7 +2,8 @@
 
 - :mod:`.mapping`: the occupancy map (OctoMap), ray casting through it, collision-free paths (OMPL RRT-Connect);
 - :mod:`.views`: candidate views, scoring them against a prediction, choosing among them (:func:`plan_winners`);
-- :mod:`.prednbv`: Pred-NBV, the paper's planner and the robust default (the paper's plus layers);
+- :mod:`.prednbv`: Pred-NBV, the paper's planner, the robust default (the paper's plus layers) and the tour over
+  its prediction (:mod:`.prednbv.tour`);
 - :mod:`.baselines`: frontier, basic_nbv, oracle, observed, offline, random;
 - :mod:`.episode`: the episode loop and the record it writes.
 
@@ -19,9 +20,11 @@ import prednbv.planning.baselines.offline  # noqa: F401
 import prednbv.planning.baselines.oracle  # noqa: F401  oracle, observed
 import prednbv.planning.baselines.random_planner  # noqa: F401
 import prednbv.planning.prednbv.robust  # noqa: F401  prednbv, prednbv-paper
+import prednbv.planning.prednbv.tour  # noqa: F401  prednbv-tour, oracle-tour, tour-noprediction
 from prednbv.planning.registry import REGISTRY, PlannerInputs, PlannerSpec, make_planner, planner_spec, register_planner
 
-_TABLE_ORDER = ("prednbv", "prednbv-paper", "basic_nbv", "frontier", "oracle", "offline", "observed", "random")
+_TABLE_ORDER = ("prednbv", "prednbv-paper", "basic_nbv", "frontier", "oracle", "offline", "observed", "random",
+                "prednbv-tour", "tour-noprediction", "oracle-tour")
 PLANNERS = tuple(sorted(REGISTRY, key=lambda n: _TABLE_ORDER.index(n) if n in _TABLE_ORDER else len(_TABLE_ORDER)))
 """Every registered planner by name, in the one order tables, help texts and defaults use (the paper's planner
 and its baselines first)."""

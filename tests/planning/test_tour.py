@@ -1,0 +1,75 @@
+"""The tour planner: its set cover and tour on hand-computable cases, and whole short episodes on the box."""
+
+import numpy as np
+import pytest
+
+from prednbv.errors import ConfigError
+from prednbv.experiments.config import build_options
+from prednbv.planning import make_planner, planner_spec
+from prednbv.planning.episode import EpisodeConfig, run_episode
+from prednbv.planning.mapping.paths import PathPlanner
+from prednbv.planning.prednbv.tour import CoverOptions, TourOptions, TourPlanner, cover_tour, leg_costs
+from prednbv.sensors import DepthCamera
+
+
+def straight(points):
+    return np.linalg.norm(points[:, None] - points[None], axis=2)
+
+
+def test_the_cover_picks_the_views_that_cover_the_targets():
+    seen = np.array([[1, 1, 0, 0],   # view 0 sees targets 0, 1
+                     [0, 0, 1, 1],   # view 1 sees 2, 3
+                     [1, 0, 1, 0],   # view 2 sees 0, 2
+                     [0, 0, 0, 0]], dtype=bool)
+    positions = np.array([[1.0, 0, 0], [2.0, 0, 0], [3.0, 0, 0], [0.5, 0, 0]])
+    tour = cover_tour(seen, np.ones(4), 1.0, np.zeros(3), positions, straight)
+    assert sorted(tour.views.tolist()) == [0, 1] and tour.weight == tour.covered == 4.0 and tour.targets == 4
+    np.testing.assert_array_equal(tour.gains, [2, 2, 2, 0])
+    weighted = cover_tour(seen, np.array([0.0, 0.0, 1.0, 0.0]), 1.0, np.zeros(3), positions, straight)
+    assert weighted.views.tolist() == [1] and weighted.weight == 1.0  # only target 2 counts: the first row seeing it
+
+
+def test_the_tour_starts_with_the_nearest_covering_view():
+    seen = np.eye(3, dtype=bool)  # each view sees its own target
+    positions = np.array([[3.0, 0, 0], [1.0, 0, 0], [2.0, 0, 0]])
+    tour = cover_tour(seen, np.ones(3), 1.0, np.zeros(3), positions, straight, method="threshold_accepting")
+    assert tour.views.tolist() == [1, 2, 0]
+
+
+def test_a_blocked_leg_costs_its_detour_or_the_way_round():
+    bounds = np.array([[-5.0, -5.0, -5.0], [5.0, 5.0, 5.0]])
+    planner = PathPlanner(None, np.zeros((1, 3)), bounds, safety_radius=0.5)  # one obstacle at the origin
+    positions = np.array([[-2.0, 0, 0], [2.0, 0, 0], [0.0, 2.0, 0]])
+    costs = leg_costs(planner, positions, detour=1.5)
+    assert costs[0, 2] == pytest.approx(np.sqrt(8))  # free: straight
+    assert costs[0, 1] == pytest.approx(2 * np.sqrt(8))  # blocked: round by view 2 beats 1.5 x 4 m
+    assert leg_costs(planner, positions, detour=1.2)[0, 1] == pytest.approx(4.8)
+
+
+def test_options_are_validated_and_set_by_dotted_keys():
+    with pytest.raises(ConfigError, match="needs map_gain"):
+        TourOptions(map_gain=None, consensus=None)
+    with pytest.raises(ConfigError, match="CoverOptions.targets"):
+        CoverOptions(targets="everything")
+    assert TourOptions(map_gain=None, consensus=None, cover=CoverOptions(targets="prediction")).map_gain is None
+    assert build_options("prednbv-tour", (("cover.targets", "map"),)).cover.targets == "map"
+    assert planner_spec("tour-noprediction").default_options() == TourOptions.noprediction()
+    assert planner_spec("prednbv-tour").preset("map") == TourOptions.noprediction()
+
+
+def episode(scene, name, **config):
+    planner = make_planner(name, scene=scene, surface_samples=2000)
+    assert isinstance(planner, TourPlanner) and planner.name == name
+    config = EpisodeConfig(**{"max_steps": 3, "seed": 0, "surface_samples": 2000, "map_resolution": 0.08, **config})
+    return run_episode(scene, planner, DepthCamera(96, 72), config)
+
+
+@pytest.mark.parametrize("name", ["oracle-tour", "tour-noprediction"])
+def test_a_short_episode_runs_without_collisions_and_one_seed_gives_one_episode(scene, name):
+    one, other = episode(scene, name), episode(scene, name)
+    assert one.collisions == 0 and one.views >= 2 and one.coverage > 0.3
+    assert [s.pose.tolist() for s in one.steps] == [s.pose.tolist() for s in other.steps]
+    assert (one.coverage, one.distance, one.stop_reason) == (other.coverage, other.distance, other.stop_reason)
+    flown = one.steps[1].diagnostics
+    assert flown["tour_views"] >= 1 and flown["tour_left"] == flown["tour_views"] - 1 and flown["targets_left"] > 0
+    assert np.allclose(flown["tour"][0], one.steps[1].position, atol=1e-3)  # the tour's first view is the one flown
