@@ -245,7 +245,7 @@ class TourPlanner(PredNBVPlanner):
         default's one-view decision where none of them is reachable."""
         if self.check_view:
             return super().view(state)
-        poses = self.candidates(state)
+        poses = self._warm(state)
         if len(poses) == 0:
             return ViewDecision.none("no candidate view lies in free space", poses)
         tour, o = self.plan(state), self.options.cover
@@ -269,6 +269,16 @@ class TourPlanner(PredNBVPlanner):
             return super().view(state)
         decision = self.choose(poses, tour.gains, paths, reachable, "", prediction=prediction, timings=timings)
         return decision._replace(diagnostics=self.tour_diagnostics(state, decision, tour))
+
+    def _warm(self, state: PlannerState) -> np.ndarray:
+        """This step's values computed inner first, so each stage's seconds count once; returns the candidates."""
+        self.predict(state), self.flight(state)
+        poses = self.candidates(state)
+        if len(poses) and self.options.cover.targets != "map":
+            self.scores(state)
+        if len(poses) and self._map_in_gain(state):
+            self.map_scores(state)
+        return poses
 
     def tour_diagnostics(self, state: PlannerState, decision: ViewDecision, tour: Tour) -> dict:
         """The default's figures (predicted ones where the prediction is a target) and the tour's: its views
