@@ -1,6 +1,7 @@
 """One whole Pred-NBV decision: 36 ring candidates scored against a 16 384-point prediction plus their paths,
-for the paper preset and the robust default side by side (the default also scores the map's target frontiers, by
-lines of sight; the rows after it score them by hidden-point removal, as before).
+for the paper preset, the robust default and the tour (``prednbv-tour``: the rings and a lattice, ~110 views) side
+by side (the default also scores the map's target frontiers, by lines of sight; the rows after it score them by
+hidden-point removal, as before).
 
 The prediction is given (samples of the procedural airplane's surface, as PoinTr outputs; an oracle-style
 planner so the completer's time is not counted), the state is an episode's first step (one 640×480 capture
@@ -22,10 +23,11 @@ from dataclasses import replace
 import numpy as np
 
 from prednbv.objects import generate
-from prednbv.planning.baselines.oracle import OraclePlanner
+from prednbv.planning.baselines.oracle import FixedCompleter, OraclePlanner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner
 from prednbv.planning.prednbv import MapGainOptions, PredNBVOptions
 from prednbv.planning.prednbv.cache import StepCache
+from prednbv.planning.prednbv.tour import TourOptions, TourPlanner
 from prednbv.planning.views import scorer
 from prednbv.planning.views.selection import eligible
 from prednbv.scene.scene import Scene
@@ -50,7 +52,8 @@ def main():
                  PredNBVOptions(map_gain=MapGainOptions(visibility="hpr"))),
                 ("default, the map's frontiers by exact HPR (option)",
                  PredNBVOptions(map_gain=MapGainOptions(visibility="hpr", hpr_points=None))),
-                ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer")))
+                ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer")),
+                ("prednbv-tour (rings + lattice, set cover of predicted and frontier targets, tour)", TourOptions()))
     threads, decisions = scorer.HULL_THREADS, {}
     for name, options in settings:
         for scorer.HULL_THREADS in sorted({threads, 1}, reverse=True):
@@ -61,7 +64,8 @@ def main():
 
 def decide(name, options, state, prediction):
     """Print one row: RUNS decisions of ``options`` on ``state`` after a first one; return the last decision."""
-    planner = OraclePlanner(prediction, options)
+    planner = TourPlanner(FixedCompleter(prediction), options) if isinstance(options, TourOptions) else \
+        OraclePlanner(prediction, options)
     planner.reset(np.random.default_rng(0))
     planner.select(state)  # the first decision: the robust default's later ones score the map's frontiers too
     runs = []
