@@ -16,7 +16,7 @@ from typing import Callable
 from prednbv.errors import ConfigError, InputFileError
 from prednbv.experiments.config import Experiment, PlannerConfig, SceneConfig, SensorConfig, planner_takes
 from prednbv.limits import MAX_SEEDS, check_count, check_seed
-from prednbv.planning import PLANNERS
+from prednbv.planning import SUITE_PLANNERS
 from prednbv.planning.episode import EpisodeConfig
 
 
@@ -26,7 +26,7 @@ class Suite:
 
     scenes: Callable[[], tuple[SceneConfig, ...]]
     """Returns the object instances (a function, so that a suite of downloaded meshes fetches them on first use)."""
-    planners: tuple[str, ...] = PLANNERS
+    planners: tuple[str, ...] = SUITE_PLANNERS
     """The planners compared by default."""
     sensor: SensorConfig = SensorConfig()
     """The depth camera."""
