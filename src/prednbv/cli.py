@@ -16,7 +16,7 @@ import threading
 from prednbv.errors import PredNBVError
 from prednbv.io import display
 
-COMMANDS = ("scan", "complete", "make-data", "train", "evaluate", "run", "benchmark", "demo")
+COMMANDS = ("scan", "complete", "make-data", "train", "evaluate", "run", "benchmark", "demo", "next-view", "replay")
 
 
 class OneLineParser(argparse.ArgumentParser):

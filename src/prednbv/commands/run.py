@@ -21,6 +21,8 @@ def add_arguments(parser) -> None:
     arguments.add_episode_arguments(parser)
     parser.add_argument("--seed", type=int, default=0, help="one seed for the scene and the episode")
     parser.add_argument("--out", required=True, type=Path, help="output folder")
+    parser.add_argument("--bag", type=Path, help="also write the episode as a rosbag2 (MCAP) into this new folder: "
+                                                 "captures, TF, poses, path, prediction, candidate views")
 
 
 def run(args) -> int:
@@ -30,10 +32,25 @@ def run(args) -> int:
     experiment = arguments.experiment_from_args(args)
     check_run_folder(args.out)
     setup = build(experiment)
-    record = fly(experiment, setup)
+    bag = _bag(args.bag)
+    try:
+        record = fly(experiment, setup, () if bag is None else (bag,))
+    finally:
+        if bag is not None:
+            bag.close()
     files = write_report(args.out, record, setup.scene)
     print(f"{record.planner} on {record.scene}: {record.points_seen} points seen, coverage {record.coverage:.3f}, "
           f"{record.distance:.1f} m in {record.views} views, {record.collisions} collisions, {record.wall_s:.1f} s "
           f"({record.stop_reason})")
-    print(f"wrote {files.result}, {files.html} and {len(files.plots)} PNG plots in {args.out}")
+    print(f"wrote {files.result}, {files.html} and {len(files.plots)} PNG plots in {args.out}"
+          + ("" if bag is None else f"; the episode bag in {args.bag}"))
     return 0
+
+
+def _bag(path):
+    """An :class:`~prednbv.ros.bag.EpisodeBag` writing into the new folder ``path`` (None: no bag)."""
+    if path is None:
+        return None
+    from prednbv.ros.bag import EpisodeBag
+
+    return EpisodeBag(path)

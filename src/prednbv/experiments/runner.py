@@ -42,10 +42,10 @@ def build(experiment: Experiment, warn=None) -> EpisodeSetup:
     return EpisodeSetup(scene, planner, experiment.sensor.build(), experiment.episode, description)
 
 
-def fly(experiment: Experiment, setup: EpisodeSetup) -> EpisodeRecord:
-    """Run the episode of ``setup`` (built from ``experiment``); the record carries the object's name and class,
-    the completer and the experiment."""
-    record = run_episode(setup.scene, setup.planner, setup.sensor, setup.config)
+def fly(experiment: Experiment, setup: EpisodeSetup, observers=()) -> EpisodeRecord:
+    """Run the episode of ``setup`` (built from ``experiment``; ``observers`` as :func:`run_episode`'s); the record
+    carries the object's name and class, the completer and the experiment."""
+    record = run_episode(setup.scene, setup.planner, setup.sensor, setup.config, observers)
     record.planner, record.object_name, record.object_class = (experiment.planner.label, experiment.scene.label,
                                                                experiment.scene.group)
     record.completer, record.experiment = setup.completer, experiment.to_json()

@@ -149,6 +149,7 @@ class EpisodeRunner:
             raise PlanningError(f"the sensor does not see the target from the start pose at "
                                 f"{pose[:3, 3].round(3).tolist()}; start where the object is in view")
         added = self.session.add(frame, pose)
+        self.frame = frame
         t2 = time.perf_counter()
         timings = {**dict.fromkeys(STAGES, 0.0), **timings, "capture": t1 - t0, "map_update": t2 - t1}
         observed, before = self.state.observed, added.points_seen - added.new_points
@@ -186,12 +187,22 @@ def episode_seeds(seed: int) -> tuple[np.random.SeedSequence, np.random.SeedSequ
     return sensor, planner, start
 
 
-def run_episode(scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None) -> EpisodeRecord:
-    """Run one episode of ``planner`` in ``scene`` with ``sensor``; see :class:`EpisodeConfig`."""
+def run_episode(scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None,
+                observers=()) -> EpisodeRecord:
+    """Run one episode of ``planner`` in ``scene`` with ``sensor``; see :class:`EpisodeConfig`. Each of
+    ``observers`` is called ``observer(runner, frame, decision)`` after every capture (``decision`` None for the
+    start view), after ``observer.start(runner)`` if it has one (e.g. :class:`prednbv.ros.bag.EpisodeBag`)."""
     runner = EpisodeRunner(scene, planner, sensor, config)
     runner.reset()
+    for observer in observers:
+        if hasattr(observer, "start"):
+            observer.start(runner)
+        observer(runner, runner.frame, None)
     if runner.config.max_steps == 0:
         runner._stop("max_steps (0) reached")
     while not runner.done:
-        runner.step(planner.select(runner.state))
+        decision = planner.select(runner.state)
+        if runner.step(decision) is not None:
+            for observer in observers:
+                observer(runner, runner.frame, decision)
     return runner.record()
