@@ -72,6 +72,37 @@ def test_noise_changes_ranges_and_is_seeded(sphere_scene):
     assert np.abs(np.linalg.norm(a.points, axis=1) - 1.0).std() > 0.003
 
 
+def test_relative_range_noise_grows_with_range_and_leaves_the_other_draws_alone(sphere_scene):
+    T = look_at([4.0, 0, 0], [0, 0, 0])
+    old = DepthCamera(32, 24, noise=Noise(range_std=0.01, dropout=0.2)).capture(sphere_scene, T,
+                                                                               np.random.default_rng(3))
+    new = DepthCamera(32, 24, noise=Noise(range_std=0.01, dropout=0.2, range_fraction=0.02)).capture(
+        sphere_scene, T, np.random.default_rng(3))
+    assert np.array_equal(np.isnan(old.image), np.isnan(new.image))  # the same rays dropped
+    clean = DepthCamera(32, 24).capture(sphere_scene, T).image
+    relative = (new.image - clean) / clean
+    assert 0.01 < np.nanstd(relative) < 0.03
+
+
+def test_pose_error_draws_a_small_rigid_motion_and_a_moved_frame_keeps_its_images(sphere_scene):
+    from prednbv.geometry import validate_pose
+    from prednbv.sensors import PoseError
+
+    errors = np.stack([PoseError(0.1, 1.0).draw(np.random.default_rng(s)) for s in range(200)])
+    assert all(validate_pose(e) is not None for e in errors[:5])
+    assert 0.07 < errors[:, :3, 3].std() < 0.13
+    angles = np.degrees(np.arccos(np.clip((np.trace(errors[:, :3, :3], axis1=1, axis2=2) - 1) / 2, -1, 1)))
+    assert 0.5 < np.sqrt(np.mean(angles ** 2)) < 1.5
+    assert np.array_equal(PoseError().draw(np.random.default_rng(0)), np.eye(4))
+    frame = DepthCamera(32, 24).capture(sphere_scene, look_at([4.0, 0, 0], [0, 0, 0]))
+    moved = frame.moved(errors[0])
+    np.testing.assert_allclose(moved.points, transform_points(frame.points, errors[0]))
+    np.testing.assert_allclose(moved.origin, transform_points(frame.origin[None], errors[0])[0])
+    assert np.array_equal(moved.image, frame.image, equal_nan=True) and len(moved.misses) == len(frame.misses)
+    with pytest.raises(InvalidSensorConfig, match="position_std"):
+        PoseError(-0.1, 0.0)
+
+
 def test_project_inverts_ray_directions():
     camera = DepthCamera(width=40, height=30, fov_deg=70)
     uv = camera.project(camera.directions.astype(np.float64) * 3.0)

@@ -47,3 +47,53 @@ def test_wall_ahead_range():
 def test_invalid(kwargs):
     with pytest.raises(InvalidSensorConfig):
         Lidar(**kwargs)
+
+
+def _at_elevation(degrees: float, distance: float = 10.0, azimuth: float = 0.0) -> np.ndarray:
+    """A point in the LiDAR's own frame (x forward, z up) at ``degrees`` elevation."""
+    e, a = np.radians(degrees), np.radians(azimuth)
+    return distance * np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+
+
+def test_field_of_view_is_the_channels_band_all_around():
+    lidar = Lidar(optical_mount=False)  # VLP-16: channels every 2 degrees from -15 to +15
+    points = np.stack([_at_elevation(0.0), _at_elevation(14.0), _at_elevation(20.0), _at_elevation(-17.0),
+                       _at_elevation(5.0, azimuth=180.0), _at_elevation(-9.0, azimuth=-90.0)])
+    assert lidar.in_view(points).tolist() == [True, True, False, False, True, True]  # behind it too
+    near, far = _at_elevation(5.0, distance=0.2), _at_elevation(5.0, distance=150.0)
+    assert not lidar.in_view(np.stack([near, far])).any()  # outside 0.5 to 100 m
+
+
+def test_field_of_view_with_a_tolerance_needs_a_laser_near_the_point():
+    lidar = Lidar(optical_mount=False)
+    on, between = _at_elevation(1.0), _at_elevation(2.0)  # a channel at +1 degree; +2 lies 1 degree from two
+    assert lidar.in_view(np.stack([on, between]), tolerance=0.05).tolist() == [True, False]
+    assert lidar.in_view(between, tolerance=0.2)  # 1 degree at 10 m: 0.17 m from a laser
+
+
+def test_a_level_lidar_ignores_the_pose_pitch_and_a_tilt_turns_its_fan_down():
+    aimed_down = look_at([0.0, 0.0, 10.0], [10.0, 0.0, 0.0])  # 45 degrees down
+    frame = Lidar(level=True).ray_frames(aimed_down)
+    np.testing.assert_allclose(frame[:3, :3], np.eye(3), atol=1e-12)  # heading +x, z up
+    np.testing.assert_allclose(frame[:3, 3], [0, 0, 10.0])
+    below = np.array([10.0, 0.0, -10.0])  # 45 degrees down, in the level frame
+    assert not Lidar(level=True).in_view(below) and Lidar(level=True, tilt_deg=45.0).in_view(below)
+
+
+def test_level_mount_captures_what_its_field_of_view_says():
+    ground = trimesh.creation.box((400.0, 400.0, 0.2))
+    ground.apply_translation([0, 0, -0.1])
+    lidar = Lidar(azimuth_step_deg=2.0, level=True, tilt_deg=10.0)
+    pose = look_at([0, 0, 5.0], [3.0, 0.0, 0.0])
+    frame = lidar.capture(Scene(ground), pose)
+    local = (frame.points - pose[:3, 3]) @ lidar.ray_frames(pose)[:3, :3]
+    assert len(frame.points) > 0 and lidar.in_view(local).all()
+
+
+def test_default_pattern_is_unchanged():
+    # scan and make-data draw with these directions: the level mount and tilt must not change the optical one
+    lidar = Lidar()
+    el, az = np.meshgrid(np.radians(lidar.elevations_deg), np.radians(np.arange(1800) * 0.2), indexing="ij")
+    d = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], axis=-1).reshape(-1, 3)
+    optical = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
+    assert np.array_equal(lidar.directions, (d @ optical.T).astype(np.float32))

@@ -1,6 +1,6 @@
 """Simulated range sensors: a pinhole depth camera and a rotating LiDAR, over Open3D ray casting."""
 
-from prednbv.sensors.base import Frame, Noise, Sensor
+from prednbv.sensors.base import Frame, Noise, PoseError, Sensor
 from prednbv.sensors.camera import DepthCamera
 from prednbv.sensors.lidar import Lidar
 
@@ -16,4 +16,4 @@ def make_sensor(name: str, **kwargs) -> Sensor:
     return SENSORS[name](**kwargs)
 
 
-__all__ = ["SENSORS", "DepthCamera", "Frame", "Lidar", "Noise", "Sensor", "make_sensor"]
+__all__ = ["SENSORS", "DepthCamera", "Frame", "Lidar", "Noise", "PoseError", "Sensor", "make_sensor"]

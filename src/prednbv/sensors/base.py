@@ -51,6 +51,17 @@ class Frame:
         """(T, 3) the points that lie on the target."""
         return self.points[self.labels == TARGET]
 
+    def moved(self, T_new_old: np.ndarray) -> Frame:
+        """This capture with its points, origin and misses moved by the rigid (4, 4) ``T_new_old`` (a capture
+        registered at a pose other than the one it was taken from); the images are the same."""
+        R, t = T_new_old[:3, :3], T_new_old[:3, 3]
+
+        def miss_directions():
+            return (self.misses - self.origin) @ R.T
+
+        return Frame(self.points @ R.T + t, self.labels, self.origin @ R.T + t, self._ray_t, self._ray_labels,
+                     self._valid, self._shape, miss_directions)
+
 
 @dataclass(frozen=True)
 class Noise:
@@ -58,20 +69,59 @@ class Noise:
 
     range_std : standard deviation of Gaussian noise on each measured range, metres.
     dropout : probability that a ray returns nothing.
+    range_fraction : standard deviation of Gaussian noise on each measured range as a fraction of it (0.01: 1 %).
     """
 
     range_std: float = 0.0
     dropout: float = 0.0
+    range_fraction: float = 0.0
 
     def __post_init__(self):
         if not (np.isfinite(self.range_std) and self.range_std >= 0):
             raise InvalidSensorConfig(f"need range_std >= 0 metres, got {self.range_std}")
         if not 0.0 <= self.dropout < 1.0:
             raise InvalidSensorConfig(f"need 0 <= dropout < 1, got {self.dropout}")
+        if not (np.isfinite(self.range_fraction) and 0 <= self.range_fraction < 1):
+            raise InvalidSensorConfig(f"need 0 <= range_fraction < 1 (a fraction of the range), got "
+                                      f"{self.range_fraction}")
 
     @property
     def active(self) -> bool:
-        return self.range_std > 0 or self.dropout > 0
+        return self.range_std > 0 or self.dropout > 0 or self.range_fraction > 0
+
+
+@dataclass(frozen=True)
+class PoseError:
+    """Error of the pose a capture is taken from, drawn per capture: the robot believes it is at the commanded
+    pose, the sensor is at the commanded pose moved by the error.
+
+    position_std : standard deviation of the position error along each axis, metres.
+    angle_std_deg : standard deviation of the rotation error's angle, degrees, about an axis drawn uniformly.
+    """
+
+    position_std: float = 0.0
+    angle_std_deg: float = 0.0
+
+    def __post_init__(self):
+        if not (np.isfinite(self.position_std) and self.position_std >= 0):
+            raise InvalidSensorConfig(f"need a pose error position_std >= 0 metres, got {self.position_std}")
+        if not (np.isfinite(self.angle_std_deg) and 0 <= self.angle_std_deg <= 180):
+            raise InvalidSensorConfig(f"need a pose error angle_std_deg in [0, 180] degrees, got {self.angle_std_deg}")
+
+    @property
+    def active(self) -> bool:
+        return self.position_std > 0 or self.angle_std_deg > 0
+
+    def draw(self, rng: np.random.Generator) -> np.ndarray:
+        """(4, 4) T_frame_actual: one error, in the sensor's frame (seven numbers from ``rng`` every time)."""
+        from scipy.spatial.transform import Rotation
+
+        offset, axis, angle = rng.normal(0.0, 1.0, 3), rng.normal(0.0, 1.0, 3), rng.normal(0.0, 1.0)
+        axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_rotvec(axis * angle * np.radians(self.angle_std_deg)).as_matrix()
+        T[:3, 3] = offset * self.position_std
+        return T
 
 
 class Sensor(ABC):
@@ -81,6 +131,9 @@ class Sensor(ABC):
     usually a ``cached_property``); the length of a direction says what ``t`` means. Ranges are checked against
     ``min_range``/``max_range`` in units of each ray's direction vector, so a camera whose directions have unit z
     measures z-depth and a LiDAR with unit directions measures range.
+
+    The field-of-view model every planner scores views with is :meth:`in_view`, on points in the frame of
+    :meth:`ray_frames` (the frame the directions are given in; for a camera, the pose itself).
     """
 
     min_range: float
@@ -103,12 +156,28 @@ class Sensor(ABC):
     def directions(self) -> np.ndarray:
         """(H*W, 3) float32 ray directions, sensor frame, row-major over the image."""
 
+    def ray_frames(self, T_world_pose: np.ndarray) -> np.ndarray:
+        """(..., 4, 4) the frames the rays are cast in for (..., 4, 4) poses (as ``geometry.look_at`` makes them):
+        the poses themselves unless the sensor is mounted otherwise (a LiDAR held level)."""
+        return T_world_pose
+
+    @abstractmethod
+    def in_view(self, points_sensor: np.ndarray, tolerance: float | None = None) -> np.ndarray:
+        """(...) bool: which (..., 3) points, in the frame of :meth:`ray_frames`, the sensor measures (inside its
+        field of view and range). tolerance : metres a ray may pass from a point and still measure it, for a sensor
+        whose rays are sparse in some direction (a LiDAR's channels); None: the sensor's own default."""
+
+    @property
+    @abstractmethod
+    def ray_spacing(self) -> float:
+        """Radians between neighbouring rays at the centre of the pattern (along its dense direction)."""
+
     def rays(self, T_world_sensor: np.ndarray) -> np.ndarray:
         """(R, 6) float32 world-frame rays [origin, direction] for a sensor at ``T_world_sensor``.
 
         One matrix product ``[1, d] @ M`` with M (4, 6) = [[origin, 0], [0, R^T]], so the rays come out contiguous.
         """
-        return self._homogeneous_directions @ _ray_matrix(T_world_sensor)
+        return self._homogeneous_directions @ _ray_matrix(self.ray_frames(T_world_sensor))
 
     @cached_property
     def _ray_buffer(self) -> np.ndarray:
@@ -121,16 +190,21 @@ class Sensor(ABC):
         d = self.directions
         return np.column_stack([np.ones(len(d), dtype=np.float32), d])
 
-    def capture(self, scene: Scene, T_world_sensor: np.ndarray, rng: np.random.Generator | None = None) -> Frame:
+    def capture(self, scene: Scene, T_world_sensor: np.ndarray, rng: np.random.Generator | None = None,
+                error: np.ndarray | None = None) -> Frame:
         """Cast the sensor's rays from ``T_world_sensor`` (4, 4) into ``scene``.
 
         rng : needed only when the sensor has noise; without one, noise is drawn from a fixed seed.
+        error : (4, 4) T_frame_actual, a pose error (:class:`PoseError`): the rays leave from
+            ``ray_frames(T_world_sensor) @ error`` (a level LiDAR is tilted by it too).
         Raises InvalidPose unless ``T_world_sensor`` is a finite rigid transform.
         """
         from prednbv.limits import check_type
 
         check_type("scene", scene, Scene, "build one with prednbv.scene.build.make_scene")
-        T_world_sensor = validate_pose(T_world_sensor, "T_world_sensor")
+        T_world_sensor = self.ray_frames(validate_pose(T_world_sensor, "T_world_sensor"))
+        if error is not None:
+            T_world_sensor = T_world_sensor @ validate_pose(error, "error")
         rays = np.matmul(self._homogeneous_directions, _ray_matrix(T_world_sensor), out=self._ray_buffer)
         t_hit, labels = scene.cast(rays)
         if self.noise.active:
@@ -150,6 +224,9 @@ class Sensor(ABC):
         lengths = np.linalg.norm(self.directions, axis=1)
         t = t_hit + rng.normal(0.0, self.noise.range_std, size=t_hit.shape).astype(np.float32) / lengths
         dropped = rng.random(t_hit.shape) < self.noise.dropout
+        if self.noise.range_fraction > 0:  # drawn after the others, so a sensor without it draws as before
+            relative = rng.normal(0.0, self.noise.range_fraction, size=t_hit.shape).astype(np.float32)
+            t = t + np.where(np.isfinite(t_hit), t_hit, np.float32(0)) * relative
         return np.where(dropped, np.inf, t).astype(np.float32)
 
 

@@ -54,6 +54,18 @@ class DepthCamera(Sensor):
         uvw = points_camera @ self.intrinsics.T
         return uvw[..., :2] / uvw[..., 2:3]
 
+    def pixels(self, points_camera: np.ndarray) -> np.ndarray:
+        """(N, 2) int64 pixel [column, row] of (N, 3) camera-frame points in front of the camera."""
+        return np.floor(self.project(points_camera)).astype(np.int64)
+
+    def in_view(self, points_sensor: np.ndarray, tolerance: float | None = None) -> np.ndarray:
+        """:meth:`in_image` (the pixels are dense: ``tolerance`` is not needed)."""
+        return self.in_image(points_sensor)
+
+    @property
+    def ray_spacing(self) -> float:
+        return 1.0 / float(self.intrinsics[0, 0])
+
     def in_image(self, points_camera: np.ndarray) -> np.ndarray:
         """(...,) bool for (..., 3) camera-frame points of any leading shape: within the depth range (so in front
         of the camera) and inside the image."""
