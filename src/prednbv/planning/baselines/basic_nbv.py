@@ -2,9 +2,10 @@
 ``basic_next_best_view`` evaluator and modified it (paper §IV-C).
 
 Candidates sit on one ring of a sphere about the observed target cloud's centroid (latitude 92°, i.e. 2° below the
-centre, longitudes every 30°). Each view is scored by casting a grid of rays (30 × 30 over 90° × 90°) into the
-occupancy map: a ray counts the unknown voxels it crosses up to the sensor range and stops at the first occupied
-voxel (unknown weight 1, free and occupied 0); a view's score is the sum over its rays. Views are taken best score
+centre, longitudes every 30°). Each view is scored by casting a grid of rays (30 × 30 over 90° × 90°; with a
+LiDAR, ~900 rays of its own pattern: every channel, 360° of azimuth) into the occupancy map: a ray counts the
+unknown voxels it crosses up to the sensor range and stops at the first occupied voxel (unknown weight 1, free and
+occupied 0); a view's score is the sum over its rays. Views are taken best score
 first: the first one that is farther than the revisit radius from every visited position and that RRT-Connect
 reaches is flown (ties: the shorter path); a view that sees no unknown voxel is never flown, so with none left the
 planner stops ("no candidate ... sees an unknown voxel"). Otherwise the episode's stop rule is Pred-NBV's.
@@ -53,6 +54,7 @@ from prednbv.planning.mapping.raycast import (
 from prednbv.planning.registry import PlannerInputs, register_planner
 from prednbv.planning.views.candidates import validate_prediction
 from prednbv.planning.views.selection import plan_winners
+from prednbv.sensors.lidar import Lidar
 
 ORIENTATIONS = ("center", "yaws")
 REGIONS = ("target", "all")
@@ -91,9 +93,10 @@ class BasicNBVOptions:
     yaw_step_deg: float = 30.0
     """Headings per position under ``orientation='yaws'`` (release: every 30°)."""
     rays: int = 30
-    """Rays per image side: a ``rays`` × ``rays`` pinhole grid of pixel centres (release: 30 × 30)."""
+    """Rays per image side: a ``rays`` × ``rays`` pinhole grid of pixel centres (release: 30 × 30). With a LiDAR,
+    about ``rays``² rays of its own pattern (:meth:`~prednbv.sensors.Lidar.sample_directions`)."""
     fov_deg: float = 90.0
-    """Horizontal and vertical field of view of the ray grid (release: 90° × 90°)."""
+    """Horizontal and vertical field of view of the camera's ray grid (release: 90° × 90°)."""
 
     def __post_init__(self):
         for name, allowed in (("orientation", ORIENTATIONS), ("region", REGIONS), ("distances", DISTANCES)):
@@ -250,7 +253,8 @@ class BasicNBVPlanner(Planner):
         where = "near the target" if counted is not None else "within range"
         if counted is not None and len(counted) == 0:
             return ViewDecision.none(f"no unknown voxels {where}", poses)
-        gains = view_gains(state.occupancy, poses, self.directions, geometry, counted)
+        directions, frames = self.rays(state, poses)
+        gains = view_gains(state.occupancy, frames, directions, geometry, counted)
         open_ = self._not_revisited(poses, state, geometry) & (gains > 0)
         if not open_.any():
             return ViewDecision.none(f"no candidate away from the visited views sees an unknown voxel {where}",
@@ -261,6 +265,14 @@ class BasicNBVPlanner(Planner):
         timings = {"scoring": t1 - t0, "path_planning": time.perf_counter() - t1}
         return self.choose(poses, gains, winners.paths, winners.keep,
                            f"every candidate that sees an unknown voxel {where} is unreachable", timings=timings)
+
+    def rays(self, state: PlannerState, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(D, 3) unit ray directions and the (K, 4, 4) frames they are cast in: for a camera the evaluator's
+        ``rays`` × ``rays`` grid over ``fov_deg`` from the poses; for another sensor (a LiDAR) its own pattern,
+        about ``rays``² rays (every channel, azimuths evenly over 360°), from its ``ray_frames``."""
+        if isinstance(state.sensor, Lidar):
+            return state.sensor.sample_directions(self.options.rays ** 2), state.sensor.ray_frames(poses)
+        return self.directions, poses
 
     @staticmethod
     def _not_revisited(poses: np.ndarray, state: PlannerState, geometry: Geometry) -> np.ndarray:

@@ -25,7 +25,6 @@ from prednbv.planning.registry import PlannerInputs, register_planner
 from prednbv.planning.views.candidates import RING_HEIGHTS, ring_candidates
 from prednbv.planning.views.scorer import ViewScorer, to_camera
 from prednbv.planning.views.selection import plan_winners
-from prednbv.sensors.camera import DepthCamera
 
 VISIBILITIES = ("hpr", "rays")
 FLOORS = ("flight", "ground")
@@ -83,16 +82,18 @@ class FrontierPlanner(Planner):
         return np.bincount(view, weights=weights[voxel], minlength=len(poses))
 
     def sight(self, state: PlannerState, poses: np.ndarray, frontier: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(S,) candidate and (S,) frontier indices of every pair where the candidate sees the voxel."""
-        camera = state.sensor if isinstance(state.sensor, DepthCamera) else DepthCamera(480, 480, 90.0)
+        """(S,) candidate and (S,) frontier indices of every pair where the candidate sees the voxel: in the
+        field of view of the robot's sensor (:meth:`~prednbv.sensors.Sensor.in_view`) and not hidden."""
+        sensor, frames = state.sensor, state.sensor.ray_frames(poses)
+        tolerance = state.occupancy.resolution  # a laser that passes within a voxel sees it
         if self.visibility == "rays":
-            view, voxel = np.nonzero(camera.in_image(to_camera(frontier, poses)))
+            view, voxel = np.nonzero(sensor.in_view(to_camera(frontier, frames), tolerance))
             seen = state.occupancy.line_of_sight(poses[view, :3, 3], frontier[voxel])
             return view[seen], voxel[seen]
-        scorer = ViewScorer(camera, hpr_points=self.hpr_points)
+        scorer = ViewScorer(sensor, hpr_points=self.hpr_points)
         cloud = np.concatenate([state.observed.points, frontier])
-        cam = to_camera(cloud, poses)
-        inside = camera.in_image(cam)
+        cam = to_camera(cloud, frames)
+        inside = sensor.in_view(cam, tolerance)
         is_frontier = np.arange(len(cloud)) >= len(state.observed.points)
         seen = scorer.visible(cloud, cam, inside & is_frontier, inside=inside) & inside & is_frontier
         return np.nonzero(seen[:, is_frontier])

@@ -33,8 +33,7 @@ from prednbv.planning.mapping.paths import Path, PathPlanner
 from prednbv.planning.registry import PlannerInputs, register_planner
 from prednbv.planning.views.candidates import ring_candidates
 from prednbv.planning.views.scorer import to_camera
-from prednbv.sensors.camera import DepthCamera
-from prednbv.sensors.lidar import R_OPTICAL_LIDAR, Lidar
+from prednbv.sensors.base import Sensor
 
 TOURS = ("greedy", "threshold_accepting", "simulated_annealing")
 _CHUNK = 1 << 21  # (candidate, sample) pairs per visibility chunk
@@ -113,28 +112,12 @@ def sphere_views(center: np.ndarray, radii: np.ndarray, elevations_deg, azimuth_
 
 
 def in_view(sensor, points_sensor: np.ndarray, tolerance: float) -> np.ndarray:
-    """(...) bool: (..., 3) sensor-frame points (the optical frame of the pose) inside the sensor's field of view.
-
-    DepthCamera: inside the image and its depth range. Lidar: within its range, and a laser passes within
-    ``tolerance`` metres of the point (elevation gap to the nearest channel × range; azimuths are taken as dense).
-    """
-    if isinstance(sensor, DepthCamera):
-        return sensor.in_image(points_sensor.reshape(-1, 3)).reshape(points_sensor.shape[:-1])
-    if isinstance(sensor, Lidar):
-        p = points_sensor @ R_OPTICAL_LIDAR if sensor.optical_mount else points_sensor
-        distance = np.linalg.norm(p, axis=-1)
-        elevation = np.arcsin(np.clip(p[..., 2] / np.maximum(distance, 1e-12), -1, 1))
-        gap = _channel_gap(elevation, np.sort(np.radians(sensor.elevations_deg)))
-        return (distance >= sensor.min_range) & (distance <= sensor.max_range) & (gap * distance <= tolerance)
-    raise ConfigError(f"the offline planner models DepthCamera and Lidar sensors, got {type(sensor).__name__}")
-
-
-def _channel_gap(elevation: np.ndarray, channels: np.ndarray) -> np.ndarray:
-    """(...) radians from each elevation to the nearest of the sorted (C,) channel elevations."""
-    at = np.searchsorted(channels, elevation)
-    lower = channels[np.clip(at - 1, 0, len(channels) - 1)]
-    upper = channels[np.clip(at, 0, len(channels) - 1)]
-    return np.minimum(np.abs(elevation - lower), np.abs(elevation - upper))
+    """(...) bool: (..., 3) points in the frame of ``sensor.ray_frames`` (the pose's optical frame for a camera)
+    inside the sensor's field of view: :meth:`~prednbv.sensors.Sensor.in_view` (a camera's image and depth range;
+    a LiDAR's range, with a laser passing within ``tolerance`` metres of the point)."""
+    if not isinstance(sensor, Sensor):
+        raise ConfigError(f"the offline planner scores views with a prednbv Sensor, got {type(sensor).__name__}")
+    return sensor.in_view(points_sensor, tolerance)
 
 
 def visibility(scene, poses: np.ndarray, samples: np.ndarray, sensor, tolerance: float,
@@ -149,11 +132,11 @@ def visibility(scene, poses: np.ndarray, samples: np.ndarray, sensor, tolerance:
     """
     normals = sample_normals(scene, samples) if normals is None else normals
     seen = np.zeros((len(poses), len(samples)), dtype=bool)
-    spacing = _ray_spacing(sensor)
+    spacing = sensor.ray_spacing
     step = max(1, _CHUNK // max(len(samples), 1))
     for a in range(0, len(poses), step):
         chunk = poses[a:a + step]
-        k, s = np.nonzero(in_view(sensor, to_camera(samples, chunk), tolerance))
+        k, s = np.nonzero(in_view(sensor, to_camera(samples, sensor.ray_frames(chunk)), tolerance))
         delta = samples[s] - chunk[k, :3, 3]
         length = np.linalg.norm(delta, axis=1)
         cosine = np.abs(np.einsum("ij,ij->i", normals[s], delta)) / np.maximum(length, 1e-12)
@@ -171,14 +154,6 @@ def sample_normals(scene, samples: np.ndarray) -> np.ndarray:
 
     query = o3d.core.Tensor.from_numpy(np.ascontiguousarray(samples, dtype=np.float32))
     return scene.raycaster.compute_closest_points(query)["primitive_normals"].numpy().astype(np.float64)
-
-
-def _ray_spacing(sensor) -> float:
-    """Radians between neighbouring rays at the centre of the pattern: a camera's pixel (1 / focal length), a
-    LiDAR's azimuth step (its channel gaps are :func:`in_view`'s)."""
-    if isinstance(sensor, DepthCamera):
-        return 1.0 / float(sensor.intrinsics[0, 0])
-    return float(np.radians(sensor.azimuth_step_deg))
 
 
 def greedy_cover(seen: np.ndarray, covered: np.ndarray, goal: int) -> list[int]:

@@ -21,7 +21,6 @@ from prednbv.planning.prednbv.options import PaperOptions
 from prednbv.planning.views.candidates import ring_candidates, validate_prediction
 from prednbv.planning.views.scorer import Scores, ViewScorer
 from prednbv.planning.views.selection import Winners, plan_winners
-from prednbv.sensors.camera import DepthCamera
 
 
 class Prediction(NamedTuple):
@@ -82,9 +81,8 @@ class PaperPredNBV(Planner):
 
     def scorer(self, state: PlannerState) -> ViewScorer:
         o = self.options
-        camera = state.sensor if isinstance(state.sensor, DepthCamera) else None
-        return ViewScorer(camera, o.gain, self.unobserved_radius(state), o.hpr_radius, o.hpr_exponent, o.hpr_points,
-                          hpr_set=o.hpr_set, visibility=o.visibility)
+        return ViewScorer(state.sensor, o.gain, self.unobserved_radius(state), o.hpr_radius, o.hpr_exponent,
+                          o.hpr_points, hpr_set=o.hpr_set, visibility=o.visibility)
 
     def unobserved_radius(self, state: PlannerState) -> float:
         return self.options.unobserved_radius or 2 * state.observed.voxel_size

@@ -2,12 +2,13 @@
 
 I(view) = the number of predicted points that are not yet observed (no observed point within
 ``unobserved_radius``), survive hidden-point removal from the view (Katz et al. 2007) and fall inside the
-camera image. Hidden-point removal runs on the whole prediction (``hpr_set='prediction'``, the default), so the
-predicted object occludes itself, observed parts included; the paper's sentence ("identifies the predicted points
-distinct from the observed point cloud, then apply a hidden point removal operator on them") can also be read as
-HPR on the unobserved points only (``hpr_set='unobserved'``), where surfaces already seen hide nothing. On paper20
-that reading counts points behind observed surfaces, picks views that see little, and stops early: the oracle
-saw 11 % fewer points than the frontier baseline with it and 0.1 % more with the default (benchmarks/HISTORY.md).
+sensor's field of view (a camera's image; a LiDAR's channels and 360° of azimuth). Hidden-point removal runs on
+the whole prediction (``hpr_set='prediction'``, the default), so the predicted object occludes itself, observed
+parts included; the paper's sentence ("identifies the predicted points distinct from the observed point cloud,
+then apply a hidden point removal operator on them") can also be read as HPR on the unobserved points only
+(``hpr_set='unobserved'``), where surfaces already seen hide nothing. On paper20 that reading counts points behind
+observed surfaces, picks views that see little, and stops early: the oracle saw 11 % fewer points than the
+frontier baseline with it and 0.1 % more with the default (benchmarks/HISTORY.md).
 The authors' release counts instead the distinct pixels those points hit on a 480×480, 90° camera
 (``gain='pixels'``).
 
@@ -72,9 +73,10 @@ def to_camera(points: np.ndarray, poses: np.ndarray) -> np.ndarray:
     return np.matmul(points[None], R) - np.einsum("kj,kji->ki", t, R)[:, None, :]
 
 
-def pixels(camera: DepthCamera, points_camera: np.ndarray) -> np.ndarray:
-    """(N, 2) int64 pixel [column, row] of (N, 3) camera-frame points in front of the camera."""
-    return np.floor(camera.project(points_camera)).astype(np.int64)
+def pixels(camera, points_camera: np.ndarray) -> np.ndarray:
+    """(N, 2) int64 pixel [column, row] of (N, 3) sensor-frame points in the sensor's image (a camera's, in front
+    of it; a LiDAR's range image)."""
+    return camera.pixels(points_camera)
 
 
 def spherical_flip(points_camera: np.ndarray, radius: float) -> np.ndarray:
@@ -142,8 +144,11 @@ def zbuffer_visible(camera: DepthCamera, points_camera: np.ndarray, inside: np.n
 class ViewScorer:
     """Scores candidate views against a predicted cloud.
 
-    camera : the camera model of the views (image bounds and depth range); None: 480×480, 90°.
-    gain : 'points' (paper: count) or 'pixels' (release: distinct pixels hit on a 480×480, 90° image).
+    camera : the sensor of the views (its field of view and range, :meth:`~prednbv.sensors.Sensor.in_view`, in
+        the frames of its ``ray_frames``: a camera's image, a LiDAR's channels and 360° of azimuth, a laser passing
+        within ``unobserved_radius`` of a point); None: a 480×480, 90° camera.
+    gain : 'points' (paper: count) or 'pixels' (release: distinct pixels hit on a 480×480, 90° image; with a
+        LiDAR, distinct cells of its range image).
     unobserved_radius : metres; a predicted point is unobserved if no observed point is this near (release: 1 cm).
     hpr_radius : 'katz' (R = farthest point × 10**hpr_exponent) or 'release' (R = 100 × the cloud's diameter).
     hpr_points : points drawn for the convex hull per candidate (None, the default: all, exact).
@@ -173,8 +178,13 @@ class ViewScorer:
                               f"{zbuffer_splat} and {zbuffer_tolerance}")
         pixel_camera = DepthCamera(480, 480, 90.0, 0.1, 1000.0)
         self.camera = camera if camera is not None and gain == "points" else pixel_camera
-        if camera is not None and gain == "pixels":
+        if isinstance(camera, DepthCamera) and gain == "pixels":
             self.camera = DepthCamera(480, 480, 90.0, camera.min_range, camera.max_range)
+        elif camera is not None and gain == "pixels":
+            self.camera = camera  # a LiDAR's own range image
+        if visibility == "zbuffer" and not isinstance(self.camera, DepthCamera):
+            raise ConfigError(f"visibility='zbuffer' projects into a camera image; with a "
+                              f"{type(self.camera).__name__} use visibility='hpr'")
         self.gain, self.unobserved_radius = gain, float(unobserved_radius)
         self.hpr_radius, self.hpr_exponent, self.hpr_points, self.seed = hpr_radius, hpr_exponent, hpr_points, seed
         self.hpr_set, self.visibility = hpr_set, visibility
@@ -191,8 +201,8 @@ class ViewScorer:
         if len(used) == 0:
             return Scores(np.zeros(len(poses)), counted, unobserved)
         points = prediction[used]
-        cam = to_camera(points, poses)
-        inside = self.camera.in_image(cam)
+        cam = to_camera(points, self.camera.ray_frames(poses))
+        inside = self.in_view(cam)
         wanted = inside & unobserved[used]
         diameter = float(np.linalg.norm(np.ptp(prediction, axis=0)))
         counted[:, used] = self.visible(points, cam, wanted, poses[:, :3, 3], diameter, inside) & wanted
@@ -202,15 +212,16 @@ class ViewScorer:
                 eyes: np.ndarray | None = None, diameter: float | None = None,
                 inside: np.ndarray | None = None) -> np.ndarray:
         """(K, N) bool visibility of (N, 3) ``prediction`` points from each candidate, ``cam`` (K, N, 3) being
-        their camera-frame coordinates (computed only for candidates with a ``wanted`` (K, N) point).
+        their sensor-frame coordinates (:meth:`in_view`'s; computed only for candidates with a ``wanted`` (K, N)
+        point).
 
         eyes : (K, 3) the candidates' positions, world frame; when given, each hull is built on
         ``prediction - eye`` (rotation-free, as Open3D does, so the visible sets agree to the last bit).
         diameter : metres, for ``hpr_radius='release'`` (None: that of ``prediction``).
-        inside : (K, N) bool ``self.camera.in_image(cam)`` when the caller has it (None: computed here).
+        inside : (K, N) bool ``self.in_view(cam)`` when the caller has it (None: computed here).
         """
         if self.visibility == "zbuffer":
-            inside = (self.camera.in_image(cam) if inside is None else inside) & wanted.any(axis=1, keepdims=True)
+            inside = (self.in_view(cam) if inside is None else inside) & wanted.any(axis=1, keepdims=True)
             return zbuffer_visible(self.camera, cam, inside, point_spacing(prediction), self.zbuffer_splat,
                                    self.zbuffer_tolerance)
         drawn, owner = self.hpr_subset(prediction)
@@ -226,6 +237,11 @@ class ViewScorer:
             for k, seen in zip(scored, pool.map(hull, scored), strict=True):
                 visible[k] = seen
         return visible
+
+    def in_view(self, points_sensor: np.ndarray) -> np.ndarray:
+        """(K, N) bool: which (K, N, 3) sensor-frame points the sensor measures (a LiDAR's laser within
+        ``unobserved_radius``: a capture then observes a point that near)."""
+        return self.camera.in_view(points_sensor, self.unobserved_radius)
 
     def hpr_subset(self, prediction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Indices (D,) of the points drawn for the hulls, and (N,) the drawn point each point takes after."""
@@ -251,6 +267,6 @@ class ViewScorer:
         if len(k) == 0:
             return np.zeros(len(cam))
         uv = pixels(self.camera, cam[k, n])
-        pixel = (k * self.camera.height + uv[:, 1]) * self.camera.width + uv[:, 0]
-        return np.bincount(np.unique(pixel) // (self.camera.height * self.camera.width),
-                           minlength=len(cam)).astype(np.float64)
+        height, width = self.camera.image_shape
+        pixel = (k * height + uv[:, 1]) * width + uv[:, 0]
+        return np.bincount(np.unique(pixel) // (height * width), minlength=len(cam)).astype(np.float64)
