@@ -3,6 +3,11 @@
 ``run_episode(scene, planner, sensor, config)`` runs a whole episode; :class:`EpisodeRunner` is the same loop one
 step at a time (``reset()``, ``step(decision)`` or ``step_to(index)``) for the Gymnasium environment. Every flown
 segment is checked against the true meshes and collisions are counted.
+
+With a :class:`~prednbv.sensors.PoseError`, each capture is taken from the commanded pose moved by an error drawn
+for it and registered as if taken from the commanded pose: the map and the observed cloud see the error, the
+collision check (the path flown) does not. A capture that sees no target point after the start view adds nothing
+and the episode goes on (the stop rule decides).
 """
 
 from __future__ import annotations
@@ -12,7 +17,7 @@ import time
 import numpy as np
 
 from prednbv.errors import ConfigError, PlanningError
-from prednbv.geometry import look_at
+from prednbv.geometry import invert, look_at
 from prednbv.observation import ObservedCloud, coverage, new_surface
 from prednbv.planning.base import STAGES, Planner, PlannerState, ViewDecision
 from prednbv.planning.episode.config import EpisodeConfig
@@ -32,15 +37,20 @@ class EpisodeRunner:
     :class:`EpisodeRecord` so far.
     """
 
-    def __init__(self, scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None):
-        from prednbv.sensors.base import Sensor
+    def __init__(self, scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None,
+                 pose_error=None):
+        from prednbv.sensors.base import PoseError, Sensor
 
         for name, value, kind in (("scene", scene, Scene), ("planner", planner, Planner), ("sensor", sensor, Sensor)):
             if not isinstance(value, kind):
                 raise ConfigError(f"{name} must be a {kind.__module__}.{kind.__name__}, got {type(value).__name__}")
         if config is not None and not isinstance(config, EpisodeConfig):
             raise ConfigError(f"config must be an EpisodeConfig (None: the defaults), got {type(config).__name__}")
+        if pose_error is not None and not isinstance(pose_error, PoseError):
+            raise ConfigError(f"pose_error must be a prednbv.sensors.PoseError or None, got "
+                              f"{type(pose_error).__name__}")
         self.scene, self.planner, self.sensor = scene, planner, sensor
+        self.pose_error = pose_error if pose_error is not None and pose_error.active else None
         self.config = (config or EpisodeConfig()).resolved(scene)
         self.state: PlannerState | None = None
 
@@ -50,6 +60,7 @@ class EpisodeRunner:
         c = self.config
         sensor_seed, planner_seed, start_seed = episode_seeds(c.seed)
         self._sensor_rng = np.random.default_rng(sensor_seed)
+        self._pose_rng = None if self.pose_error is None else np.random.default_rng(pose_error_seed(sensor_seed))
         self.planner.reset(np.random.default_rng(planner_seed))
         self._surface = self.scene.surface_samples(c.surface_samples, seed=c.seed)
         occupancy = OccupancyMap(c.map_resolution, c.max_free_range)
@@ -136,7 +147,7 @@ class EpisodeRunner:
         c, s, r = self.config, self.state, self.record_
         t0 = time.perf_counter()
         collisions = int(segments_collide(self.scene, waypoints[:-1], waypoints[1:], c.collision_clearance).sum())
-        frame = self.sensor.capture(self.scene, pose, self._sensor_rng)
+        frame = self._capture(pose)
         t1 = time.perf_counter()
         if decision is None and len(frame.target_points) == 0:
             raise PlanningError(f"the sensor does not see the target from the start pose at "
@@ -169,6 +180,16 @@ class EpisodeRunner:
             self._check_stop(before)
         return record
 
+    def _capture(self, pose: np.ndarray):
+        """The capture at the commanded ``pose``; with a pose error, taken from the moved pose and registered at
+        the commanded one."""
+        if self.pose_error is None:
+            return self.sensor.capture(self.scene, pose, self._sensor_rng)
+        error = self.pose_error.draw(self._pose_rng)
+        frame = self.sensor.capture(self.scene, pose, self._sensor_rng, error=error)
+        T_world_frame = self.sensor.ray_frames(np.asarray(pose, np.float64))
+        return frame.moved(T_world_frame @ invert(error) @ invert(T_world_frame))
+
     def _check_stop(self, before: int) -> None:
         reason = self.planner.stop_reason(self.state, before, self.config.stop_ratio)
         if reason:
@@ -187,9 +208,17 @@ def episode_seeds(seed: int) -> tuple[np.random.SeedSequence, np.random.SeedSequ
     return sensor, planner, start
 
 
-def run_episode(scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None) -> EpisodeRecord:
-    """Run one episode of ``planner`` in ``scene`` with ``sensor``; see :class:`EpisodeConfig`."""
-    runner = EpisodeRunner(scene, planner, sensor, config)
+def pose_error_seed(sensor: np.random.SeedSequence) -> np.random.SeedSequence:
+    """The pose-error stream: the first child of the episode's sensor stream (spawned only when there is a pose
+    error; the sensor stream's own draws, range noise and dropout, are the same with and without it)."""
+    return sensor.spawn(1)[0]
+
+
+def run_episode(scene: Scene, planner: Planner, sensor, config: EpisodeConfig | None = None,
+                pose_error=None) -> EpisodeRecord:
+    """Run one episode of ``planner`` in ``scene`` with ``sensor``; see :class:`EpisodeConfig`. pose_error : a
+    :class:`~prednbv.sensors.PoseError` per capture, or None."""
+    runner = EpisodeRunner(scene, planner, sensor, config, pose_error)
     runner.reset()
     if runner.config.max_steps == 0:
         runner._stop("max_steps (0) reached")
