@@ -150,6 +150,10 @@ def test_benchmark_tiny_suite_resumes(tmp_path, capsys):
     assert "max_steps: 2 saved, 1 asked for" in capsys.readouterr().err
     assert cli.main([*argv, "--camera", "16x12"]) == 2
     assert "camera: [32, 24] saved, [16, 12] asked for" in capsys.readouterr().err
+    assert cli.main([*argv, "--sensor", "lidar"]) == 2  # another sensor, noise or pose error: refused too
+    assert "kind: 'camera' saved, 'lidar' asked for" in capsys.readouterr().err
+    assert cli.main([*argv, "--pose-error", "0.1,1"]) == 2
+    assert "pose_error: [0.0, 0.0] saved, [0.1, 1.0] asked for" in capsys.readouterr().err
     episodes[0].write_text(episodes[0].read_text()[:100])  # truncated (killed while writing): run again
     assert cli.main(argv) == 0
     assert "running that episode again" in capsys.readouterr().err and episodes[0].stat().st_mtime_ns != stamps[0]

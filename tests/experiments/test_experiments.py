@@ -112,3 +112,53 @@ def test_ray_gives_the_same_table_as_local_processes(tmp_path):
         assert proc.returncode == 0, proc.stderr[-2000:]
     table = (tmp_path / "local" / "table2_oracle_frontier.csv").read_text()
     assert table == (tmp_path / "ray" / "table2_oracle_frontier.csv").read_text() and "mean of 2" in table
+
+
+def test_a_sensor_round_trips_through_json_and_an_old_camera_entry_reads_as_one():
+    lidar = SensorConfig(kind="lidar", lidar_channels=32, lidar_fov=40.0, lidar_step=0.4, lidar_tilt=10.0,
+                         range_noise=0.01, dropout=0.05, pose_error=(0.1, 1.0))
+    exp = Experiment(SceneConfig(object_class="rocket"), sensor=lidar)
+    assert Experiment.from_json(exp.to_json()) == exp
+    assert exp.to_json()["sensor"]["pose_error"] == [0.1, 1.0] and exp.to_json()["sensor"]["kind"] == "lidar"
+    assert SensorConfig.from_json({"camera": [64, 48], "fov": 70.0}) == SensorConfig((64, 48), 70.0)
+    built = lidar.build()
+    assert (built.channels, built.level, built.tilt_deg, built.noise.range_fraction) == (32, True, 10.0, 0.01)
+    assert lidar.label == "lidar 32ch 40° 0.4° tilt 10°, noise 1%, dropout 5%, pose error 0.1 m 1°"
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(kind="sonar"), "sensor kind must be one of camera, lidar, got 'sonar'"),
+    (dict(kind="lidar", lidar_channels=0), "at least 1 channel"),
+    (dict(kind="lidar", lidar_tilt=120.0), "tilt_deg"),
+    (dict(dropout=1.0), "dropout"),
+    (dict(range_noise=-0.1), "range_fraction"),
+    (dict(pose_error=(0.1,)), "pose_error must be"),
+    (dict(pose_error=(-1.0, 0.0)), "position_std"),
+])
+def test_bad_sensors_are_refused_in_one_line(kwargs, message):
+    from prednbv.errors import PredNBVError
+
+    with pytest.raises(PredNBVError, match=message.replace("(", r"\(").replace(")", r"\)")) as caught:
+        SensorConfig(**kwargs)
+    assert "\n" not in str(caught.value)
+
+
+def test_sensor_suites_and_flags():
+    from argparse import ArgumentParser
+
+    from prednbv.experiments import arguments
+
+    assert SUITES["paper20-lidar"].sensor.kind == "lidar" and SUITES["real-dev-lidar"].sensor.kind == "lidar"
+    noisy = SUITES["paper20-noisy"].sensor
+    assert (noisy.kind, noisy.range_noise, noisy.dropout, noisy.pose_error) == ("camera", 0.01, 0.05, (0.1, 1.0))
+    assert SUITES["real-dev-noisy"].sensor == noisy and SUITES["paper20-lidar-noisy"].sensor.kind == "lidar"
+    assert len(SUITES["paper20-lidar"].scenes()) == 20
+    parser = ArgumentParser()
+    arguments.add_sensor_arguments(parser)
+    args = parser.parse_args(["--sensor", "lidar", "--lidar-channels", "32", "--pose-error", "0.1,2"])
+    sensor = arguments.sensor_from_args(args, SensorConfig())
+    assert (sensor.kind, sensor.lidar_channels, sensor.pose_error) == ("lidar", 32, (0.1, 2.0))
+    with pytest.raises(ConfigError, match="--lidar-tilt set a LiDAR; add --sensor lidar"):
+        arguments.sensor_from_args(parser.parse_args(["--lidar-tilt", "5"]), SensorConfig())
+    with pytest.raises(ConfigError, match="--pose-error must be METRES,DEGREES"):
+        arguments.sensor_from_args(parser.parse_args(["--pose-error", "0.1"]), SensorConfig())

@@ -29,6 +29,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--address", help="Ray cluster address for --executor ray (default: a local Ray instance)")
     arguments.add_episode_arguments(parser, max_steps=None, camera=False)
     parser.add_argument("--camera", metavar="WxH", help="depth-camera resolution (default: the suite's)")
+    arguments.add_sensor_arguments(parser, default="the suite's")
     arguments.add_scene_arguments(parser)
     parser.set_defaults(obstacles=None, up=None)
     parser.add_argument("--out", required=True, type=Path, help="output folder (reruns resume in it)")
@@ -55,7 +56,8 @@ def run(args) -> int:
                                      options=arguments.parse_planner_options(args.option, args.release),
                                      checkpoint=None if args.checkpoint is None else str(args.checkpoint),
                                      camera=None if args.camera is None else arguments.parse_camera(args.camera),
-                                     max_steps=args.max_steps, scene_changes=scene_changes)
+                                     max_steps=args.max_steps, scene_changes=scene_changes,
+                                     sensor=arguments.sensor_from_args(args, chosen.sensor))
     args.jobs = check_jobs(args.jobs)
     if any(planner_spec(e.planner.name).needs == "completer" for e in experiments):
         from prednbv.completion.shipped import default_completer

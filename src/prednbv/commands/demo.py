@@ -20,6 +20,7 @@ def add_arguments(parser) -> None:
                         help="depth-camera resolution")
     parser.add_argument("--size", type=float, help="airplane wingspan-scale in metres (default: realistic)")
     parser.add_argument("--checkpoint", type=Path, help="PoinTr checkpoint (default: the shipped PoinTr-C)")
+    arguments.add_sensor_arguments(parser)
 
 
 def experiments(args) -> list:
@@ -28,11 +29,12 @@ def experiments(args) -> list:
 
     arguments.check_seed("--seed", args.seed)
     arguments.check_whole("--max-steps", args.max_steps)
-    return suite("demo").experiments(seeds=[args.seed], checkpoint=None if args.checkpoint is None
-                                     else str(args.checkpoint), camera=arguments.parse_camera(args.camera),
-                                     max_steps=args.max_steps,
-                                     scene_changes=dict(size=arguments.check_size(args.size), seed=args.seed,
-                                                        name=f"airplane-{args.seed}-airport"))
+    demo = suite("demo")
+    return demo.experiments(seeds=[args.seed], checkpoint=None if args.checkpoint is None
+                            else str(args.checkpoint), camera=arguments.parse_camera(args.camera),
+                            max_steps=args.max_steps, sensor=arguments.sensor_from_args(args, demo.sensor),
+                            scene_changes=dict(size=arguments.check_size(args.size), seed=args.seed,
+                                               name=f"airplane-{args.seed}-airport"))
 
 
 def run(args) -> int:

@@ -46,6 +46,9 @@ class NBVEnv(gymnasium.Env):
         For ``planner='prednbv'``.
     camera : (width, height)
         Depth-camera resolution (90° FOV by default, ``fov``).
+    sensor : SensorConfig, optional
+        The robot's sensor (:class:`prednbv.experiments.SensorConfig`: a camera or a LiDAR, noise, pose error);
+        given, it replaces ``camera`` and ``fov``.
     max_points : int
         Rows of the padded observed cloud in the observation; larger clouds are subsampled evenly.
     config : EpisodeConfig, optional
@@ -63,10 +66,11 @@ class NBVEnv(gymnasium.Env):
 
     def __init__(self, object_class: str | None = None, mesh=None, size: float | None = None, up: str = "z",
                  obstacles: int | str = 0, scene_seed: int | None = None, planner="random", completer=None,
-                 camera: tuple[int, int] = (160, 120), fov: float = 90.0, max_points: int = 8192, config=None):
-        from prednbv.limits import MAX_POINTS, check_count
+                 camera: tuple[int, int] = (160, 120), fov: float = 90.0, max_points: int = 8192, config=None,
+                 sensor=None):
+        from prednbv.experiments.config import SensorConfig
+        from prednbv.limits import MAX_POINTS, check_count, check_type
         from prednbv.planning.episode import EpisodeConfig
-        from prednbv.sensors import DepthCamera
 
         max_points = check_count("max_points", max_points, MAX_POINTS)
         if config is not None and not isinstance(config, EpisodeConfig):
@@ -76,7 +80,10 @@ class NBVEnv(gymnasium.Env):
         self.scene_args = dict(object_class=object_class if object_class or mesh else "airplane", mesh=mesh,
                                size=size, up=up, obstacles=obstacles)
         self.scene_seed, self.max_points = scene_seed, int(max_points)
-        self.sensor = DepthCamera(*camera, fov_deg=fov)
+        if sensor is not None:
+            check_type("sensor", sensor, SensorConfig, "pass a prednbv.experiments.SensorConfig(...) or None")
+        sensor = SensorConfig(tuple(camera), fov) if sensor is None else sensor
+        self.sensor, self.pose_error = sensor.build(), sensor.pose_error_model()
         self.config = replace(config or EpisodeConfig(), max_steps=_NO_RUNNER_BUDGET)
         self._planner_spec, self._completer = planner, completer
         self.scene = self._scene(scene_seed) if scene_seed is not None else None
@@ -94,7 +101,7 @@ class NBVEnv(gymnasium.Env):
 
         scene = self.scene if self.scene_seed is not None else self._scene(int(self.np_random.integers(2**31)))
         config = replace(self.config, seed=int(self.np_random.integers(2**31)))
-        self.runner = EpisodeRunner(scene, self._planner(scene), self.sensor, config)
+        self.runner = EpisodeRunner(scene, self._planner(scene), self.sensor, config, self.pose_error)
         self.runner.reset()
         self._candidates = self._current_candidates()
         return self._observation(), self._info()

@@ -9,7 +9,14 @@ import re
 from pathlib import Path
 
 from prednbv.errors import ConfigError
-from prednbv.experiments.config import DEFAULT_CAMERA, Experiment, PlannerConfig, SceneConfig, SensorConfig
+from prednbv.experiments.config import (
+    DEFAULT_CAMERA,
+    SENSOR_KINDS,
+    Experiment,
+    PlannerConfig,
+    SceneConfig,
+    SensorConfig,
+)
 from prednbv.planning.episode import EpisodeConfig
 
 
@@ -28,6 +35,7 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
     if camera:
         parser.add_argument("--camera", default="{}x{}".format(*DEFAULT_CAMERA), metavar="WxH",
                             help="depth-camera resolution, 90° FOV (default {}x{})".format(*DEFAULT_CAMERA))
+        add_sensor_arguments(parser)
     parser.add_argument("--release", action="store_true",
                         help="start every planner that has one from its 'release' preset: the authors' released "
                              "code (prednbv, prednbv-paper, oracle, observed, basic_nbv)")
@@ -35,6 +43,59 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
                         help="set one field of the planners' options, e.g. tau=0.9, consensus.remaining=0 or "
                              "trust=none (a layer off); it goes to every chosen planner that takes it "
                              "(repeatable)")
+
+
+def add_sensor_arguments(parser, default: str = "camera") -> None:
+    """The sensor's flags; each left out keeps ``default``'s value (a suite's sensor for ``benchmark``)."""
+    parser.add_argument("--sensor", choices=SENSOR_KINDS, default=None,
+                        help=f"'camera' (a depth camera) or 'lidar' (a VLP-16 held level, as on a UAV; default "
+                             f"{default})")
+    parser.add_argument("--lidar-channels", type=int, metavar="N", help="LiDAR lasers (default 16)")
+    parser.add_argument("--lidar-fov", type=float, metavar="DEG", help="LiDAR vertical field of view (default 30)")
+    parser.add_argument("--lidar-step", type=float, metavar="DEG", help="LiDAR azimuth step (default 0.2)")
+    parser.add_argument("--lidar-tilt", type=float, metavar="DEG",
+                        help="LiDAR mount pitch, forward axis down (default 0: level)")
+    parser.add_argument("--range-noise", type=float, metavar="FRACTION",
+                        help="range noise, standard deviation as a fraction of the range (e.g. 0.01; default 0)")
+    parser.add_argument("--dropout", type=float, metavar="P", help="probability a ray returns nothing (default 0)")
+    parser.add_argument("--pose-error", metavar="M,DEG",
+                        help="per-capture pose error, standard deviations in metres and degrees (e.g. 0.1,1; "
+                             "default none)")
+
+
+_SENSOR_FLAGS = (("sensor", "kind"), ("lidar_channels", "lidar_channels"), ("lidar_fov", "lidar_fov"),
+                 ("lidar_step", "lidar_step"), ("lidar_tilt", "lidar_tilt"), ("range_noise", "range_noise"),
+                 ("dropout", "dropout"))
+
+
+def sensor_changes(args) -> dict:
+    """The :class:`SensorConfig` fields the sensor flags set (those given only)."""
+    changes = {name: getattr(args, flag) for flag, name in _SENSOR_FLAGS if getattr(args, flag, None) is not None}
+    if getattr(args, "pose_error", None) is not None:
+        changes["pose_error"] = parse_pose_error(args.pose_error)
+    return changes
+
+
+def sensor_from_args(args, base: SensorConfig) -> SensorConfig:
+    """``base`` with the sensor flags set; ConfigError for a LiDAR flag on a camera."""
+    from dataclasses import replace
+
+    changes = sensor_changes(args)
+    sensor = replace(base, **changes)
+    lidar_flags = [f"--{k.replace('_', '-')}" for k in changes if k.startswith("lidar_")]
+    if sensor.kind != "lidar" and lidar_flags:
+        raise ConfigError(f"{', '.join(lidar_flags)} set a LiDAR; add --sensor lidar or drop them")
+    return sensor
+
+
+def parse_pose_error(text) -> tuple[float, float]:
+    """'0.1,1' -> (0.1, 1.0): metres and degrees; ConfigError otherwise."""
+    parts = str(text).split(",")
+    try:
+        metres, degrees = (float(p) for p in parts)
+    except ValueError:
+        raise ConfigError(f"--pose-error must be METRES,DEGREES, e.g. 0.1,1, got {text!r}") from None
+    return metres, degrees
 
 
 def experiment_from_args(args) -> Experiment:
@@ -49,7 +110,7 @@ def experiment_from_args(args) -> Experiment:
                         seed=args.seed, family=args.family)
     planner = PlannerConfig(args.planner, parse_planner_options(args.option, args.release),
                             None if args.checkpoint is None else str(args.checkpoint))
-    return Experiment(scene, planner, SensorConfig(parse_camera(args.camera)),
+    return Experiment(scene, planner, sensor_from_args(args, SensorConfig(parse_camera(args.camera))),
                       EpisodeConfig(max_steps=args.max_steps, seed=args.seed))
 
 

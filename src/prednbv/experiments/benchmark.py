@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from prednbv.errors import ConfigError, PredNBVError, RecordError, check_choice
-from prednbv.experiments.config import Experiment, json_equal
+from prednbv.experiments.config import Experiment, SensorConfig, json_equal
 from prednbv.planning.episode import EpisodeRecord
 
 EXECUTORS = ("processes", "ray")
@@ -65,11 +65,22 @@ def is_done(out: Path, experiment: Experiment, warn=None) -> bool:
     except RecordError as exc:
         (warn or _stderr)(f"warning: {exc}: running that episode again")
         return False
-    wanted = experiment.to_json()
-    if not json_equal(saved.experiment, wanted):
-        raise ConfigError(f"{path} was run with other settings ({_difference(saved.experiment, wanted)}); "
+    wanted, saved_json = experiment.to_json(), _with_sensor_defaults(saved.experiment)
+    if not json_equal(saved_json, wanted):
+        raise ConfigError(f"{path} was run with other settings ({_difference(saved_json, wanted)}); "
                           "use another --out for other settings")
     return True
+
+
+def _with_sensor_defaults(saved: dict) -> dict:
+    """A saved experiment with its sensor's fields completed by their defaults (an episode saved before the
+    sensor had a kind, noise and pose error ran a noise-free camera, and resumes as one)."""
+    if not isinstance(saved, dict) or not isinstance(saved.get("sensor"), dict):
+        return saved
+    try:
+        return {**saved, "sensor": SensorConfig.from_json(saved["sensor"]).to_json()}
+    except PredNBVError:
+        return saved
 
 
 def _difference(saved: dict, wanted: dict, prefix: str = "") -> str:

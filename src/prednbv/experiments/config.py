@@ -90,14 +90,35 @@ class SceneConfig:
                           obstacles=self.obstacles, seed=self.seed, name=self.label, family=self.family)
 
 
+SENSOR_KINDS = ("camera", "lidar")
+
+
 @dataclass(frozen=True)
 class SensorConfig:
-    """The robot's depth camera (a pinhole, z-depth, optical frame)."""
+    """The robot's sensor: a depth camera (a pinhole, z-depth, optical frame) or a LiDAR held level as on a UAV
+    (a Velodyne VLP-16 by default), with optional range noise, dropout and pose error (none by default)."""
 
     camera: tuple[int, int] = DEFAULT_CAMERA
-    """Resolution (width, height) in pixels."""
+    """Depth-camera resolution (width, height) in pixels."""
     fov: float = 90.0
-    """Horizontal field of view in degrees."""
+    """Depth-camera horizontal field of view in degrees."""
+    kind: str = "camera"
+    """'camera' (a depth camera aimed at each view's target) or 'lidar' (a rotating LiDAR, level, facing it)."""
+    lidar_channels: int = 16
+    """LiDAR lasers, spread evenly over ``lidar_fov`` (VLP-16: 16)."""
+    lidar_fov: float = 30.0
+    """LiDAR vertical field of view in degrees, centred on its level plane (VLP-16: ±15°)."""
+    lidar_step: float = 0.2
+    """LiDAR azimuth step in degrees over a 360° sweep (VLP-16 at 10 Hz: 0.2)."""
+    lidar_tilt: float = 0.0
+    """LiDAR mount pitch in degrees, forward axis down (0: level)."""
+    range_noise: float = 0.0
+    """Standard deviation of each measured range, as a fraction of it (0.01: 1 %)."""
+    dropout: float = 0.0
+    """Probability that a ray returns nothing."""
+    pose_error: tuple[float, float] = (0.0, 0.0)
+    """Per-capture pose error: the standard deviation of the position (metres, each axis) and of the rotation
+    angle (degrees); the map and the observed cloud see it, the flown path does not."""
 
     def __post_init__(self):
         if len(self.camera) != 2:
@@ -105,11 +126,57 @@ class SensorConfig:
         object.__setattr__(self, "camera", check_rays("camera", *self.camera))
         if not (np.isfinite(self.fov) and 0 < self.fov < 180):
             raise ConfigError(f"fov must be in (0, 180) degrees, got {self.fov!r}")
+        from prednbv.errors import check_choice
+
+        check_choice("sensor kind", self.kind, SENSOR_KINDS)
+        if len(tuple(self.pose_error)) != 2:
+            raise ConfigError(f"pose_error must be (metres, degrees), got {self.pose_error!r}")
+        object.__setattr__(self, "pose_error", tuple(float(v) for v in self.pose_error))
+        self.build()  # the sensor's, noise's and pose error's own checks, in one line each
+        self.pose_error_model()
+
+    def noise(self):
+        """The :class:`~prednbv.sensors.Noise` of every capture."""
+        from prednbv.sensors import Noise
+
+        return Noise(dropout=self.dropout, range_fraction=self.range_noise)
+
+    def pose_error_model(self):
+        """The :class:`~prednbv.sensors.PoseError` of every capture."""
+        from prednbv.sensors import PoseError
+
+        return PoseError(*self.pose_error)
 
     def build(self):
-        from prednbv.sensors import DepthCamera
+        from prednbv.sensors import DepthCamera, Lidar
 
-        return DepthCamera(*self.camera, fov_deg=self.fov)
+        if self.kind == "lidar":
+            return Lidar(self.lidar_channels, self.lidar_fov, self.lidar_step, noise=self.noise(), level=True,
+                         tilt_deg=self.lidar_tilt)
+        return DepthCamera(*self.camera, fov_deg=self.fov, noise=self.noise())
+
+    @property
+    def label(self) -> str:
+        """The sensor in a line: 'camera 320x240', 'lidar 16ch 30° 0.2°', with its noise and pose error if any."""
+        name = f"camera {self.camera[0]}x{self.camera[1]}" if self.kind == "camera" else \
+            f"lidar {self.lidar_channels}ch {self.lidar_fov:g}° {self.lidar_step:g}°" + \
+            (f" tilt {self.lidar_tilt:g}°" if self.lidar_tilt else "")
+        extras = [f"noise {self.range_noise:.0%}" if self.range_noise else "",
+                  f"dropout {self.dropout:.0%}" if self.dropout else "",
+                  "pose error {:g} m {:g}°".format(*self.pose_error) if any(self.pose_error) else ""]
+        return ", ".join([name] + [e for e in extras if e])
+
+    def to_json(self) -> dict:
+        return {**asdict(self), "camera": list(self.camera), "pose_error": list(self.pose_error)}
+
+    @classmethod
+    def from_json(cls, data: dict) -> SensorConfig:
+        """The config :meth:`to_json` wrote (a result saved before LiDARs and noise: a noise-free camera)."""
+        from prednbv.planning.episode.record import known_fields
+
+        data = known_fields(cls, data, "SensorConfig")
+        return cls(**{**data, "camera": tuple(data.get("camera", DEFAULT_CAMERA)),
+                      "pose_error": tuple(data.get("pose_error", (0.0, 0.0)))})
 
 
 @dataclass(frozen=True)
@@ -256,7 +323,7 @@ class Experiment:
         planner = {**asdict(self.planner), "options": dict(self.planner.options),
                    "resolved": None if built is None else asdict(built)}
         return {"scene": asdict(self.scene), "planner": planner,
-                "sensor": {**asdict(self.sensor), "camera": list(self.sensor.camera)},
+                "sensor": self.sensor.to_json(),
                 "episode": self.episode.to_json()}
 
     @classmethod
@@ -264,7 +331,7 @@ class Experiment:
         planner = {k: v for k, v in data["planner"].items() if k != "resolved"}
         planner["options"] = tuple(planner.get("options", {}).items())
         return cls(SceneConfig(**data["scene"]), PlannerConfig(**planner),
-                   SensorConfig(**{**data["sensor"], "camera": tuple(data["sensor"]["camera"])}),
+                   SensorConfig.from_json(data["sensor"]),
                    EpisodeConfig.from_json(data["episode"]))
 
     def with_episode(self, **changes) -> Experiment:

@@ -3,7 +3,8 @@
 One registry, :data:`SUITES`: ``demo`` (the airplane at the airport: Pred-NBV, frontier and the paper's Pred-NBV),
 ``paper20`` (the paper's 20 objects, of the classes' ``classic`` families, as before families existed), ``real-dev``
 (real meshes from the robosuite and dm-control wheels, for development and evaluation: never trained on) and
-``tiny`` (two small objects, for tests). :func:`mesh_folder_suite` makes one from a folder of mesh files.
+``tiny`` (two small objects, for tests), and paper20 and real-dev with a LiDAR (``-lidar``), a noisy camera
+(``-noisy``) and a noisy LiDAR (``-lidar-noisy``). :func:`mesh_folder_suite` makes one from a folder of mesh files.
 """
 
 from __future__ import annotations
@@ -29,22 +30,25 @@ class Suite:
     planners: tuple[str, ...] = PLANNERS
     """The planners compared by default."""
     sensor: SensorConfig = SensorConfig()
-    """The depth camera."""
+    """The sensor (a depth camera by default; a LiDAR, noise and pose error in the ``-lidar`` and ``-noisy``
+    suites)."""
     episode: EpisodeConfig = field(default_factory=EpisodeConfig)
     """The episode settings (its seed is replaced by each run's)."""
     description: str = ""
     """One line for help texts and reports."""
 
     def experiments(self, planners=None, seeds=1, options=(), checkpoint=None, camera=None,
-                    max_steps=None, scene_changes=None) -> list[Experiment]:
+                    max_steps=None, scene_changes=None, sensor=None) -> list[Experiment]:
         """Every episode to run, object instances outermost (a partial run covers whole objects), then seeds,
         then planners. ``seeds``: a count (seeds 0..N-1) or the seeds themselves. Each of ``options`` (and a
         ``checkpoint``) goes to the planners that take it (:func:`~prednbv.experiments.config.planner_takes`), as
         ``prednbv run`` would give it them; one no chosen planner takes is a ConfigError. ``scene_changes`` (e.g.
-        ``{"obstacles": 0}``) go to every scene."""
+        ``{"obstacles": 0}``) go to every scene. ``sensor``: a :class:`SensorConfig` instead of the suite's (its
+        ``camera`` still set by ``camera``)."""
         from prednbv.planning import planner_spec
 
-        sensor = self.sensor if camera is None else replace(self.sensor, camera=tuple(camera))
+        sensor = self.sensor if sensor is None else sensor
+        sensor = sensor if camera is None else replace(sensor, camera=tuple(camera))
         episode = self.episode if max_steps is None else replace(self.episode, max_steps=max_steps)
         planners = list(dict.fromkeys(planners or self.planners))
         for key, _ in options:
@@ -93,6 +97,25 @@ SUITES: dict[str, Suite] = {
                   sensor=SensorConfig((32, 24)), episode=_TINY_EPISODE, description="two small objects, for tests"),
 }
 """Every named suite."""
+
+LIDAR = SensorConfig(kind="lidar")
+"""A Velodyne VLP-16 held level: 16 channels over ±15°, 0.2° azimuth steps, 0.5 to 100 m."""
+NOISY = dict(range_noise=0.01, dropout=0.05, pose_error=(0.1, 1.0))
+"""A real UAV's captures: 1 % range noise, 5 % dropout, 0.1 m and 1° pose error (standard deviations)."""
+
+
+def _sensor_variants(name: str) -> dict[str, Suite]:
+    """Suite ``name`` with a LiDAR, a noisy camera and a noisy LiDAR."""
+    base, noise = SUITES[name], "1 % range noise, 5 % dropout, 0.1 m and 1° pose error"
+    return {f"{name}-lidar": replace(base, sensor=LIDAR, description=f"{base.description}; a VLP-16 LiDAR"),
+            f"{name}-noisy": replace(base, sensor=replace(base.sensor, **NOISY),
+                                     description=f"{base.description}; a camera with {noise}"),
+            f"{name}-lidar-noisy": replace(base, sensor=replace(LIDAR, **NOISY),
+                                           description=f"{base.description}; a VLP-16 LiDAR with {noise}")}
+
+
+SUITES.update(_sensor_variants("paper20"))
+SUITES.update(_sensor_variants("real-dev"))
 
 
 def suite(name: str) -> Suite:

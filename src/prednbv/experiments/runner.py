@@ -11,13 +11,15 @@ from prednbv.planning.episode import EpisodeRecord, run_episode
 
 
 class EpisodeSetup(NamedTuple):
-    """What one episode runs with: a Scene, a Planner, a Sensor, the EpisodeConfig and the completer's name."""
+    """What one episode runs with: a Scene, a Planner, a Sensor, the EpisodeConfig, the completer's name and the
+    sensor's PoseError (None: none)."""
 
     scene: object
     planner: object
     sensor: object
     config: object
     completer: str
+    pose_error: object = None
 
 
 def build(experiment: Experiment, warn=None) -> EpisodeSetup:
@@ -39,13 +41,14 @@ def build(experiment: Experiment, warn=None) -> EpisodeSetup:
     planner = make_planner(experiment.planner.name, completer=completer, scene=scene,
                            options=experiment.planner.built_options(),
                            surface_samples=experiment.episode.surface_samples)
-    return EpisodeSetup(scene, planner, experiment.sensor.build(), experiment.episode, description)
+    return EpisodeSetup(scene, planner, experiment.sensor.build(), experiment.episode, description,
+                        experiment.sensor.pose_error_model())
 
 
 def fly(experiment: Experiment, setup: EpisodeSetup) -> EpisodeRecord:
     """Run the episode of ``setup`` (built from ``experiment``); the record carries the object's name and class,
     the completer and the experiment."""
-    record = run_episode(setup.scene, setup.planner, setup.sensor, setup.config)
+    record = run_episode(setup.scene, setup.planner, setup.sensor, setup.config, setup.pose_error)
     record.planner, record.object_name, record.object_class = (experiment.planner.label, experiment.scene.label,
                                                                experiment.scene.group)
     record.completer, record.experiment = setup.completer, experiment.to_json()
