@@ -14,8 +14,8 @@ $(STAMP): pyproject.toml scripts/system-deps.sh
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet torch==2.13.0
-	$(BIN)/pip install --quiet -e '.[dev,ray]'
-	$(BIN)/python -c "import open3d, torch, octomap, ompl, gymnasium" && touch $(STAMP)
+	$(BIN)/pip install --quiet -e '.[dev,ray,ros]'
+	$(BIN)/python -c "import open3d, torch, octomap, ompl, gymnasium, rosbags, mcap_ros2" && touch $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/prednbv demo --out runs/demo
