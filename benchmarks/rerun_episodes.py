@@ -2,6 +2,7 @@
 another folder with the same layout; `compare_runs.py` then compares the two record by record.
 
 Run: OMP_NUM_THREADS=1 .venv/bin/python benchmarks/rerun_episodes.py runs/before runs/after [--planners frontier ...]
+     [--seeds 0 ...] [--objects airplane-0 ...]
 """
 
 import argparse
@@ -19,10 +20,14 @@ def main() -> None:
     parser.add_argument("source", type=Path, help="a benchmark folder (its episodes/ are rerun)")
     parser.add_argument("out", type=Path, help="where the rerun episodes go (done ones are skipped)")
     parser.add_argument("--planners", nargs="*", help="only these planners' episodes (default: all)")
+    parser.add_argument("--seeds", nargs="*", type=int, help="only these seeds (default: all)")
+    parser.add_argument("--objects", nargs="*", help="only these objects (default: all)")
     args = parser.parse_args()
     root = args.source / "episodes"
     files = [p for p in sorted(root.rglob("*.json"))
-             if not args.planners or p.stem.rsplit("-s", 1)[0] in args.planners]
+             if (not args.planners or p.stem.rsplit("-s", 1)[0] in args.planners)
+             and (not args.seeds or int(p.stem.rsplit("-s", 1)[1]) in args.seeds)
+             and (not args.objects or p.parent.name in args.objects)]
     for path in tqdm(files, desc="episodes", unit="ep"):
         target = args.out / "episodes" / path.relative_to(root)
         if target.exists():

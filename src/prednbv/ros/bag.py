@@ -98,7 +98,8 @@ class EpisodeBag:
 
 
 SENSOR_FIELDS = {"DepthCamera": ("width", "height", "fov_deg", "min_range", "max_range"),
-                 "Lidar": ("channels", "vertical_fov_deg", "azimuth_step_deg", "min_range", "max_range")}
+                 "Lidar": ("channels", "vertical_fov_deg", "azimuth_step_deg", "min_range", "max_range",
+                           "optical_mount", "level", "tilt_deg")}
 """The constructor arguments that rebuild each sensor model."""
 
 
