@@ -1,0 +1,99 @@
+import time
+
+import numpy as np
+import pytest
+import trimesh
+
+from prednbv.completion.base import Predictions
+from prednbv.completion.symmetry import SymmetryCompleter, fit_vertical_axis, reflect
+from prednbv.errors import ConfigError, InvalidPointCloud
+from prednbv.geometry import look_at_many
+from prednbv.scene.scene import Scene
+from prednbv.training.data import DataSpec
+
+
+def _view(mesh, sensor="camera", direction=(2.0, 1.2, 1.0)):
+    """(points seen by the training data's sensor from ``direction`` bounding radii away, a dense true surface)."""
+    scene = Scene(mesh, name="object")
+    eye = scene.target_center + np.asarray(direction) * scene.target_radius
+    points = DataSpec().sensor(sensor).capture(scene, look_at_many(eye[None], scene.target_center)[0],
+                                               np.random.default_rng(0)).target_points
+    return points, trimesh.sample.sample_surface_even(mesh, 40000, seed=0)[0], scene.target_radius
+
+
+def _near_surface(points, surface, distance):
+    from scipy.spatial import cKDTree
+
+    return cKDTree(surface).query(points)[0] < distance
+
+
+@pytest.mark.parametrize("sensor", ["camera", "lidar"])
+def test_a_cylinder_seen_from_one_side_is_completed_by_its_axis(sensor):
+    mesh = trimesh.creation.cylinder(radius=0.5, height=2.0, sections=128)
+    points, surface, radius = _view(mesh, sensor)
+    many = SymmetryCompleter().complete_many(points)
+    new = many.cloud[~_near_surface(many.cloud, points, 1e-9)]
+    assert len(new) > 2000
+    assert _near_surface(new, surface, 0.01 * radius).mean() > 0.95
+    assert (new[:, :2] @ [2.0, 1.2] < 0).mean() > 0.3  # much of it on the far side, out of sight
+    assert many.agreement.min() > 0.8
+
+
+def test_a_box_seen_from_a_corner_is_completed_by_its_mirror_planes():
+    points, surface, radius = _view(trimesh.creation.box((1.0, 0.6, 1.5)))
+    cloud = SymmetryCompleter().complete(points)
+    new = cloud[~_near_surface(cloud, points, 1e-9)]
+    assert len(new) > 1000
+    assert _near_surface(new, surface, 0.02 * radius).mean() > 0.8
+    assert (new[:, 1] < -0.28).sum() > 500  # the hidden -y face
+
+
+def test_a_shape_with_no_symmetry_comes_back_alone_with_low_confidence():
+    parts = [trimesh.creation.box((1, 1, 1)), trimesh.creation.box((0.5, 0.3, 2)).apply_translation((0.4, 0.3, 0.5)),
+             trimesh.creation.cylinder(0.2, 1.0).apply_translation((-0.5, 0.2, 0.3))]
+    points, _, _ = _view(trimesh.util.concatenate(parts))
+    many = SymmetryCompleter().complete_many(points)
+    np.testing.assert_array_equal(many.cloud, points)
+    assert many.agreement.max() < 0.5
+
+
+def test_deterministic_shapes_dtypes_and_fast():
+    points, _, _ = _view(trimesh.creation.cylinder(radius=0.5, height=2.0, sections=128))
+    completer = SymmetryCompleter(num_points=3000)
+    tic = time.perf_counter()
+    first = completer.complete_many(points)
+    seconds = time.perf_counter() - tic
+    second = completer.complete_many(points)
+    assert isinstance(first, Predictions) and len(first.clouds) == 1
+    assert first.cloud.shape == (3000, 3) and first.cloud.dtype == np.float64
+    assert first.agreement.shape == (3000,) and first.agreement.dtype == np.float64
+    assert ((first.agreement >= 0) & (first.agreement <= 1)).all()
+    np.testing.assert_array_equal(first.cloud, second.cloud)
+    np.testing.assert_array_equal(completer.complete(points), first.cloud)
+    assert seconds < 1.0  # 0.02-0.3 s unloaded; the margin is for a loaded test machine
+
+
+def test_the_axis_of_exact_circles_is_found():
+    angle = np.tile(np.linspace(0, np.pi, 40), 5)
+    z = np.repeat(np.arange(5.0), 40)
+    r = 1.0 + 0.2 * z
+    pts = np.stack([3 + r * np.cos(angle), -1 + r * np.sin(angle), z], axis=1)
+    axis = fit_vertical_axis(pts, tolerance=1e-3, slice_height=0.5)
+    np.testing.assert_allclose(axis.centre, [3, -1], atol=1e-9)
+    assert axis.score == 1.0 and abs(axis.span_deg - 180) < 2
+
+
+def test_reflect_is_an_involution():
+    pts = np.random.default_rng(0).normal(size=(10, 3))
+    n = np.array([np.cos(0.3), np.sin(0.3), 0.0])
+    np.testing.assert_allclose(reflect(reflect(pts, n, 0.7), n, 0.7), pts)
+
+
+def test_tiny_and_invalid_input():
+    assert SymmetryCompleter().complete(np.zeros((1, 3))).shape == (1, 3)
+    with pytest.raises(InvalidPointCloud):
+        SymmetryCompleter().complete(np.full((4, 3), np.nan))
+    with pytest.raises(ConfigError):
+        SymmetryCompleter(turns=1)
+    with pytest.raises(ConfigError):
+        SymmetryCompleter(min_plane_score=2)
