@@ -1,15 +1,21 @@
-"""``prednbv complete``: complete a partial point cloud with a PoinTr checkpoint (default: the shipped PoinTr-C)."""
+"""``prednbv complete``: complete a partial point cloud with a registered completer (default: the shipped PoinTr-C)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-HELP = "complete a partial point cloud (.ply/.pcd/.npy/.xyz) with PoinTr (default: the shipped PoinTr-C); write it"
+HELP = ("complete a partial point cloud (.ply/.pcd/.npy/.xyz) with a completer by name (default: the shipped "
+        "PoinTr-C; symmetry needs no training); write it")
 
 OUTPUT_SUFFIXES = (".ply", ".pcd", ".npy")
 
 
 def add_arguments(parser) -> None:
+    from prednbv.completion.registry import COMPLETERS
+
+    parser.add_argument("--completer", default="pointr_c", choices=sorted(COMPLETERS),
+                        help="pointr_c: PoinTr (--checkpoint, default the shipped PoinTr-C); symmetry: the observed "
+                             "cloud's vertical mirror planes or axis (no training); identity: the input itself")
     parser.add_argument("--checkpoint", type=Path,
                         help="PoinTr checkpoint: official format (base_model/model) or one prednbv wrote "
                              "(default: the shipped PoinTr-C, pointr_c_small.pth)")
@@ -24,31 +30,45 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from prednbv.completion.checkpoint import check_device, load_pointr
-    from prednbv.completion.completer import PoinTrCompleter
-    from prednbv.completion.shipped import DEFAULT_CHECKPOINT
-    from prednbv.errors import InputFileError
     from prednbv.io import check_output_file, display, read_points, write_points
-    from prednbv.limits import MAX_NUM_INPUT, check_count
 
     check_output_file(args.output, OUTPUT_SUFFIXES, what="-o")
     if args.html:
         check_output_file(args.html, (".html",), what="--html")
+    completer, name = _pointr(args) if args.completer == "pointr_c" else _named(args)
+    points = read_points(args.input)
+    prediction = completer.complete(points)
+    write_points(args.output, prediction)
+    if args.html:
+        _write_view(args.html, points, prediction, title=f"{args.input.name} completed by {name}")
+    print(display(f"completed {len(points)} points -> {len(prediction)} points: {args.output}"
+                  + (f", {args.html}" if args.html else "")))
+    return 0
+
+
+def _pointr(args):
+    """(PoinTrCompleter, checkpoint file name) from --checkpoint (default the shipped PoinTr-C), --config, ..."""
+    from prednbv.completion.checkpoint import check_device, load_pointr
+    from prednbv.completion.completer import PoinTrCompleter
+    from prednbv.completion.shipped import DEFAULT_CHECKPOINT
+    from prednbv.errors import InputFileError
+    from prednbv.limits import MAX_NUM_INPUT, check_count
+
     check_device(args.device)
     check_count("--num-input", args.num_input, MAX_NUM_INPUT, low=512, why="PoinTr's first FPS stage takes 512")
     checkpoint = args.checkpoint or DEFAULT_CHECKPOINT
     if not checkpoint.is_file():
         raise InputFileError(f"{checkpoint}: no such checkpoint file; pass a PoinTr .pth file with --checkpoint"
                              + ("" if args.checkpoint else " (the shipped PoinTr-C is missing from this install)"))
-    points = read_points(args.input)
     model = load_pointr(checkpoint, args.config, map_location=args.device)
-    prediction = PoinTrCompleter(model, num_input=args.num_input, device=args.device).complete(points)
-    write_points(args.output, prediction)
-    if args.html:
-        _write_view(args.html, points, prediction, title=f"{args.input.name} completed by {checkpoint.name}")
-    print(display(f"completed {len(points)} points -> {len(prediction)} points: {args.output}"
-                  + (f", {args.html}" if args.html else "")))
-    return 0
+    return PoinTrCompleter(model, num_input=args.num_input, device=args.device), checkpoint.name
+
+
+def _named(args):
+    """(completer, description) of a registered completer that is not PoinTr."""
+    from prednbv.completion.registry import make_completer
+
+    return make_completer(args.completer, args.checkpoint, args.device)
 
 
 def _write_view(path: Path, observed, predicted, title: str) -> Path:
