@@ -112,3 +112,10 @@ def test_cli_train(cfg, capsys):
     assert main(["train", "--config", "tiny", "--data", cfg.data_root, "--out", cfg.out_dir, "--set", "steps=1"]) == 0
     assert "step 1" in capsys.readouterr().out
     assert main(["train", "--config", "tiny", "--data", cfg.data_root, "--set", "model=nope"]) == 2
+
+
+def test_more_steps_per_epoch_than_batches_is_refused_not_an_endless_loop(cfg):
+    import dataclasses
+
+    with pytest.raises(ConfigError, match="steps_per_epoch 1000 exceeds"):
+        train(dataclasses.replace(cfg, steps_per_epoch=1000))

@@ -357,7 +357,12 @@ def train(cfg: TrainConfig, resume: bool = False) -> TrainResult:
     per_rank = cfg.batch_size // dist.world
     out = Path(cfg.out_dir)
     train_set, val_set = build_datasets(cfg)
-    steps_per_epoch = cfg.steps_per_epoch or max(1, len(train_set) // cfg.batch_size)
+    batches = len(train_set) // dist.world // per_rank
+    steps_per_epoch = cfg.steps_per_epoch or max(1, batches)
+    if steps_per_epoch > batches:
+        raise ConfigError(f"steps_per_epoch {steps_per_epoch} exceeds the {batches} batches of {cfg.batch_size} an "
+                          f"epoch of {len(train_set)} items holds; an epoch would run out of batches and the run "
+                          "would never end (use 0 for one pass over the data)")
     if len(train_set) < cfg.batch_size:
         raise ConfigError(f"the training split has {len(train_set)} items, fewer than batch_size {cfg.batch_size}")
 
