@@ -341,8 +341,8 @@ class SymmetryCompleter(Completer):
     """
 
     def __init__(self, num_points: int = 4096, turns: int = 24, tolerance: float = 0.005,
-                 min_rotation_score: float = 0.8, min_span_deg: float = 60.0, min_plane_score: float = 0.7,
-                 min_plane_support: float = 0.2, min_plane_new: float = 0.1, sample_points: int = 300,
+                 min_rotation_score: float = 0.6, min_span_deg: float = 60.0, min_plane_score: float = 0.8,
+                 min_plane_support: float = 0.2, min_plane_new: float = 0.05, sample_points: int = 300,
                  seed: int = 0):
         if isinstance(num_points, bool) or not isinstance(num_points, (int, np.integer)) or num_points < 1:
             raise ConfigError(f"num_points must be an integer >= 1, got {num_points!r}")
