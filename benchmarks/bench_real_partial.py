@@ -6,6 +6,7 @@ Protocol and metrics: :mod:`prednbv.training.real_partial`. Writes ``real_partia
     OMP_NUM_THREADS=1 nice -n 5 .venv/bin/python benchmarks/bench_real_partial.py               # shipped PoinTr-C
     .venv/bin/python benchmarks/bench_real_partial.py --checkpoint runs/pointr_c/ckpt-last.pth --out runs/rp
     .venv/bin/python benchmarks/bench_real_partial.py --rotations 4 --min-agreement 1 --out runs/rp_agreed
+    .venv/bin/python benchmarks/bench_real_partial.py --completer symmetry --out docs/training_results/symmetry
 """
 
 import argparse
@@ -15,7 +16,7 @@ import time
 from pathlib import Path
 
 from prednbv.completion.base import RotationEnsemble
-from prednbv.completion.shipped import default_completer
+from prednbv.completion.registry import COMPLETERS, make_completer
 from prednbv.errors import ConfigError, PredNBVError
 from prednbv.training import real_partial as rp
 
@@ -24,6 +25,8 @@ DEFAULT_OUT = Path(__file__).resolve().parents[1] / "docs" / "training_results"
 
 def parse(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--completer", default="pointr_c", choices=sorted(COMPLETERS),
+                        help="completer by name (default pointr_c: PoinTr, --checkpoint or the shipped PoinTr-C)")
     parser.add_argument("--checkpoint", default=None, help="PoinTr checkpoint (default: the shipped PoinTr-C)")
     parser.add_argument("--out", default=str(DEFAULT_OUT), help="output folder (default docs/training_results)")
     parser.add_argument("--seed", type=int, default=0, help="root seed of the viewpoints and surface samples")
@@ -46,7 +49,7 @@ def main(argv=None) -> int:
             raise ConfigError("--rotations N (>= 2) and --min-agreement A go together: the agreed points of N "
                               f"turned predictions; got --rotations {args.rotations}, --min-agreement "
                               f"{args.min_agreement}")
-        choice = default_completer(args.checkpoint)
+        choice = make_completer(args.completer, args.checkpoint)
         completer, description = choice.completer, choice.description
         if args.min_agreement is not None:
             completer = RotationEnsemble(completer, args.rotations, min_agreement=args.min_agreement)
