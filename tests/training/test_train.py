@@ -119,3 +119,28 @@ def test_more_steps_per_epoch_than_batches_is_refused_not_an_endless_loop(cfg):
 
     with pytest.raises(ConfigError, match="steps_per_epoch 1000 exceeds"):
         train(dataclasses.replace(cfg, steps_per_epoch=1000))
+
+
+def test_recalibrated_batchnorm_makes_eval_mode_match_the_batch_statistics():
+    from prednbv.training.train import batchnorm_layers, recalibrate_batchnorm
+
+    model = build_pointr("pointr_tiny", seed=0)
+    for m in batchnorm_layers(model):  # stale statistics, as a small momentum leaves them
+        m.running_mean.fill_(3.0)
+        m.running_var.fill_(0.01)
+    batch = torch.rand(4, 512, 3, generator=torch.Generator().manual_seed(0)) - 0.5
+    with torch.no_grad():
+        train_fine = model.train()(batch)[1]
+        stale = model.eval()(batch)[1]
+        recalibrate_batchnorm(model, [batch])
+        assert not model.training and all(m.momentum == 0.1 for m in batchnorm_layers(model))
+        fine = model(batch)[1]
+    stale_gap, gap = (float((f - train_fine).abs().mean()) for f in (stale, fine))
+    assert gap < 0.05 * stale_gap and gap < 1e-2
+
+
+def test_a_validated_run_recalibrates_batchnorm(cfg):
+    import dataclasses
+
+    result = train(dataclasses.replace(cfg, val_every=1, bn_recalibration_batches=1))
+    assert result.step == 2 and result.metrics

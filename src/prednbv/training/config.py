@@ -85,6 +85,10 @@ class TrainConfig:
     """Initial BatchNorm momentum; it follows ``max(bn_momentum * 0.5 ** (epoch / decay_epochs), bn_floor)``."""
     bn_floor: float = 0.01
     """Lowest BatchNorm momentum."""
+    bn_recalibration_batches: int = 4
+    """Before each validation, BatchNorm's running statistics are recomputed as the plain mean over this many
+    training batches with the current weights ("precise BN"): with a small momentum they trail the weights (the
+    eval-mode CD of an 8-object overfit was 42 % above the train-mode one, benchmarks/RESULTS.md). 0: off."""
     steps_per_epoch: int = 0
     """Steps that count as one epoch for the schedules; 0 means one pass over the training models."""
     grad_clip: float = 10.0

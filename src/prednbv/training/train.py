@@ -177,6 +177,41 @@ def validate(model: nn.Module, dataset, cfg: TrainConfig, perturbed: bool, devic
     return {k: sum(r[k] for r in rows) / len(rows) for k in rows[0]}
 
 
+def batchnorm_layers(model: nn.Module) -> list[nn.Module]:
+    """Every BatchNorm layer of ``model``."""
+    return [m for m in model.modules() if isinstance(m, nn.modules.batchnorm._BatchNorm)]
+
+
+@torch.no_grad()
+def recalibrate_batchnorm(model: nn.Module, inputs) -> None:
+    """Precise BN: reset every BatchNorm's running statistics and recompute them as the plain (cumulative) mean of
+    train-mode forwards over ``inputs`` (an iterable of (B, N, 3) network inputs); momentum and mode are restored."""
+    layers = batchnorm_layers(model)
+    momenta, was_training = [m.momentum for m in layers], model.training
+    for m in layers:
+        m.reset_running_stats()
+        m.momentum = None
+    model.train()
+    for batch in inputs:
+        model(batch)
+    for m, momentum in zip(layers, momenta, strict=True):
+        m.momentum = momentum
+    model.train(was_training)
+
+
+def recalibration_inputs(dataset, cfg: TrainConfig, step: int, device: torch.device):
+    """The first ``bn_recalibration_batches`` training batches of epoch 0, in the network's frame at ``step``
+    (perturbed by its curriculum stage); the dataset's epoch is restored after each batch is drawn."""
+    epoch = dataset.epoch
+    count = min(cfg.bn_recalibration_batches * cfg.batch_size, len(dataset))
+    for start in range(0, count - cfg.batch_size + 1, cfg.batch_size):
+        dataset.set_epoch(0)
+        _, _, (partial, gt) = collate([dataset[i] for i in range(start, start + cfg.batch_size)])
+        dataset.set_epoch(epoch)
+        gen = step_generator(cfg.seed, VALIDATION_STREAM + step + start, 1)
+        yield model_input(cfg, partial.to(device), gt.to(device), step, gen)[0].partial
+
+
 # ------------------------------------------------------------------------------------------------------------------
 # Checkpoints
 # ------------------------------------------------------------------------------------------------------------------
@@ -424,8 +459,8 @@ def train(cfg: TrainConfig, resume: bool = False) -> TrainResult:
                                          "step_seconds": seconds, "samples_per_second": cfg.batch_size / seconds})
                 final = step == cfg.steps or _past(True if stop.requested else deadline, dist)
                 if cfg.val_every and (step % cfg.val_every == 0 or final):
-                    metrics, best = _validation(model, val_set, cfg, dist, step, epoch, optimizer, scheduler, best,
-                                                val_log if rank0 else None)
+                    metrics, best = _validation(model, train_set, val_set, cfg, dist, step, epoch, optimizer,
+                                                scheduler, best, val_log if rank0 else None)
                 if rank0 and (step % cfg.ckpt_every == 0 or final):
                     save_training_checkpoint(last_path, model, optimizer, scheduler, step, epoch, metrics, best, cfg)
                 if final:
@@ -440,12 +475,15 @@ def train(cfg: TrainConfig, resume: bool = False) -> TrainResult:
     return TrainResult(step, loss_value, metrics, best, out)
 
 
-def _validation(model, val_set, cfg: TrainConfig, dist: _Dist, step: int, epoch: int, optimizer, scheduler,
-                best: dict, val_log: CsvLog | None) -> tuple[dict, dict]:
-    """Rank 0 validates (unperturbed, and perturbed for curriculum runs), logs, and keeps ``ckpt-best.pth``."""
+def _validation(model, train_set, val_set, cfg: TrainConfig, dist: _Dist, step: int, epoch: int, optimizer,
+                scheduler, best: dict, val_log: CsvLog | None) -> tuple[dict, dict]:
+    """Rank 0 recalibrates BatchNorm (precise BN), validates (unperturbed, and perturbed for curriculum runs), logs,
+    and keeps ``ckpt-best.pth``."""
     metrics: dict = {}
     if dist.rank == 0:
         net = unwrap_model(model)
+        if cfg.bn_recalibration_batches:
+            recalibrate_batchnorm(net, recalibration_inputs(train_set, cfg, step, dist.device))
         for perturbed in ((False, True) if cfg.curriculum else (False,)):
             values = validate(net, val_set, cfg, perturbed, dist.device)
             val_log.write({"step": step, "perturbed": int(perturbed), **values})
