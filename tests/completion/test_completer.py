@@ -76,7 +76,7 @@ def test_bad_input_is_refused(completer, points, message):
 
 
 def test_too_few_model_inputs_is_a_config_error(completer):
-    with pytest.raises(ConfigError, match="at least 512"):
+    with pytest.raises(ConfigError, match="from 512 to 16_384"):
         PoinTrCompleter(completer.model, num_input=100)
 
 
