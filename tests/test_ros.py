@@ -102,3 +102,27 @@ def test_missing_topics_and_bad_bags_are_one_line_errors(episode, tmp_path):
 
 def read(path, **kwargs):
     return rosbag.read_captures(path, **kwargs)
+
+
+def test_depth_images_with_camera_info_become_captures(tmp_path):
+    from prednbv.geometry import look_at
+    from prednbv.planning.session import Capture
+
+    K = np.array([[20.0, 0, 8.0], [0, 20.0, 6.0], [0, 0, 1]])
+    depth = np.full((12, 16), 3.0, np.float32)
+    depth[0, :4] = np.nan
+    T = look_at([0.0, -5.0, 1.0], [0.0, 0.0, 1.0])
+    with rosbag.BagWriter(tmp_path / "depth") as bag:
+        info = m.make("sensor_msgs/msg/CameraInfo", header=m.header(10, "camera_optical"), height=12, width=16,
+                      k=K.ravel())
+        image = m.make("sensor_msgs/msg/Image", header=m.header(10, "camera_optical"), height=12, width=16,
+                       encoding="32FC1", is_bigendian=0, step=16 * 4, data=depth.view(np.uint8).ravel())
+        bag.write("/camera/info", "sensor_msgs/msg/CameraInfo", info, 10)
+        bag.write("/pose", "geometry_msgs/msg/PoseStamped", m.pose_stamped(T, 10), 10)
+        bag.write("/camera/depth", "sensor_msgs/msg/Image", image, 10)
+    (recorded,) = rosbag.read_captures(tmp_path / "depth", depth_topic="/camera/depth")
+    expected = Capture.from_depth(depth, K, T)
+    assert len(recorded.capture.points) == 12 * 16 - 4
+    np.testing.assert_allclose(recorded.capture.points, expected.points, atol=1e-9)
+    with pytest.raises(InputFileError, match="need sensor_msgs/msg/Image"):
+        next(rosbag.read_captures(tmp_path / "depth", depth_topic="/pose"))

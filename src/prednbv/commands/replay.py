@@ -15,6 +15,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--cloud-topic", help="PointCloud2 topic (default: prednbv's capture topic, else the only one)")
     parser.add_argument("--pose-topic", help="PoseStamped or Odometry topic of the sensor pose (default: prednbv's, "
                                              "else the only one, else TF)")
+    parser.add_argument("--depth-topic", help="read depth images (32FC1 or 16UC1) from this Image topic instead of "
+                                              "clouds, unprojected with --camera-info-topic's intrinsics")
+    parser.add_argument("--camera-info-topic", help="CameraInfo topic for --depth-topic (default: the only one)")
     parser.add_argument("--sensor-frame", help="TF frame of the sensor (default: the cloud's frame)")
     parser.add_argument("--world-frame", default="world", help="the fixed frame (default world)")
     next_view.add_session_arguments(parser)
@@ -36,7 +39,8 @@ def run(args) -> int:
     seed = meta.get("seed", 0) if args.seed is None else args.seed
     answers = [r.to_json() for r in replay(args.bag, planner, sensor, settings, seed, progress=True,
                                            cloud_topic=args.cloud_topic, pose_topic=args.pose_topic,
-                                           sensor_frame=args.sensor_frame, world=args.world_frame)]
+                                           sensor_frame=args.sensor_frame, world=args.world_frame,
+                                           depth_topic=args.depth_topic, info_topic=args.camera_info_topic)]
     next_view.write_answers(args.out, "replay", answers, planner)
     stops = next((a for a in answers if a["stop"]), None)
     print(f"{len(answers)} captures replayed with {planner.name}; "

@@ -150,23 +150,29 @@ def session_meta(path) -> dict | None:
 
 def read_captures(path, cloud_topic: str | None = None, pose_topic: str | None = None,
                   misses_topic: str | None = None, world: str = m.WORLD, sensor_frame: str | None = None,
+                  depth_topic: str | None = None, info_topic: str | None = None,
                   progress: bool = False) -> Iterator[Recorded]:
     """Captures of a bag, streamed in time order: each ``PointCloud2`` on ``cloud_topic`` (default: prednbv's
-    capture topic, else the bag's only cloud topic) in the world frame with the sensor pose at its stamp, from
-    ``pose_topic`` (PoseStamped or Odometry; default: prednbv's pose topic, else the only pose topic) or else from
-    TF (``sensor_frame``, default the cloud's frame, to ``world``). A ``label`` field marks the target (0); without
-    one every point is the target."""
+    capture topic, else the bag's only cloud topic), or each depth ``Image`` on ``depth_topic`` (32FC1 metres or
+    16UC1 millimetres, unprojected with the latest ``CameraInfo`` on ``info_topic``), in the world frame with the
+    sensor pose at its stamp, from ``pose_topic`` (PoseStamped or Odometry; default: prednbv's pose topic, else the
+    only pose topic) or else from TF (``sensor_frame``, default the message's frame, to ``world``). A cloud's
+    ``label`` field marks the target (0); without one every point is the target."""
     from tqdm import tqdm
 
     with _reader(path) as reader:
         kinds = {c.topic: c.msgtype for c in reader.connections}
-        cloud_topic = _pick(kinds, cloud_topic, CAPTURE, ("sensor_msgs/msg/PointCloud2",), "cloud", path)
+        if depth_topic is None:
+            source = _pick(kinds, cloud_topic, CAPTURE, ("sensor_msgs/msg/PointCloud2",), "cloud", path)
+        else:
+            source = _pick(kinds, depth_topic, "", ("sensor_msgs/msg/Image",), "depth", path)
+            info_topic = _pick(kinds, info_topic, "", ("sensor_msgs/msg/CameraInfo",), "info", path)
         pose_topic = _pick(kinds, pose_topic, POSE, POSE_TYPES, "pose", path, required=False)
         misses_topic = misses_topic or (MISSES if MISSES in kinds else None)
-        wanted = {cloud_topic, pose_topic, misses_topic, "/tf", "/tf_static"} & set(kinds)
-        tf, pose, misses = _Transforms(world), None, {}
-        count = sum(c.msgcount for c in reader.connections if c.topic == cloud_topic)
-        bar = tqdm(total=count, desc="captures", unit="cloud", disable=not progress)
+        wanted = {source, info_topic, pose_topic, misses_topic, "/tf", "/tf_static"} & set(kinds)
+        tf, pose, misses, info = _Transforms(world), None, {}, None
+        count = sum(c.msgcount for c in reader.connections if c.topic == source)
+        bar = tqdm(total=count, desc="captures", unit="capture", disable=not progress)
         for connection, _, raw in reader.messages(connections=[c for c in reader.connections if c.topic in wanted]):
             message = _decode(raw, connection, path)
             if connection.topic in ("/tf", "/tf_static"):
@@ -175,10 +181,31 @@ def read_captures(path, cloud_topic: str | None = None, pose_topic: str | None =
                 pose = _pose(message)
             elif connection.topic == misses_topic:
                 misses[m.nanoseconds(message.header)] = message
-            elif connection.topic == cloud_topic:
+            elif connection.topic == info_topic:
+                info = message
+            elif connection.topic == source:
                 bar.update()
-                yield _recorded(message, tf, pose, misses, world, sensor_frame)
+                if depth_topic is None:
+                    yield _recorded(message, tf, pose, misses, world, sensor_frame)
+                else:
+                    yield _depth(message, info, tf, pose, world, sensor_frame, path)
         bar.close()
+
+
+def _depth(message, info, tf, pose, world, sensor_frame, path) -> Recorded:
+    """A depth image as a capture, unprojected with the camera's intrinsics."""
+    if info is None:
+        raise InputFileError(f"{path}: a depth image at {m.nanoseconds(message.header)} ns comes before any "
+                             "CameraInfo; need the camera's intrinsics first")
+    scale = {"32FC1": ("<f4", 1.0), "16UC1": ("<u2", 1e-3)}.get(message.encoding)
+    if scale is None:
+        raise InputFileError(f"{path}: depth encoding {message.encoding!r} is not read; need 32FC1 (metres) or "
+                             "16UC1 (millimetres)")
+    rows = np.asarray(message.data, np.uint8).reshape(message.height, message.step)
+    depth = rows[:, :message.width * np.dtype(scale[0]).itemsize].copy().view(scale[0]).astype(np.float64) * scale[1]
+    T = pose if pose is not None else tf.lookup(sensor_frame or message.header.frame_id or world)
+    capture = Capture.from_depth(depth, np.asarray(info.k, dtype=np.float64).reshape(3, 3), T)
+    return Recorded(m.nanoseconds(message.header), capture, T)
 
 
 def _recorded(message, tf, pose, misses, world, sensor_frame) -> Recorded:
