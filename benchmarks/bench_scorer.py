@@ -22,7 +22,7 @@ from prednbv.geometry import look_at
 from prednbv.objects import generate
 from prednbv.observation import ObservedCloud
 from prednbv.planning.views.candidates import ring_candidates
-from prednbv.planning.views.scorer import ViewScorer, in_image, to_camera, unobserved_mask
+from prednbv.planning.views.scorer import ViewScorer, to_camera, unobserved_mask
 from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera
 
@@ -40,7 +40,7 @@ def open3d_loop(prediction, observed, poses, camera, radius):
         visible = np.asarray(visible)
         visible = visible[unobserved[visible]]
         cam = to_camera(prediction[visible], pose[None])[0]
-        gains.append(int(in_image(camera, cam).sum()))
+        gains.append(int(camera.in_image(cam).sum()))
     return np.array(gains, dtype=float)
 
 
