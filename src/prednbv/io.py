@@ -349,3 +349,23 @@ def _existing(path) -> Path:
     if not path.is_file():
         raise InputFileError(f"{path}: no such file")
     return path
+
+
+def pyplot():
+    """``matplotlib.pyplot`` on the Agg backend (files only, no display), imported when a figure is first drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path, **savefig) -> Path:
+    """Write a matplotlib figure to ``path`` (its folder made first) and close it. savefig : keyword arguments of
+    ``Figure.savefig`` (``dpi=...``). Returns ``Path(path)``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, **savefig)
+    pyplot().close(fig)
+    return path

@@ -416,7 +416,7 @@ EXTRA_COLORS = {"basic_nbv": "#8c564b", "offline": "#000000", "prednbv-paper": "
 def plot_suite_curves(path, records, title: str = "", budgets=BUDGETS) -> Path:
     """A PNG (matplotlib, Agg) of every planner's mean coverage vs distance in object sizes with its interquartile
     band, the budgets as dotted lines."""
-    from prednbv.analysis.viz import pyplot, save_figure
+    from prednbv.io import pyplot, save_figure
 
     plt = pyplot()
 

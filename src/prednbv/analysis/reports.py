@@ -16,6 +16,7 @@ import numpy as np
 
 from prednbv.analysis import viz
 from prednbv.analysis.tables import episode_curves
+from prednbv.io import pyplot, save_figure
 from prednbv.planning.base import STAGES
 
 PLANNER_COLORS = {"prednbv": "#d62728", "prednbv-paper": "#9467bd", "frontier": "#1f77b4", "basic_nbv": "#17becf",
@@ -108,7 +109,7 @@ def calibration_markdown(pooled) -> str:
 
 def plot_calibration(path, pooled) -> Path:
     """A PNG scatter of realised against promised gain per flown view, one colour per planner, and y = x."""
-    plt = viz.pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 4), dpi=110)
     top = 0.0
     for name, (promised, realised) in pooled.items():
@@ -120,12 +121,12 @@ def plot_calibration(path, pooled) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    return viz.save_figure(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_predicted_vs_realised(path, record) -> Path:
     """A PNG of the predicted and the realised gain of each view, with the planner's trust when it has one."""
-    plt = viz.pyplot()
+    plt = pyplot()
     views, promised, realised = predicted_vs_realised(record)
     fig, ax = plt.subplots(figsize=(5, 3.5), dpi=110)
     ax.plot(views, promised, marker="o", markersize=3, label="promised (share of the prediction)")
@@ -137,18 +138,18 @@ def plot_predicted_vs_realised(path, record) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
-    return viz.save_figure(fig, path)
+    return save_figure(fig, path)
 
 
 def _line_png(path: Path, x, y, xlabel: str, ylabel: str, label: str, step: bool = False) -> Path:
-    plt = viz.pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.5), dpi=110)
     _draw(ax, x, y, label, PLANNER_COLORS.get(label, "#333333"), step)
     ax.set(xlabel=xlabel, ylabel=ylabel)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    return viz.save_figure(fig, path)
+    return save_figure(fig, path)
 
 
 def _draw(ax, x, y, label, color, step):
@@ -160,7 +161,7 @@ def _draw(ax, x, y, label, color, step):
 
 def plot_comparison(path, records, x: str = "distance", y: str = "coverage", title: str = "") -> Path:
     """One PNG with the ``y`` vs ``x`` curve of each record (fields of :class:`~prednbv.benchmarking.Curves`)."""
-    plt = viz.pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
     for rec in records:
         c = episode_curves(rec)._asdict()
@@ -170,7 +171,7 @@ def plot_comparison(path, records, x: str = "distance", y: str = "coverage", tit
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    return viz.save_figure(fig, path)
+    return save_figure(fig, path)
 
 
 _AXIS = {"views": "views", "distance": "distance flown [m]", "coverage": "coverage",

@@ -11,6 +11,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from prednbv.io import pyplot, save_figure
+
 MAX_HTML_POINTS = 60_000
 
 
@@ -161,26 +163,6 @@ def _bounds(layers):
 
 def _vertices(layer):
     return np.asarray(layer.data.vertices) if layer.kind == "mesh" else layer.data
-
-
-def pyplot():
-    """``matplotlib.pyplot`` on the Agg backend (files only, no display), imported when a figure is first drawn."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save_figure(fig, path, **savefig) -> Path:
-    """Write a matplotlib figure to ``path`` (its folder made first) and close it. savefig : keyword arguments of
-    ``Figure.savefig`` (``dpi=...``). Returns ``Path(path)``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, **savefig)
-    pyplot().close(fig)
-    return path
 
 
 def _snapshot_matplotlib(path, layers, width, height, eye):

@@ -56,7 +56,7 @@ def entries(classes: Sequence[str] | None = None) -> list[tuple[str, str | None]
 
 def gallery(path, rows: Sequence[tuple[str, str | None]], seeds: int = 4, tile: int = 160) -> None:
     """Write a PNG of ``rows`` x ``seeds`` rendered objects to ``path``."""
-    from prednbv.analysis.viz import pyplot, save_figure
+    from prednbv.io import pyplot, save_figure
 
     plt = pyplot()
 

@@ -466,7 +466,7 @@ def load(name: str, cache=None, progress: bool = True, meshes=REAL_DEV) -> trime
 # ----------------------------------------------------------------------------------------------------------- gallery
 def gallery_png(path, names=None, cache=None, cols: int = 5, dpi: int = 70, meshes=REAL_DEV) -> Path:
     """Render every mesh of the suite (upright, world frame, shaded) into one PNG, titled with names and sizes."""
-    from prednbv.analysis.viz import pyplot, save_figure
+    from prednbv.io import pyplot, save_figure
 
     plt = pyplot()
 

@@ -283,7 +283,7 @@ def _per_class_table(summary: dict, names: dict, labels: Sequence[str], sensor: 
 
 def figure(path: Path, examples: dict, labels: Sequence[str], max_rows: int = 6) -> Path:
     """PNG grid: one row per example (perturbed camera and LiDAR cases first), columns input, models, ground truth."""
-    from prednbv.analysis.viz import pyplot, save_figure
+    from prednbv.io import pyplot, save_figure
 
     plt = pyplot()
 

@@ -588,7 +588,7 @@ def figure(views: Sequence[View], path, meshes: Sequence[str] | None = None, thr
     the partial cloud has a point within t, green where only the prediction has one and light grey where neither
     has. Default meshes: :func:`pick_meshes` on the camera views.
     """
-    from prednbv.analysis.viz import pyplot, save_figure
+    from prednbv.io import pyplot, save_figure
 
     plt = pyplot()
 
