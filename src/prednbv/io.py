@@ -21,11 +21,19 @@ import numpy as np
 from prednbv.errors import InputFileError, InvalidPointCloud, OutputError
 
 POINT_FORMATS = (".ply", ".pcd", ".npy", ".xyz", ".txt")
+DTYPE_KINDS = {"U": "strings", "S": "bytes", "b": "booleans", "c": "complex numbers", "V": "structured records",
+               "O": "Python objects", "M": "dates", "m": "time spans"}
+"""What an array of each numpy dtype kind holds, for the error when points are not numbers."""
 
 
 def validate_points(points, what: str = "point cloud", allow_empty: bool = False) -> np.ndarray:
     """Return ``points`` as (N, 3) float64, or raise InvalidPointCloud saying what is wrong."""
-    arr = np.asarray(points, dtype=np.float64)
+    raw = np.asarray(points)
+    if raw.dtype.kind not in "fiu":
+        kind = DTYPE_KINDS.get(raw.dtype.kind, "non-numeric values")
+        raise InvalidPointCloud(f"{what} holds {kind} (dtype {raw.dtype}): need a float (N, 3) array of x, y, z "
+                                "coordinates")
+    arr = raw.astype(np.float64, copy=False)
     if arr.ndim != 2 or arr.shape[1] != 3:
         raise InvalidPointCloud(f"{what} must have shape (N, 3), got {arr.shape}")
     if len(arr) == 0 and not allow_empty:
