@@ -5,8 +5,10 @@ One row per case: an id, the command line (``{out}`` a fresh path, ``{file}`` an
 existing folder, ``{partial}`` a small point cloud), and a piece of the message. Add rows for new commands here.
 """
 
+import os
 import pickle
 import re
+import socket
 
 import numpy as np
 import pytest
@@ -101,6 +103,21 @@ CASES = [
     ("complete empty.xyz", ["complete", "{empty_xyz}", "-o", "{out}.ply"], "holds no points"),
     ("complete corrupt.pcd", ["complete", "{corrupt_pcd}", "-o", "{out}.ply"], "no points could be read"),
     ("complete 0-vertex.ply", ["complete", "{zero_ply}", "-o", "{out}.ply"], "no points could be read"),
+    ("complete strings.npy", ["complete", "{strings_npy}", "-o", "{out}.ply"],
+     "holds strings (dtype <U3): need a float (N, 3) array"),
+    ("complete bools.npy", ["complete", "{bools_npy}", "-o", "{out}.ply"], "holds booleans (dtype bool)"),
+    # a Ray cluster that is not there: refused in seconds, before Ray retries for minutes (prednbv.experiments.cluster)
+    ("benchmark --address garbage", BENCH + ["--executor", "ray", "--address", "garbage", "--out", "{out}"],
+     "--address 'garbage' is not a Ray address: pass 'auto', HOST:PORT with a port from 1 to 65535"),
+    ("benchmark --address notahost:99999", BENCH + ["--executor", "ray", "--address", "notahost:99999", "--out",
+                                                    "{out}"], "'notahost:99999' is not a Ray address"),
+    ("benchmark --address CLOSED-PORT", BENCH + ["--executor", "ray", "--address", "127.0.0.1:{closed}", "--out",
+                                                 "{out}"],
+     "no Ray cluster answers at 127.0.0.1:{closed} (Connection refused); start a cluster with `ray start --head`, "
+     "or leave out --address"),
+    pytest.param(BENCH + ["--executor", "ray", "--address", "auto", "--out", "{out}"],
+                 "--address auto: no Ray cluster is running on this machine", id="benchmark --address auto",
+                 marks=pytest.mark.skipif(bool(os.environ.get("RAY_ADDRESS")), reason="RAY_ADDRESS names a cluster")),
     ("complete --checkpoint raw-pickle", ["complete", "{partial}", "-o", "{out}.ply", "--checkpoint", "{pickle}"],
      "is not a readable PyTorch checkpoint"),
     # an output folder holding a user's file is never written into (prednbv.outputs)
@@ -131,6 +148,8 @@ def places(tmp_path):
     (inputs / "zero.ply").write_text("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
                                      "property float z\nend_header\n")
     (inputs / "raw.pth").write_bytes(pickle.dumps({"base_model": 1}))
+    np.save(inputs / "strings.npy", np.full((600, 3), "1.5"))
+    np.save(inputs / "bools.npy", np.ones((600, 3), bool))
     for name in ("user", "report_only", "run_folder"):
         (tmp_path / name).mkdir()
     (tmp_path / "user" / "mine.txt").write_text("a user's notes")
@@ -138,9 +157,17 @@ def places(tmp_path):
     write_marker(tmp_path / "run_folder", "run", files=["result.json"])
     places = {"out": tmp_path / "out", "file": file, "folder": inputs, "partial": partial,
               "empty_xyz": inputs / "empty.xyz", "corrupt_pcd": inputs / "corrupt.pcd", "zero_ply": inputs / "zero.ply",
-              "pickle": inputs / "raw.pth"}
+              "pickle": inputs / "raw.pth", "strings_npy": inputs / "strings.npy", "bools_npy": inputs / "bools.npy",
+              "closed": closed_port()}
     return {k: str(v) for k, v in places.items()} | {k: str(tmp_path / k) for k in ("user", "report_only",
                                                                                      "run_folder")}
+
+
+def closed_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on (bound, then released)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
 
 
 def snapshot(folder):
@@ -184,7 +211,6 @@ MEMORY_CASES = [
 
 
 def run_limited(argv, timeout=30):
-    import os
     import subprocess
     import sys
 
@@ -289,7 +315,6 @@ def test_python_api_refuses_bad_values_with_project_errors(tmp_path):
 # --- signals and leftovers ------------------------------------------------------------------------------------------
 
 def test_sigterm_ends_every_benchmark_worker(tmp_path):
-    import os
     import signal
     import subprocess
     import sys

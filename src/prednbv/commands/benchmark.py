@@ -46,6 +46,10 @@ def run(args) -> int:
     check_count("--seeds", args.seeds, MAX_SEEDS, why="episodes per planner and object")
     if args.address and args.executor != "ray":
         raise ConfigError("--address needs --executor ray")
+    if args.executor == "ray":
+        from prednbv.experiments.cluster import check_ray_address
+
+        check_ray_address(args.address)  # in seconds, before any work: Ray itself retries for minutes
     claim(args.out, "benchmark")  # before any work; the objects are compared when the run starts
     arguments.check_whole("--max-steps", args.max_steps)
     scene_changes = {k: v for k, v in (("size", arguments.check_size(args.size)), ("up", args.up),

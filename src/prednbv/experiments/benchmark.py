@@ -178,8 +178,10 @@ def _ray_map(todo: list[Experiment], address: str | None):
     except ImportError:
         raise ConfigError("--executor ray needs Ray: pip install 'prednbv[ray]'") from None
     if not ray.is_initialized():
-        ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                 runtime_env={"env_vars": {"OMP_NUM_THREADS": "1", "EGL_PLATFORM": "surfaceless"}})
+        from prednbv.experiments.cluster import connect
+
+        connect(address, include_dashboard=False, log_to_driver=False,
+                runtime_env={"env_vars": {"OMP_NUM_THREADS": "1", "EGL_PLATFORM": "surfaceless"}})
     task = ray.remote(num_cpus=1)(run_one)
     pending = {task.remote(e): e for e in todo}
     while pending:
