@@ -15,6 +15,7 @@ from typing import NamedTuple
 from prednbv.errors import ConfigError, PredNBVError, RecordError, check_choice
 from prednbv.experiments.config import Experiment, SensorConfig, json_equal
 from prednbv.planning.episode import EpisodeRecord
+from prednbv.planning.episode.record import ImpossibleRecord
 
 EXECUTORS = ("processes", "ray")
 
@@ -62,6 +63,8 @@ def is_done(out: Path, experiment: Experiment, warn=None) -> bool:
         return False
     try:
         saved = EpisodeRecord.load(path)
+    except ImpossibleRecord as exc:  # a file someone edited: neither tabulated nor run over
+        raise ImpossibleRecord(f"{exc}; correct or delete that file to run the episode again") from None
     except RecordError as exc:
         (warn or _stderr)(f"warning: {exc}: running that episode again")
         return False

@@ -3,12 +3,24 @@
 from __future__ import annotations
 
 import json
+import math
+import numbers
 from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
 
 from prednbv.errors import RecordError
+
+COUNTS = ("step", "points_seen", "new_points", "new_surface", "views", "collisions", "candidates", "reachable")
+"""Record fields that count something: whole numbers >= 0 (those a record has, None where allowed)."""
+LENGTHS = ("distance", "path_length", "wall_s")
+"""Record fields in metres or seconds: finite numbers >= 0."""
+
+
+class ImpossibleRecord(RecordError):
+    """A record that parses but holds a value no episode gives (a coverage of 1.5, a negative distance, a pose
+    that is not a finite 4x4): hand-edited or corrupted, refused rather than tabulated or rerun over."""
 
 
 @dataclass
@@ -46,9 +58,9 @@ class StepRecord:
 
     @classmethod
     def from_json(cls, data: dict) -> StepRecord:
-        d = known_fields(cls, data, "step record")
-        d["pose"] = np.asarray(d["pose"], np.float64).reshape(4, 4)
-        d["waypoints"] = np.asarray(d["waypoints"], np.float64).reshape(-1, 3)
+        d = check_values(known_fields(cls, data, "step record"))
+        d["pose"] = finite_array("pose", d["pose"], (4, 4))
+        d["waypoints"] = finite_array("waypoints", d["waypoints"], (-1, 3))
         return cls(**d)
 
     @property
@@ -126,11 +138,11 @@ class EpisodeRecord:
             found = data.get("schema") if isinstance(data, dict) else type(data).__name__
             raise RecordError(f"not an episode record of schema {RECORD_SCHEMA} (found schema {found!r}); "
                               "rerun the episode with this prednbv")
-        d = known_fields(cls, {k: v for k, v in data.items() if k != "schema"}, "episode record")
-        d["steps"] = [StepRecord.from_json(s) for s in d.get("steps", [])]
+        d = check_values(known_fields(cls, {k: v for k, v in data.items() if k != "schema"}, "episode record"))
+        d["steps"] = check_steps(d.get("steps", []))
         for key in ARRAY_FIELDS:
             if d.get(key) is not None:
-                d[key] = np.asarray(d[key], np.float64).reshape(-1, 3)
+                d[key] = finite_array(key, d[key], (-1, 3))
         return cls(**d)
 
     def save(self, path, arrays: bool = False) -> None:
@@ -148,7 +160,7 @@ class EpisodeRecord:
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise RecordError(f"{path}: unreadable episode record ({exc}); delete it to rerun that episode") from None
         except RecordError as exc:
-            raise RecordError(f"{path}: {exc}") from None
+            raise type(exc)(f"{path}: {exc}") from None
 
 
 def known_fields(cls, data: dict, what: str) -> dict:
@@ -166,3 +178,55 @@ def known_fields(cls, data: dict, what: str) -> dict:
     return dict(data)
 
 
+
+
+def check_values(d: dict) -> dict:
+    """``d`` (a record's fields) once its counts, lengths and coverage are possible; ImpossibleRecord naming the
+    field otherwise."""
+    for key in COUNTS + LENGTHS + ("coverage",):
+        if d.get(key) is not None and not _possible(key, d[key]):
+            kind = ("a whole number >= 0" if key in COUNTS else "a number from 0 to 1" if key == "coverage"
+                    else "a finite number >= 0")
+            raise ImpossibleRecord(f"field {key} must be {kind}, got {d[key]!r}")
+    return d
+
+
+def _possible(key: str, value) -> bool:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        return False
+    return 0 <= value <= (1.0 if key == "coverage" else math.inf) and (key not in COUNTS or float(value).is_integer())
+
+
+def check_steps(steps) -> list[StepRecord]:
+    """The :class:`StepRecord` of each JSON step; the error names the step, and a distance flown that shrinks."""
+    if not isinstance(steps, list):
+        raise RecordError(f"field steps must be a list, got {type(steps).__name__}")
+    records = []
+    for i, step in enumerate(steps):
+        try:
+            records.append(StepRecord.from_json(step))
+        except RecordError as exc:
+            raise type(exc)(f"steps[{i}]: {exc}") from None
+        if i and records[i].distance < records[i - 1].distance:
+            raise ImpossibleRecord(f"steps[{i}]: field distance {records[i].distance!r} is less than the step "
+                                   f"before's {records[i - 1].distance!r} (the distance flown only grows)")
+    return records
+
+
+def finite_array(key: str, value, shape: tuple[int, int]) -> np.ndarray:
+    """``value`` as a finite float64 array of ``shape`` (-1: any length); ImpossibleRecord naming ``key``."""
+    try:
+        arr = np.asarray(value, np.float64)
+        arr = arr.reshape(shape) if shape[0] == -1 else arr
+    except (ValueError, TypeError):
+        arr = None
+    wanted = "(N, 3)" if shape[0] == -1 else f"{shape[0]}x{shape[1]}"
+    if arr is None or arr.shape[1:] != shape[1:] or (shape[0] != -1 and arr.shape != shape) \
+            or not np.isfinite(arr).all():
+        raise ImpossibleRecord(f"field {key} must be a finite {wanted} array of numbers, got {_brief(value)}")
+    return arr
+
+
+def _brief(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
