@@ -203,10 +203,14 @@ MEMORY_CASES = [
     ("run --camera 8000x8000", RUN + ["--camera", "8000x8000", "--out", "{out}"], "at most 4096x4096"),
     ("complete --num-input 1e8", ["complete", "{partial}", "-o", "{out}.ply", "--num-input", "100000000"],
      "--num-input must be a whole number from 512"),
-    ("benchmark --jobs 1000 --seeds 1e9", BENCH + ["--jobs", "1000", "--seeds", "1000000000", "--out", "{out}"],
+    ("benchmark --seeds 1e9", BENCH + ["--seeds", "1000000000", "--out", "{out}"],
      "--seeds must be a whole number from 1 to 1_000"),
+    ("scan --obstacles 100000", SCAN + ["--obstacles", "100000", "--out", "{out}"],
+     "--obstacles must be a whole number from 0 to 64"),
     ("make-data --objects-per-class 1e9", ["make-data", "{out}"] + MAKE_DATA + ["--objects-per-class", "1000000000"],
      "--objects-per-class"),
+    ("benchmark --address notahost:99999", BENCH + ["--executor", "ray", "--address", "notahost:99999", "--out",
+                                                    "{out}"], "'notahost:99999' is not a Ray address"),
 ]
 
 
@@ -226,6 +230,14 @@ def test_unbounded_requests_fail_fast_within_2_gb(tmp_path, places, argv, messag
     lines = one_line(done.stderr)
     assert done.returncode == 2 and len(lines) == 1 and message in lines[0], done.stderr
     assert snapshot(tmp_path) == before
+
+
+def test_benchmark_jobs_1000_runs_clamped_to_the_cores_within_2_gb(tmp_path):
+    done = run_limited(BENCH + ["--jobs", "1000", "--max-steps", "0", "--out", str(tmp_path / "bench")], timeout=60)
+    lines = one_line(done.stderr)
+    assert done.returncode == 0 and len(lines) == 1 and lines[0].startswith("warning: --jobs 1000 is more than the "), \
+        done.stderr
+    assert "2/2 episodes done" in done.stdout
 
 
 def test_benchmark_jobs_beyond_the_cores_are_clamped_with_one_warning(capsys):
@@ -278,6 +290,64 @@ def test_a_benchmark_folder_of_other_objects_is_refused(tmp_path, capsys):
     write_marker(out, "benchmark", {"objects": ["airplane-0"]})
     assert main(BENCH + ["--out", str(out)]) == 2
     assert "was written with other settings (objects:" in capsys.readouterr().err
+
+
+# --- a hand-edited episode record in a benchmark folder ---------------------------------------------------------------
+
+def _set(path: str, value):
+    """An edit of a record's JSON: ``path`` 'coverage' or 'steps.1.pose' set to ``value``."""
+    def edit(record: dict) -> None:
+        *parents, key = path.split(".")
+        for part in parents:
+            record = record[int(part) if part.isdigit() else part]
+        record[int(key) if key.isdigit() else key] = value
+    return edit
+
+
+IMPOSSIBLE_EDITS = [
+    ("coverage 1.5", _set("coverage", 1.5), "field coverage must be a number from 0 to 1, got 1.5"),
+    ("points_seen -3", _set("points_seen", -3), "field points_seen must be a whole number >= 0, got -3"),
+    ("distance nan", _set("distance", float("nan")), "field distance must be a finite number >= 0, got nan"),
+    ("views 2.5", _set("views", 2.5), "field views must be a whole number >= 0, got 2.5"),
+    ("collisions -1", _set("collisions", -1), "field collisions must be a whole number >= 0"),
+    ("points_seen 'many'", _set("points_seen", "many"), "field points_seen must be a whole number >= 0, got 'many'"),
+    ("step coverage -0.1", _set("steps.0.coverage", -0.1), "steps[0]: field coverage must be a number from 0 to 1"),
+    ("step pose 3x3", _set("steps.1.pose", np.eye(3).tolist()), "steps[1]: field pose must be a finite 4x4 array"),
+    ("step pose inf", _set("steps.0.pose.0.3", float("inf")), "steps[0]: field pose must be a finite 4x4 array"),
+    ("step distance decreases", _set("steps.0.distance", 1.5),
+     "steps[1]: field distance 1.0 is less than the step before's 1.5 (the distance flown only grows)"),
+]
+
+
+def _episode() -> dict:
+    from prednbv.planning.episode import EpisodeRecord, StepRecord
+
+    steps = [StepRecord(step=i, pose=np.eye(4), waypoints=np.zeros((i, 3)), path_length=float(i), distance=float(i),
+                        points_seen=10 * (i + 1), new_points=10, coverage=0.1 * (i + 1), index=None, gain=None,
+                        max_gain=None, candidates=0, reachable=0, collisions=0, timings={}, wall_s=0.0)
+             for i in range(2)]
+    record = EpisodeRecord(planner="random", scene="rocket-0", seed=0, points_seen=20, coverage=0.2, distance=1.0,
+                           views=2, steps=steps)
+    assert EpisodeRecord.from_json(record.to_json()).to_json() == record.to_json()  # the unedited record reads
+    return record.to_json()
+
+
+@pytest.mark.parametrize("edit, message", [pytest.param(*c[1:], id=c[0]) for c in IMPOSSIBLE_EDITS])
+def test_a_hand_edited_episode_with_impossible_values_is_refused_naming_the_file(tmp_path, capsys, edit, message):
+    import json
+
+    out = tmp_path / "bench"
+    episode = out / "episodes" / "rocket-0" / "random-s0.json"
+    episode.parent.mkdir(parents=True)
+    write_marker(out, "benchmark", {"objects": ["rocket-0", "tower-1"]})
+    record = _episode()
+    edit(record)
+    episode.write_text(json.dumps(record))
+    assert main(BENCH + ["--max-steps", "0", "--out", str(out)]) == 2
+    lines = one_line(capsys.readouterr().err)
+    assert len(lines) == 1 and f"{episode}: {message}" in lines[0] and "correct or delete that file" in lines[0], lines
+    assert episode.read_text() == json.dumps(record)  # neither tabulated nor run over
+    assert sorted(p.name for p in episode.parent.iterdir()) == ["random-s0.json"]
 
 
 # --- the Python API -----------------------------------------------------------------------------------------------
