@@ -113,8 +113,7 @@ CASES = [
                                                     "{out}"], "'notahost:99999' is not a Ray address"),
     ("benchmark --address CLOSED-PORT", BENCH + ["--executor", "ray", "--address", "127.0.0.1:{closed}", "--out",
                                                  "{out}"],
-     "no Ray cluster answers at 127.0.0.1:{closed} (Connection refused); start a cluster with `ray start --head`, "
-     "or leave out --address"),
+     ":{closed} (Connection refused); start a cluster with `ray start --head`, or leave out --address"),
     pytest.param(BENCH + ["--executor", "ray", "--address", "auto", "--out", "{out}"],
                  "--address auto: no Ray cluster is running on this machine", id="benchmark --address auto",
                  marks=pytest.mark.skipif(bool(os.environ.get("RAY_ADDRESS")), reason="RAY_ADDRESS names a cluster")),

@@ -30,7 +30,7 @@ def check_ray_address(address: str | None, timeout: float = CONNECT_TIMEOUT) -> 
     'ray://HOST[:PORT]') once a TCP connection to its head opened within ``timeout`` seconds."""
     if address is None:
         return None
-    host, port = _discovered(address) if address == "auto" else host_port(address)
+    host, port = host_port(address) if address.startswith("ray://") else _resolved(address)
     try:
         socket.create_connection((host, port), timeout=timeout).close()
     except OSError as exc:
@@ -53,13 +53,16 @@ def host_port(address: str) -> tuple[str, int]:
     return host, int(port)
 
 
-def _discovered(address: str) -> tuple[str, int]:
-    """The address Ray's own discovery finds for 'auto' (RAY_ADDRESS, then the cluster ``ray start`` left)."""
+def _resolved(address: str) -> tuple[str, int]:
+    """The head Ray itself will dial for 'auto' (RAY_ADDRESS, then the cluster ``ray start`` left) or 'HOST:PORT'
+    (localhost and 127.0.0.1 become this node's IP)."""
     from ray._private.services import canonicalize_bootstrap_address
 
+    if address != "auto":
+        host_port(address)  # our message for a malformed one
     try:
         found = canonicalize_bootstrap_address(address)
-    except ConnectionError:  # Ray found none
+    except ConnectionError:  # 'auto' found none
         found = None
     except ValueError as exc:  # RAY_ADDRESS holds no address
         raise ClusterError(f"--address {address}: {' '.join(str(exc).split())}; {ADVICE}") from None
