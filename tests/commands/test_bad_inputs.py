@@ -5,8 +5,10 @@ One row per case: an id, the command line (``{out}`` a fresh path, ``{file}`` an
 existing folder, ``{partial}`` a small point cloud), and a piece of the message. Add rows for new commands here.
 """
 
+import os
 import pickle
 import re
+import socket
 
 import numpy as np
 import pytest
@@ -101,6 +103,20 @@ CASES = [
     ("complete empty.xyz", ["complete", "{empty_xyz}", "-o", "{out}.ply"], "holds no points"),
     ("complete corrupt.pcd", ["complete", "{corrupt_pcd}", "-o", "{out}.ply"], "no points could be read"),
     ("complete 0-vertex.ply", ["complete", "{zero_ply}", "-o", "{out}.ply"], "no points could be read"),
+    ("complete strings.npy", ["complete", "{strings_npy}", "-o", "{out}.ply"],
+     "holds strings (dtype <U3): need a float (N, 3) array"),
+    ("complete bools.npy", ["complete", "{bools_npy}", "-o", "{out}.ply"], "holds booleans (dtype bool)"),
+    # a Ray cluster that is not there: refused in seconds, before Ray retries for minutes (prednbv.experiments.cluster)
+    ("benchmark --address garbage", BENCH + ["--executor", "ray", "--address", "garbage", "--out", "{out}"],
+     "--address 'garbage' is not a Ray address: pass 'auto', HOST:PORT with a port from 1 to 65535"),
+    ("benchmark --address notahost:99999", BENCH + ["--executor", "ray", "--address", "notahost:99999", "--out",
+                                                    "{out}"], "'notahost:99999' is not a Ray address"),
+    ("benchmark --address CLOSED-PORT", BENCH + ["--executor", "ray", "--address", "127.0.0.1:{closed}", "--out",
+                                                 "{out}"],
+     ":{closed} (Connection refused); start a cluster with `ray start --head`, or leave out --address"),
+    pytest.param(BENCH + ["--executor", "ray", "--address", "auto", "--out", "{out}"],
+                 "--address auto: no Ray cluster is running on this machine", id="benchmark --address auto",
+                 marks=pytest.mark.skipif(bool(os.environ.get("RAY_ADDRESS")), reason="RAY_ADDRESS names a cluster")),
     ("complete --checkpoint raw-pickle", ["complete", "{partial}", "-o", "{out}.ply", "--checkpoint", "{pickle}"],
      "is not a readable PyTorch checkpoint"),
     # an output folder holding a user's file is never written into (prednbv.outputs)
@@ -131,6 +147,8 @@ def places(tmp_path):
     (inputs / "zero.ply").write_text("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
                                      "property float z\nend_header\n")
     (inputs / "raw.pth").write_bytes(pickle.dumps({"base_model": 1}))
+    np.save(inputs / "strings.npy", np.full((600, 3), "1.5"))
+    np.save(inputs / "bools.npy", np.ones((600, 3), bool))
     for name in ("user", "report_only", "run_folder"):
         (tmp_path / name).mkdir()
     (tmp_path / "user" / "mine.txt").write_text("a user's notes")
@@ -138,9 +156,17 @@ def places(tmp_path):
     write_marker(tmp_path / "run_folder", "run", files=["result.json"])
     places = {"out": tmp_path / "out", "file": file, "folder": inputs, "partial": partial,
               "empty_xyz": inputs / "empty.xyz", "corrupt_pcd": inputs / "corrupt.pcd", "zero_ply": inputs / "zero.ply",
-              "pickle": inputs / "raw.pth"}
+              "pickle": inputs / "raw.pth", "strings_npy": inputs / "strings.npy", "bools_npy": inputs / "bools.npy",
+              "closed": closed_port()}
     return {k: str(v) for k, v in places.items()} | {k: str(tmp_path / k) for k in ("user", "report_only",
                                                                                      "run_folder")}
+
+
+def closed_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on (bound, then released)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
 
 
 def snapshot(folder):
@@ -176,15 +202,18 @@ MEMORY_CASES = [
     ("run --camera 8000x8000", RUN + ["--camera", "8000x8000", "--out", "{out}"], "at most 4096x4096"),
     ("complete --num-input 1e8", ["complete", "{partial}", "-o", "{out}.ply", "--num-input", "100000000"],
      "--num-input must be a whole number from 512"),
-    ("benchmark --jobs 1000 --seeds 1e9", BENCH + ["--jobs", "1000", "--seeds", "1000000000", "--out", "{out}"],
+    ("benchmark --seeds 1e9", BENCH + ["--seeds", "1000000000", "--out", "{out}"],
      "--seeds must be a whole number from 1 to 1_000"),
+    ("scan --obstacles 100000", SCAN + ["--obstacles", "100000", "--out", "{out}"],
+     "--obstacles must be a whole number from 0 to 64"),
     ("make-data --objects-per-class 1e9", ["make-data", "{out}"] + MAKE_DATA + ["--objects-per-class", "1000000000"],
      "--objects-per-class"),
+    ("benchmark --address notahost:99999", BENCH + ["--executor", "ray", "--address", "notahost:99999", "--out",
+                                                    "{out}"], "'notahost:99999' is not a Ray address"),
 ]
 
 
 def run_limited(argv, timeout=30):
-    import os
     import subprocess
     import sys
 
@@ -200,6 +229,14 @@ def test_unbounded_requests_fail_fast_within_2_gb(tmp_path, places, argv, messag
     lines = one_line(done.stderr)
     assert done.returncode == 2 and len(lines) == 1 and message in lines[0], done.stderr
     assert snapshot(tmp_path) == before
+
+
+def test_benchmark_jobs_1000_runs_clamped_to_the_cores_within_2_gb(tmp_path):
+    done = run_limited(BENCH + ["--jobs", "1000", "--max-steps", "0", "--out", str(tmp_path / "bench")], timeout=60)
+    lines = one_line(done.stderr)
+    assert done.returncode == 0 and len(lines) == 1 and lines[0].startswith("warning: --jobs 1000 is more than the "), \
+        done.stderr
+    assert "2/2 episodes done" in done.stdout
 
 
 def test_benchmark_jobs_beyond_the_cores_are_clamped_with_one_warning(capsys):
@@ -254,6 +291,64 @@ def test_a_benchmark_folder_of_other_objects_is_refused(tmp_path, capsys):
     assert "was written with other settings (objects:" in capsys.readouterr().err
 
 
+# --- a hand-edited episode record in a benchmark folder ---------------------------------------------------------------
+
+def _set(path: str, value):
+    """An edit of a record's JSON: ``path`` 'coverage' or 'steps.1.pose' set to ``value``."""
+    def edit(record: dict) -> None:
+        *parents, key = path.split(".")
+        for part in parents:
+            record = record[int(part) if part.isdigit() else part]
+        record[int(key) if key.isdigit() else key] = value
+    return edit
+
+
+IMPOSSIBLE_EDITS = [
+    ("coverage 1.5", _set("coverage", 1.5), "field coverage must be a number from 0 to 1, got 1.5"),
+    ("points_seen -3", _set("points_seen", -3), "field points_seen must be a whole number >= 0, got -3"),
+    ("distance nan", _set("distance", float("nan")), "field distance must be a finite number >= 0, got nan"),
+    ("views 2.5", _set("views", 2.5), "field views must be a whole number >= 0, got 2.5"),
+    ("collisions -1", _set("collisions", -1), "field collisions must be a whole number >= 0"),
+    ("points_seen 'many'", _set("points_seen", "many"), "field points_seen must be a whole number >= 0, got 'many'"),
+    ("step coverage -0.1", _set("steps.0.coverage", -0.1), "steps[0]: field coverage must be a number from 0 to 1"),
+    ("step pose 3x3", _set("steps.1.pose", np.eye(3).tolist()), "steps[1]: field pose must be a finite 4x4 array"),
+    ("step pose inf", _set("steps.0.pose.0.3", float("inf")), "steps[0]: field pose must be a finite 4x4 array"),
+    ("step distance decreases", _set("steps.0.distance", 1.5),
+     "steps[1]: field distance 1.0 is less than the step before's 1.5 (the distance flown only grows)"),
+]
+
+
+def _episode() -> dict:
+    from prednbv.planning.episode import EpisodeRecord, StepRecord
+
+    steps = [StepRecord(step=i, pose=np.eye(4), waypoints=np.zeros((i, 3)), path_length=float(i), distance=float(i),
+                        points_seen=10 * (i + 1), new_points=10, coverage=0.1 * (i + 1), index=None, gain=None,
+                        max_gain=None, candidates=0, reachable=0, collisions=0, timings={}, wall_s=0.0)
+             for i in range(2)]
+    record = EpisodeRecord(planner="random", scene="rocket-0", seed=0, points_seen=20, coverage=0.2, distance=1.0,
+                           views=2, steps=steps)
+    assert EpisodeRecord.from_json(record.to_json()).to_json() == record.to_json()  # the unedited record reads
+    return record.to_json()
+
+
+@pytest.mark.parametrize("edit, message", [pytest.param(*c[1:], id=c[0]) for c in IMPOSSIBLE_EDITS])
+def test_a_hand_edited_episode_with_impossible_values_is_refused_naming_the_file(tmp_path, capsys, edit, message):
+    import json
+
+    out = tmp_path / "bench"
+    episode = out / "episodes" / "rocket-0" / "random-s0.json"
+    episode.parent.mkdir(parents=True)
+    write_marker(out, "benchmark", {"objects": ["rocket-0", "tower-1"]})
+    record = _episode()
+    edit(record)
+    episode.write_text(json.dumps(record))
+    assert main(BENCH + ["--max-steps", "0", "--out", str(out)]) == 2
+    lines = one_line(capsys.readouterr().err)
+    assert len(lines) == 1 and f"{episode}: {message}" in lines[0] and "correct or delete that file" in lines[0], lines
+    assert episode.read_text() == json.dumps(record)  # neither tabulated nor run over
+    assert sorted(p.name for p in episode.parent.iterdir()) == ["random-s0.json"]
+
+
 # --- the Python API -----------------------------------------------------------------------------------------------
 
 def test_python_api_refuses_bad_values_with_project_errors(tmp_path):
@@ -289,7 +384,6 @@ def test_python_api_refuses_bad_values_with_project_errors(tmp_path):
 # --- signals and leftovers ------------------------------------------------------------------------------------------
 
 def test_sigterm_ends_every_benchmark_worker(tmp_path):
-    import os
     import signal
     import subprocess
     import sys
