@@ -114,9 +114,6 @@ CASES = [
     ("benchmark --address CLOSED-PORT", BENCH + ["--executor", "ray", "--address", "127.0.0.1:{closed}", "--out",
                                                  "{out}"],
      ":{closed} (Connection refused); start a cluster with `ray start --head`, or leave out --address"),
-    pytest.param(BENCH + ["--executor", "ray", "--address", "auto", "--out", "{out}"],
-                 "--address auto: no Ray cluster is running on this machine", id="benchmark --address auto",
-                 marks=pytest.mark.skipif(bool(os.environ.get("RAY_ADDRESS")), reason="RAY_ADDRESS names a cluster")),
     ("complete --checkpoint raw-pickle", ["complete", "{partial}", "-o", "{out}.ply", "--checkpoint", "{pickle}"],
      "is not a readable PyTorch checkpoint"),
     # an output folder holding a user's file is never written into (prednbv.outputs)

@@ -32,3 +32,15 @@ def test_a_head_that_does_not_answer_is_refused_within_the_timeout(monkeypatch):
 
 def test_no_address_is_a_local_instance():
     assert check_ray_address(None) is None
+
+
+def test_auto_with_no_cluster_on_this_machine_is_refused(monkeypatch):
+    # Ray's own lookup, told that nothing runs here (a test beside this one may have started a local instance)
+    from ray._private import services
+
+    def none_running(address):
+        raise ConnectionError("Could not find any running Ray instance")
+
+    monkeypatch.setattr(services, "canonicalize_bootstrap_address", none_running)
+    with pytest.raises(ClusterError, match="--address auto: no Ray cluster is running on this machine; start"):
+        check_ray_address("auto")
