@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from prednbv.analysis import comparisons as cmp
+from prednbv.analysis import offline_ratio as orat
 from prednbv.planning.episode import EpisodeRecord, StepRecord
 
 
@@ -132,18 +133,18 @@ def test_offline_ratios_per_object_and_planner():
                _reaching("offline", "b", 50), _reaching("prednbv", "b", None), _reaching("basic_nbv", "b", 75),
                _reaching("offline", "c", None), _reaching("prednbv", "c", 30),
                _reaching("prednbv", "d", 10)]  # d: no offline episode, no row
-    ratios = cmp.offline_ratios(cmp.flight_summaries(records))
+    ratios = orat.offline_ratios(cmp.flight_summaries(records))
     got = {(r.object_name, r.planner): r.ratio for r in ratios}
     assert got[("a", "prednbv")] == pytest.approx(1.5) and got[("a", "basic_nbv")] == pytest.approx(2.5)
     assert got[("b", "basic_nbv")] == pytest.approx(1.5) and got[("a", "offline")] == 1.0
     assert math.isnan(got[("b", "prednbv")]) and math.isnan(got[("c", "prednbv")]) and ("d", "prednbv") not in got
-    summaries = {s.planner: s for s in cmp.ratio_summary(ratios)}
+    summaries = {s.planner: s for s in orat.ratio_summary(ratios)}
     pred = summaries["prednbv"]
     assert (pred.objects, pred.reached, pred.comparable, pred.mean_ratio) == (3, 2, 1, 1.5)
     assert summaries["basic_nbv"].mean_ratio == pytest.approx(2.0) and summaries["offline"].comparable == 2
-    assert cmp.ratio_verdict(pred).endswith(
+    assert orat.ratio_verdict(pred).endswith(
         "no ratio on 2 of 3 objects (it or the offline planner never reached 95%): goal not met")
-    text = cmp.offline_markdown(ratios, list(summaries.values()))
+    text = orat.offline_markdown(ratios, list(summaries.values()))
     assert "| airplane | a | 40.0 | 1.00 | 1.50 | 2.50 |" in text
     assert "| airplane | b | 50.0 | 1.00 | never | 1.50 |" in text
     assert "| airplane | c | never | never | — (offline never) | — |" in text
@@ -151,11 +152,11 @@ def test_offline_ratios_per_object_and_planner():
 
 
 def test_ratio_verdict_met_only_with_a_ratio_on_every_object():
-    assert cmp.ratio_verdict(cmp.RatioSummary("prednbv", 2, 2, 2, 1.4, 1.4)).endswith("goal met")
-    assert cmp.ratio_verdict(cmp.RatioSummary("prednbv", 2, 2, 2, 1.6, 1.6)).endswith("goal not met")
-    assert cmp.ratio_verdict(cmp.RatioSummary("prednbv", 2, 0, 0, math.nan, math.nan)).endswith(
+    assert orat.ratio_verdict(orat.RatioSummary("prednbv", 2, 2, 2, 1.4, 1.4)).endswith("goal met")
+    assert orat.ratio_verdict(orat.RatioSummary("prednbv", 2, 2, 2, 1.6, 1.6)).endswith("goal not met")
+    assert orat.ratio_verdict(orat.RatioSummary("prednbv", 2, 0, 0, math.nan, math.nan)).endswith(
         "never reached 95% coverage; goal not met")
-    assert cmp.ratio_verdict(cmp.RatioSummary("prednbv", 2, 1, 0, math.nan, math.nan)).endswith(
+    assert orat.ratio_verdict(orat.RatioSummary("prednbv", 2, 1, 0, math.nan, math.nan)).endswith(
         "no ratio, goal not checked")
 
 
@@ -175,5 +176,5 @@ def test_mean_curves_in_object_sizes_and_the_plot(tmp_path):
 
 def test_a_level_reached_at_the_start_view_by_both_is_ratio_one():
     records = [_reaching("offline", "a", 0), _reaching("prednbv", "a", 0)]
-    got = {r.planner: r.ratio for r in cmp.offline_ratios(cmp.flight_summaries(records))}
+    got = {r.planner: r.ratio for r in orat.offline_ratios(cmp.flight_summaries(records))}
     assert got == {"offline": 1.0, "prednbv": 1.0}

@@ -32,7 +32,7 @@ from collections import Counter
 from pathlib import Path
 
 from prednbv import provenance
-from prednbv.analysis import comparisons, tables
+from prednbv.analysis import comparisons, offline_ratio, tables
 from prednbv.analysis.reports import calibration, calibration_markdown, plot_calibration, plot_comparison
 
 TABLE2_NAMES = {"prednbv": "Pred-NBV", "prednbv-paper": "Pred-NBV with the paper's settings",
@@ -123,12 +123,12 @@ def budget_files(out: Path, flights) -> tuple[list, str]:
 def offline_files(out: Path, flights) -> str:
     """Write ``offline_ratio.md/.csv`` and ``offline_ratio_planners.csv`` when the offline planner ran; returns
     the Markdown ('' when it did not)."""
-    ratios = comparisons.offline_ratios(flights, reference=REFERENCE)
+    ratios = offline_ratio.offline_ratios(flights, reference=REFERENCE)
     if not ratios:
         return ""
-    summaries = comparisons.ratio_summary(ratios)
-    verdicts = [comparisons.ratio_verdict(s) for s in summaries if s.planner in TABLE2_NAMES]
-    text = comparisons.offline_markdown(ratios, summaries)
+    summaries = offline_ratio.ratio_summary(ratios)
+    verdicts = [offline_ratio.ratio_verdict(s) for s in summaries if s.planner in TABLE2_NAMES]
+    text = offline_ratio.offline_markdown(ratios, summaries)
     text += "".join(f"\n- {v}" for v in verdicts) + ("\n" if verdicts else "")
     (out / "offline_ratio.md").write_text(text)
     tables.write_csv(out / "offline_ratio.csv", ratios)
