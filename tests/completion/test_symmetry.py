@@ -5,7 +5,8 @@ import pytest
 import trimesh
 
 from prednbv.completion.base import Predictions
-from prednbv.completion.symmetry import SymmetryCompleter, fit_vertical_axis, reflect
+from prednbv.completion.symmetry import SymmetryCompleter
+from prednbv.completion.symmetry_fit import fit_vertical_axis, reflect
 from prednbv.errors import ConfigError, InvalidPointCloud
 from prednbv.geometry import look_at_many
 from prednbv.scene.scene import Scene
