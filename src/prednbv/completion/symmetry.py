@@ -6,12 +6,13 @@ looks for both in the observed cloud (world frame, Z up) and returns the cloud w
 following Thrun and Wegbreit, "Shape from Symmetry" (ICCV 2005): hypothesise, score by agreement where the copy
 meets observed surface, keep what agrees, refine, and copy into the rest.
 
-1. Rotation about a vertical axis (:func:`~prednbv.completion.symmetry_fit.fit_vertical_axis`): in every horizontal slice a surface of revolution is
+1. Rotation about a vertical axis (``symmetry_fit.fit_vertical_axis``): in every horizontal slice a surface of
+   revolution is
    a circle about one common axis. One linear least-squares fit (each slice's own radius eliminated by centring)
    gives the axis; points off their slice's circle are trimmed and the fit repeated. The symmetry holds when most
    points lie within ``tolerance`` of their circle, the arcs span enough angle to pin the centre down, and the
    radii are of the object's size (a flat wall fits an enormous circle).
-2. Reflection about vertical planes (:func:`~prednbv.completion.symmetry_fit.find_planes`): plane normals every ``180 / angles`` degrees, each
+2. Reflection about vertical planes (``symmetry_fit.find_planes``): plane normals every ``180 / angles`` degrees, each
    through the middle of the cloud's extent along it. A mirrored point near observed surface agrees when it lies
    on that surface (within ``tolerance`` of the nearest observed point's tangent plane, and within the sampling
    gap of it: a point that continues a seen face past its seen edge would have been seen); mirrored points far
