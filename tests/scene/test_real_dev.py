@@ -16,7 +16,8 @@ import yaml
 from prednbv.errors import PredNBVError
 from prednbv.scene import real_dev
 from prednbv.scene.loading import load_mesh
-from prednbv.scene.real_dev import InvalidManifest, RealDevFetchError
+from prednbv.scene.mjcf import InvalidManifest
+from prednbv.scene.real_dev import RealDevFetchError
 
 SOURCE = "fakepkg==1.0"
 WHEEL = "fakepkg-1.0-py3-none-any.whl"
