@@ -2,7 +2,7 @@
 
     OMP_NUM_THREADS=1 nice -n 5 .venv/bin/python benchmarks/bench_overfit.py --steps 150 --out runs/overfit
 
-The project's own data generation (:func:`prednbv.training.data.make_dataset`) renders 8 procedural objects (one of
+The project's own data generation (:func:`prednbv.training.jobs.make_dataset`) renders 8 procedural objects (one of
 each of 8 classes: the train split of 3 objects per class) and the project's own :func:`prednbv.training.train.train`
 fits PoinTr to them in the frame PoinTr-C is deployed in (``input_frame='partial'``, no mirroring, no curriculum,
 a constant learning rate). Its validation runs on the same 8 training objects, so the curve is the training fit.
@@ -32,7 +32,8 @@ import torch
 
 from prednbv.completion.losses import chamfer_l1
 from prednbv.training.config import preset
-from prednbv.training.data import CAMERA_DIR, DataSpec, complete_path, make_dataset, partial_path
+from prednbv.training.data import CAMERA_DIR, DataSpec, complete_path, partial_path
+from prednbv.training.jobs import make_dataset
 from prednbv.training.datasets import PCNDataset, read_cloud
 
 CLASSES = ("airplane", "rocket", "tower", "train", "watercraft", "bridge", "building", "storage_tank")

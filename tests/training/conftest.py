@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from prednbv.io import write_pcd
-from prednbv.training.data import DataSpec, make_dataset
+from prednbv.training.data import DataSpec
+from prednbv.training.jobs import make_dataset
 
 TINY_SPEC = DataSpec(classes=("airplane", "rocket"), objects_per_class=4, complete_points=4096, camera_views=2,
                      lidar_views=1, width=40, height=30, lidar_azimuth_step_deg=2.0, min_partial_points=16,

@@ -8,7 +8,8 @@ import pytest
 
 from prednbv.errors import ConfigError
 from prednbv.io import read_pcd
-from prednbv.training.data import make_dataset, pc_norm, split_of
+from prednbv.training.data import pc_norm, split_of
+from prednbv.training.jobs import make_dataset
 
 
 def test_layout_and_category_file(tiny_pcn):
@@ -63,7 +64,7 @@ def test_pc_norm_and_split_rule():
 def test_shapenetcore_folder_builder(tmp_path, tiny_spec):
     import trimesh
 
-    from prednbv.training.data import mesh_folder_jobs
+    from prednbv.training.jobs import mesh_folder_jobs
 
     src = tmp_path / "ShapeNetCore"
     for i, mesh in enumerate([trimesh.creation.box((2, 1, 0.5)), trimesh.creation.capsule(1.0, 0.3),

@@ -43,7 +43,8 @@ def generate(root: str, args: argparse.Namespace) -> int:
     from prednbv.io import check_output_dir
     from prednbv.outputs import claim, output_folder
     from prednbv.sensors import DepthCamera
-    from prednbv.training.data import DataSpec, make_dataset, mesh_folder_jobs
+    from prednbv.training.data import DataSpec
+    from prednbv.training.jobs import make_dataset, mesh_folder_jobs
 
     check_output_dir(root, what="ROOT")
     width, height = args.resolution
