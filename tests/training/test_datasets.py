@@ -6,15 +6,8 @@ import torch
 
 from prednbv.errors import DatasetError
 from prednbv.io import write_pcd
-from prednbv.training.datasets import (
-    SHAPENET_TEST_CENTRES,
-    PCNDataset,
-    RandomMirrorPoints,
-    RandomSamplePoints,
-    ShapeNet55Dataset,
-    UpSamplePoints,
-    seprate_point_cloud,
-)
+from prednbv.training.datasets import PCNDataset, RandomMirrorPoints, RandomSamplePoints, UpSamplePoints
+from prednbv.training.shapenet55 import SHAPENET_TEST_CENTRES, ShapeNet55Dataset, seprate_point_cloud
 
 
 def test_pcn_items_zero_padding_and_views(tmp_path, pcn_tree):

@@ -75,7 +75,8 @@ def param_groups(model: nn.Module, weight_decay: float) -> list[dict[str, Any]]:
 
 def build_datasets(cfg: TrainConfig):
     """(train, val) datasets of the config; items ``(tid, mid, (partial, gt))``."""
-    from prednbv.training.datasets import PCNDataset, ShapeNet55Dataset
+    from prednbv.training.datasets import PCNDataset
+    from prednbv.training.shapenet55 import ShapeNet55Dataset
 
     if cfg.dataset == "shapenet55":
         if not cfg.shapenet_pc_path:
