@@ -33,8 +33,8 @@ import torch
 from prednbv.completion.losses import chamfer_l1
 from prednbv.training.config import preset
 from prednbv.training.data import CAMERA_DIR, DataSpec, complete_path, partial_path
-from prednbv.training.jobs import make_dataset
 from prednbv.training.datasets import PCNDataset, read_cloud
+from prednbv.training.jobs import make_dataset
 
 CLASSES = ("airplane", "rocket", "tower", "train", "watercraft", "bridge", "building", "storage_tank")
 

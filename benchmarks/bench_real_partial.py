@@ -19,6 +19,7 @@ from prednbv.completion.base import RotationEnsemble
 from prednbv.completion.registry import COMPLETERS, make_completer
 from prednbv.errors import ConfigError, PredNBVError
 from prednbv.training import real_partial as rp
+from prednbv.training import real_partial_report as report
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "docs" / "training_results"
 
@@ -66,10 +67,10 @@ def main(argv=None) -> int:
         sys.argv[1:] if argv is None else argv)
     notes = [f"Completer: {description}. Seed {args.seed}. {len(rows)} views in {seconds:.0f} s "
              f"(rendering, completion and scoring on CPU).", "", f"    {command.strip()}"]
-    (out / "real_partial.md").write_text(rp.markdown(rows, notes=notes))
-    rp.write_csv(rows, out / "real_partial.csv")
-    rp.figure(views, out / "real_partial.png", args.figure_meshes)
-    for summary in rp.summarise(rows):
+    (out / "real_partial.md").write_text(report.markdown(rows, notes=notes))
+    report.write_csv(rows, out / "real_partial.csv")
+    report.figure(views, out / "real_partial.png", args.figure_meshes)
+    for summary in report.summarise(rows):
         m = summary.means
         print(f"{summary.sensor:6s} {summary.views:2d} views  F partial {m['f_partial']:.3f}  F partial+pred "
               f"{m['f_union']:.3f}  precision predicted {m['precision_predicted']:.3f}  recall gained "

@@ -11,6 +11,7 @@ import trimesh
 from prednbv.completion.base import Completer, IdentityCompleter
 from prednbv.errors import ConfigError
 from prednbv.training import real_partial as rp
+from prednbv.training import real_partial_report as report
 
 T = 0.05  # a threshold the sphere's 16384 ground-truth samples are dense enough for (F ceiling = 1)
 
@@ -114,7 +115,7 @@ def test_the_missing_part_completes_both_views(missing_views):
         assert s.f_partial < 0.6 and s.f_union > 0.99 and s.precision_predicted > 0.99, view.row
         assert s.recall_gained > 0.99 and s.recall_gained_hidden > 0.99 and view.row.f_ceiling > 0.99
     assert [v.row.sensor for v in missing_views] == ["camera", "lidar"]
-    assert all(s.targets_met == (True, True) for s in rp.summarise([v.row for v in missing_views]))
+    assert all(s.targets_met == (True, True) for s in report.summarise([v.row for v in missing_views]))
 
 
 def test_views_are_drawn_as_the_training_data_and_hide_the_far_side(missing_views):
@@ -132,7 +133,7 @@ def test_junk_scores_zero_precision_and_drops_f(sphere):
     for r in rows:
         assert r.scores.precision_predicted == 0.0 and r.scores.recall_gained == 0.0
         assert r.scores.f_union < r.scores.f_partial
-    assert rp.summarise(rows)[-1].targets_met == (False, False)
+    assert report.summarise(rows)[-1].targets_met == (False, False)
 
 
 def test_one_seed_one_table(sphere, missing_views):
@@ -145,11 +146,11 @@ def test_one_seed_one_table(sphere, missing_views):
 
 def test_reports(missing_views, tmp_path):
     rows = [v.row for v in missing_views]
-    text = rp.markdown(rows, threshold=T, notes=["made by a test"])
+    text = report.markdown(rows, threshold=T, notes=["made by a test"])
     assert text.count("**mean (1 views)**") == 2 and "made by a test" in text and "**not met**" not in text
-    with open(rp.write_csv(rows, tmp_path / "t.csv")) as f:
+    with open(report.write_csv(rows, tmp_path / "t.csv")) as f:
         table = list(csv.DictReader(f))
     assert [r["sensor"] for r in table] == ["camera", "lidar"] and float(table[0]["f_union"]) > 0.99
-    png = rp.figure(missing_views, tmp_path / "t.png", threshold=T, max_points=300, dpi=30)
+    png = report.figure(missing_views, tmp_path / "t.png", threshold=T, max_points=300, dpi=30)
     assert png.read_bytes()[:4] == b"\x89PNG"
-    assert rp.pick_meshes(rows) == ["sphere"]
+    assert report.pick_meshes(rows) == ["sphere"]
