@@ -10,6 +10,7 @@ import trimesh
 
 from prednbv.completion.base import Completer, IdentityCompleter
 from prednbv.errors import ConfigError
+from prednbv.training import partial_metrics as metrics
 from prednbv.training import real_partial as rp
 from prednbv.training import real_partial_report as report
 
@@ -29,7 +30,7 @@ class MissingPart(Completer):
         self.surface = surface
 
     def complete(self, points):
-        return self.surface[rp.nearest_distances(self.surface, points) > T]
+        return self.surface[metrics.nearest_distances(self.surface, points) > T]
 
 
 class Junk(Completer):
@@ -43,7 +44,7 @@ class Junk(Completer):
 def test_missing_half_completes_the_object_exactly():
     gt = sphere_cloud(4096)
     partial, missing = gt[gt[:, 2] > 0], gt[gt[:, 2] <= 0]
-    s = rp.score_view(partial, missing, gt, threshold=0.01)
+    s = metrics.score_view(partial, missing, gt, threshold=0.01)
     assert s.f_union == 1.0 and s.precision_predicted == 1.0 and s.recall_gained == 1.0
     assert s.f_partial < 0.7 and s.delta_f > 0.3
     assert s.recall_union == pytest.approx(s.recall_partial + s.unseen_share * s.recall_gained)
@@ -52,7 +53,7 @@ def test_missing_half_completes_the_object_exactly():
 def test_far_away_junk_has_no_precision_and_lowers_f():
     gt = sphere_cloud(4096)
     partial = gt[gt[:, 2] > 0]
-    s = rp.score_view(partial, partial + 100.0, gt, threshold=0.01)
+    s = metrics.score_view(partial, partial + 100.0, gt, threshold=0.01)
     assert s.precision_predicted == 0.0 and s.recall_gained == 0.0 and s.f_completion == 0.0
     assert s.precision_union == pytest.approx(0.5) and s.f_union < s.f_partial
 
@@ -61,9 +62,9 @@ def test_repeated_input_points_are_not_predictions():
     gt = sphere_cloud(4096)
     partial, missing = gt[gt[:, 2] > 0], gt[gt[:, 2] <= 0]
     echo = partial.astype(np.float32).astype(np.float64)  # as PoinTr returns its (float32) input
-    s = rp.score_view(partial, np.concatenate([missing, echo]), gt, threshold=0.01)
+    s = metrics.score_view(partial, np.concatenate([missing, echo]), gt, threshold=0.01)
     assert s.n_predicted == len(missing) and s.precision_predicted == 1.0
-    same = rp.score_view(partial, echo, gt, threshold=0.01)
+    same = metrics.score_view(partial, echo, gt, threshold=0.01)
     assert same.n_predicted == 0 and np.isnan(same.precision_predicted)
     assert same.f_union == same.f_partial and same.recall_gained == 0.0
 
@@ -72,10 +73,10 @@ def test_hidden_surface_recall_counts_only_the_hidden_samples():
     gt = sphere_cloud(4096)
     partial = gt[gt[:, 2] > 0.5]
     hidden = gt[:, 2] < 0
-    s = rp.score_view(partial, gt[hidden], gt, threshold=0.01, hidden=hidden)
+    s = metrics.score_view(partial, gt[hidden], gt, threshold=0.01, hidden=hidden)
     assert s.hidden_share == pytest.approx(hidden.mean()) and s.recall_gained_hidden == 1.0
     assert s.recall_gained == pytest.approx(hidden.sum() / (s.unseen_share * len(gt)))
-    assert np.isnan(rp.score_view(partial, gt, gt).recall_gained_hidden)
+    assert np.isnan(metrics.score_view(partial, gt, gt).recall_gained_hidden)
 
 
 def test_fscore_is_the_official_one():
@@ -85,14 +86,14 @@ def test_fscore_is_the_official_one():
 
     rng = np.random.default_rng(1)
     pred, gt = rng.uniform(-0.1, 0.1, (500, 3)), rng.uniform(-0.1, 0.1, (800, 3))
-    ours = rp.score_view(pred, np.zeros((0, 3)), gt).f_partial
+    ours = metrics.score_view(pred, np.zeros((0, 3)), gt).f_partial
     official = float(fscore(torch.from_numpy(pred)[None], torch.from_numpy(gt)[None])[0])
-    assert rp.THRESHOLD == FSCORE_THRESHOLD and 0 < ours < 1 and ours == pytest.approx(official, abs=1e-6)
+    assert metrics.THRESHOLD == FSCORE_THRESHOLD and 0 < ours < 1 and ours == pytest.approx(official, abs=1e-6)
 
 
 def test_bad_threshold_and_sensor_raise():
     with pytest.raises(ConfigError, match="threshold"):
-        rp.score_view(sphere_cloud(10), sphere_cloud(10), sphere_cloud(10), threshold=0.0)
+        metrics.score_view(sphere_cloud(10), sphere_cloud(10), sphere_cloud(10), threshold=0.0)
     with pytest.raises(ConfigError, match="unknown sensor"):
         rp.evaluate_views(IdentityCompleter(), {"s": trimesh.creation.box()}, sensors=("radar",))
 

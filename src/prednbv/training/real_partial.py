@@ -51,51 +51,19 @@ from typing import NamedTuple
 import numpy as np
 import trimesh
 
-from prednbv.errors import ConfigError, DatasetError
+from prednbv.errors import DatasetError
 from prednbv.geometry import look_at_many
 from prednbv.training.data import DataSpec, pc_norm, random_eyes
+from prednbv.training.partial_metrics import THRESHOLD, Scores, fscore, precision_recall, predicted_only, score_view
 
-__all__ = ["Scores", "Row", "View", "Summary", "score_view", "predicted_only", "nearest_distances",
-           "evaluate_views", "real_partial_rows", "SENSORS", "THRESHOLD", "GT_POINTS"]
+__all__ = ["Row", "View", "Summary", "evaluate_views", "real_partial_rows", "SENSORS", "GT_POINTS"]
 
 SENSORS = ("camera", "lidar")
-#: F-score threshold in the normalised frame (1 % of the object's radius); equals metrics.FSCORE_THRESHOLD.
-THRESHOLD = 0.01
 #: Ground-truth surface samples per mesh (PCN's complete clouds).
 GT_POINTS = 16384
-#: An output point this close to an input point (normalised frame) is the input repeated, not a prediction.
-ECHO_TOLERANCE = 1e-5
 #: The issue's targets: share of views where partial + prediction beats the partial; mean recall gained.
 TARGET_IMPROVED_SHARE = 0.8
 TARGET_RECALL_GAINED = 0.10
-
-
-class Scores(NamedTuple):
-    """The metrics of one view (see the module docstring); shares and F-scores in [0, 1].
-
-    ``precision_predicted`` is NaN when the completer predicted no point beyond its input; the two hidden-surface
-    fields are NaN when the view's visibility is not known.
-    """
-
-    n_partial: int
-    n_predicted: int
-    f_partial: float
-    precision_partial: float
-    recall_partial: float
-    f_union: float
-    precision_union: float
-    recall_union: float
-    precision_predicted: float
-    unseen_share: float
-    recall_gained: float
-    f_completion: float
-    hidden_share: float = float("nan")
-    recall_gained_hidden: float = float("nan")
-
-    @property
-    def delta_f(self) -> float:
-        """``f_union - f_partial``: what adding the prediction does to the F-score."""
-        return self.f_union - self.f_partial
 
 
 class Row(NamedTuple):
@@ -149,103 +117,6 @@ class Summary(NamedTuple):
     def targets_met(self) -> tuple[bool, bool]:
         """(improved on >= 80 % of views, mean recall gained on the unseen surface >= 0.10)."""
         return self.improved >= TARGET_IMPROVED_SHARE, self.means["recall_gained"] >= TARGET_RECALL_GAINED
-
-
-# ------------------------------------------------------------------------------------------------------- metrics
-def nearest_distances(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """Distance of each point to its nearest reference point.
-
-    Parameters
-    ----------
-    points : (N, 3) float
-    reference : (M, 3) float
-
-    Returns
-    -------
-    (N,) float64; inf everywhere when M = 0.
-    """
-    from scipy.spatial import cKDTree
-
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    if len(reference) == 0:
-        return np.full(len(points), np.inf)
-    return cKDTree(np.asarray(reference, dtype=np.float64)).query(points)[0]
-
-
-def _share(mask: np.ndarray) -> float:
-    """Mean of a boolean (N,) mask; NaN when N = 0."""
-    return float(mask.mean()) if len(mask) else float("nan")
-
-
-def _fscore(precision: float, recall: float) -> float:
-    total = precision + recall
-    return 2 * precision * recall / total if total > 0 else 0.0
-
-
-def _precision_recall(pred: np.ndarray, gt: np.ndarray, threshold: float) -> tuple[float, float]:
-    """(precision, recall) at ``threshold`` of a (N, 3) prediction against (M, 3) ground truth (0 for N = 0)."""
-    if len(pred) == 0:
-        return 0.0, 0.0
-    return (_share(nearest_distances(pred, gt) < threshold), _share(nearest_distances(gt, pred) < threshold))
-
-
-def predicted_only(output: np.ndarray, partial: np.ndarray, tolerance: float = ECHO_TOLERANCE) -> np.ndarray:
-    """The completer's output less the points that repeat an input point.
-
-    Parameters
-    ----------
-    output : (M, 3) float, the completer's output
-    partial : (P, 3) float, its input, same frame
-    tolerance : float
-        An output point within this distance of an input point is dropped.
-
-    Returns
-    -------
-    (K, 3) float64, K <= M.
-    """
-    output = np.asarray(output, dtype=np.float64).reshape(-1, 3)
-    return output[nearest_distances(output, partial) > tolerance]
-
-
-def score_view(partial: np.ndarray, output: np.ndarray, gt: np.ndarray, threshold: float = THRESHOLD,
-               hidden: np.ndarray | None = None) -> Scores:
-    """Score one view (see the module docstring), all clouds in one frame.
-
-    Parameters
-    ----------
-    partial : (P, 3) float, P >= 1
-        The observed points.
-    output : (M, 3) float
-        The completer's output; points that repeat an input point are not counted as predicted.
-    gt : (G, 3) float, G >= 1
-        Ground-truth surface samples.
-    threshold : float
-        Distance threshold of the F-score, precision and recall, > 0.
-    hidden : (G,) bool, optional
-        Ground-truth samples the sensor cannot see at all (:func:`hidden_samples`); None: the hidden-surface
-        fields are NaN.
-
-    Returns
-    -------
-    Scores
-    """
-    if not threshold > 0:
-        raise ConfigError(f"the F-score threshold must be > 0, got {threshold}")
-    partial, gt = (np.asarray(a, dtype=np.float64).reshape(-1, 3) for a in (partial, gt))
-    predicted = predicted_only(output, partial)
-    p_part, r_part = _precision_recall(partial, gt, threshold)
-    unseen = gt[nearest_distances(gt, partial) >= threshold]
-    p_pred = _share(nearest_distances(predicted, gt) < threshold)
-    p_union, r_union = _precision_recall(np.concatenate([partial, predicted]), gt, threshold)
-    f_completion = _fscore(*_precision_recall(np.asarray(output, dtype=np.float64).reshape(-1, 3), gt, threshold))
-    gained = _share(nearest_distances(unseen, predicted) < threshold) if len(unseen) else 0.0
-    hidden_share, gained_hidden = float("nan"), float("nan")
-    if hidden is not None:
-        hidden_share = float(np.mean(hidden))
-        gained_hidden = _share(nearest_distances(gt[hidden], predicted) < threshold) if hidden.any() else 0.0
-    return Scores(len(partial), len(predicted), _fscore(p_part, r_part), p_part, r_part, _fscore(p_union, r_union),
-                  p_union, r_union, p_pred, len(unseen) / len(gt), gained, f_completion, hidden_share,
-                  gained_hidden)
 
 
 # ----------------------------------------------------------------------------------------------------- rendering
@@ -421,7 +292,7 @@ def evaluate_views(completer, meshes=None, sensors: Sequence[str] = SENSORS, see
         mesh = real_dev.load(name, progress=False) if mesh is None else mesh
         rendered = render_mesh(name, mesh, sensors, spec, seed, gt_points, threshold)
         outputs = completer.complete_batch([view.points for view in rendered.views])
-        f_ceiling = _fscore(*_precision_recall(rendered.ceiling, rendered.gt, threshold))
+        f_ceiling = fscore(*precision_recall(rendered.ceiling, rendered.gt, threshold))
         centre, radius = mesh.bounds.mean(axis=0), float(np.linalg.norm(mesh.vertices - mesh.bounds.mean(axis=0),
                                                                          axis=1).max())
         for view, output in zip(rendered.views, outputs, strict=True):

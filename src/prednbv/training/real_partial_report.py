@@ -10,17 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from prednbv.errors import ConfigError
-from prednbv.training.real_partial import (
-    SENSORS,
-    TARGET_IMPROVED_SHARE,
-    TARGET_RECALL_GAINED,
-    THRESHOLD,
-    Row,
-    Scores,
-    Summary,
-    View,
-    nearest_distances,
-)
+from prednbv.training.partial_metrics import THRESHOLD, Scores, nearest_distances
+from prednbv.training.real_partial import SENSORS, TARGET_IMPROVED_SHARE, TARGET_RECALL_GAINED, Row, Summary, View
 
 MEAN_FIELDS = (*Scores._fields[2:], "delta_f", "f_ceiling")
 GREY, GREEN, RED, BLUE = ([0.82, 0.82, 0.82], [0.1, 0.65, 0.2], [0.85, 0.15, 0.1], [0.15, 0.35, 0.85])
