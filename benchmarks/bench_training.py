@@ -19,9 +19,10 @@ import torch
 from prednbv.completion import build_pointr
 from prednbv.completion.losses import chamfer_l1
 from prednbv.training import config as _config  # noqa: F401  (registers pointr_c_small)
+from prednbv.training.batches import subsample
 from prednbv.training.data import DataSpec
 from prednbv.training.jobs import procedural_jobs, run_job
-from prednbv.training.train import param_groups, subsample
+from prednbv.training.train import param_groups
 
 
 class _Trainer:

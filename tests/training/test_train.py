@@ -122,7 +122,7 @@ def test_more_steps_per_epoch_than_batches_is_refused_not_an_endless_loop(cfg):
 
 
 def test_recalibrated_batchnorm_makes_eval_mode_match_the_batch_statistics():
-    from prednbv.training.train import batchnorm_layers, recalibrate_batchnorm
+    from prednbv.training.validation import batchnorm_layers, recalibrate_batchnorm
 
     model = build_pointr("pointr_tiny", seed=0)
     for m in batchnorm_layers(model):  # stale statistics, as a small momentum leaves them
