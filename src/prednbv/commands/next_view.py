@@ -44,9 +44,9 @@ def run(args) -> int:
     if len(poses) != len(args.clouds):
         raise InputFileError(f"{args.poses}: {len(poses)} poses for {len(args.clouds)} clouds; need one per cloud")
     clouds = [read_points(path) for path in args.clouds]
-    args.points = np.concatenate(clouds)
     planner = planner_from_args(args)
-    session = PlanningSession(planner, sensor_from_args(args), settings_from_args(args), args.seed or 0)
+    session = PlanningSession(planner, sensor_from_args(args), settings_from_args(args, np.concatenate(clouds)),
+                              args.seed or 0)
     for points, pose in zip(clouds, poses, strict=True):
         session.add(Capture.from_cloud(points, pose), pose)
     view = session.next_view()
@@ -113,13 +113,13 @@ def sensor_from_args(args):
     return DepthCamera(*parse_camera(args.camera or "320x240"))
 
 
-def settings_from_args(args):
+def settings_from_args(args, points: np.ndarray | None = None):
     from prednbv.planning.session import SessionSettings
 
     if args.box is not None:
         box = np.asarray(args.box, dtype=np.float64).reshape(2, 3)
-    elif getattr(args, "points", None) is not None and len(args.points):
-        lo, hi = args.points.min(axis=0), args.points.max(axis=0)
+    elif points is not None and len(points):
+        lo, hi = points.min(axis=0), points.max(axis=0)
         box = np.stack([lo - (hi - lo) / 4, hi + (hi - lo) / 4])
     else:
         raise ConfigError("need --box XMIN YMIN ZMIN XMAX YMAX ZMAX: the inspection box around the object")
