@@ -67,3 +67,29 @@ def test_cli_writes_markdown_csv_and_figure(checkpoints, tiny_pcn, tmp_path, cap
     assert (out / "predictions.png").stat().st_size > 10_000
     assert main(["evaluate", "--checkpoint", str(checkpoints[0]), "--checkpoint", str(checkpoints[0]), "--data",
                  str(tiny_pcn), "-o", str(out)]) == 2  # two models with one label
+
+
+def test_a_named_completer_is_scored_on_the_points_it_returns():
+    from prednbv.training.evaluate import named_completer
+
+    identity = named_completer("identity")  # returns its input: scored as the partial itself
+    rng = np.random.default_rng(0)
+    gt = torch.from_numpy(rng.uniform(-0.5, 0.5, (2048, 3)).astype(np.float32))
+    (whole, pred), = run_model(identity, [prepare(identity, gt, gt, False, 0, 0, (0.0, 0.0))])
+    assert whole["F-Score"] == pytest.approx(1.0) and whole["CDL1"] == pytest.approx(0.0, abs=1e-6)
+    assert len(pred) == 2048
+    half = gt[gt[:, 0] < 0]  # the x < 0 half: every predicted point on the truth, half the truth missed
+    (part, _), = run_model(identity, [prepare(identity, half, gt, False, 0, 0, (0.0, 0.0))])
+    assert 0.3 < part["F-Score"] < 0.8 and part["CDL1"] > 1.0
+
+
+def test_cli_tabulates_named_completers_before_the_checkpoints(checkpoints, tiny_pcn, tmp_path, capsys):
+    out = tmp_path / "eval"
+    assert main(["evaluate", "--completer", "identity", "--completer", "symmetry", "--checkpoint",
+                 str(checkpoints[1]), "--data", str(tiny_pcn), "--max-per-class", "1", "--sensors", "camera",
+                 "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    lines = [line for line in text.splitlines() if line.startswith("| ✓ |")]
+    assert [line.split(" | ")[1] for line in lines[:3]] == ["identity", "symmetry", "PoinTr-C"]
+    assert main(["evaluate", "--data", str(tiny_pcn), "-o", str(tmp_path / "none")]) == 2
+    assert "give at least one --checkpoint or --completer" in capsys.readouterr().err

@@ -1,15 +1,22 @@
-"""``prednbv evaluate --checkpoint A [--checkpoint B ...]``: Table I (F-score@1 %, CD-ℓ1, CD-ℓ2) on held-out objects."""
+"""``prednbv evaluate --checkpoint A [--checkpoint B ...] [--completer NAME ...]``: Table I (F-score@1 %, CD-ℓ1,
+CD-ℓ2) on held-out objects."""
 
 from __future__ import annotations
 
 import argparse
 
-HELP = "reproduce Table I: each checkpoint on the test objects without and with perturbation, per class and mean"
+HELP = ("reproduce Table I: each checkpoint and named completer on the test objects without and with perturbation, "
+        "per class and mean")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--checkpoint", action="append", required=True,
+    from prednbv.completion.registry import COMPLETERS
+
+    parser.add_argument("--checkpoint", action="append", default=[],
                         help="a PoinTr checkpoint (repeat: list PoinTr first, then PoinTr-C)")
+    parser.add_argument("--completer", action="append", default=[], choices=sorted(COMPLETERS),
+                        help="a completer by name, tabulated before the checkpoints (repeat; 'identity' is the "
+                             "partial itself)")
     parser.add_argument("--label", action="append", help="label per checkpoint (default PoinTr / PoinTr-C from its "
                                                          "training config)")
     parser.add_argument("--data", default="data/procedural", help="PCN-layout dataset root")
@@ -38,6 +45,8 @@ def run(args: argparse.Namespace) -> int:
     if args.processes < 1:
         raise ConfigError(f"--processes must be at least 1, got {args.processes}")
     check_seed("--seed", args.seed)
+    if not args.checkpoint and not args.completer:
+        raise ConfigError("give at least one --checkpoint or --completer (e.g. --completer symmetry)")
     claim(args.out, "evaluate", what="-o")
     labels = args.label or [None] * len(args.checkpoint)
     if len(labels) != len(args.checkpoint):
@@ -47,12 +56,13 @@ def run(args: argparse.Namespace) -> int:
     if len(frames) != len(args.checkpoint):
         raise ConfigError(f"give --frame once or once per --checkpoint ({len(args.checkpoint)}), got {len(frames)}")
     frames = [None if f == "model" else f for f in frames]
-    names = [lab or load_model(path).label for lab, path in zip(labels, args.checkpoint, strict=True)]
+    labels = [lab or load_model(path).label for lab, path in zip(labels, args.checkpoint, strict=True)]
+    names = [*args.completer, *labels]
     if len(set(names)) != len(names):
         raise ConfigError(f"model labels must differ, got {names}; pass --label for each checkpoint")
-    rows, examples, taxonomy = evaluate_checkpoints(args.checkpoint, names, frames, args.data, args.split,
+    rows, examples, taxonomy = evaluate_checkpoints(args.checkpoint, labels, frames, args.data, args.split,
                                                     args.sensors, args.max_per_class, args.seed, args.examples,
-                                                    args.processes, args.threads)
+                                                    args.processes, args.threads, args.completer)
     with output_folder(args.out, "evaluate", what="-o") as staging:
         paths = write_report(staging, rows, examples, taxonomy, names)
         table = paths["markdown"].read_text()

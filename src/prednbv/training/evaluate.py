@@ -11,6 +11,10 @@ Protocol (what ``prednbv evaluate`` runs)
   models (PoinTr) get it as it lies; ``partial`` models (PoinTr-C) get it normalised by its own centroid and radius,
   as Pred-NBV's completer does; an official checkpoint without a training config counts as ``canonical``.
   ``--frame`` forces one frame for all models.
+- A completer by name (``--completer symmetry``, :func:`~prednbv.completion.registry.make_completer`) gets the
+  partial's points as they lie (Z up, metres of the unit-sphere frame; perturbed: rotated and moved), through
+  :meth:`~prednbv.completion.base.Completer.complete`, as the planner calls it; no view's free space is known here.
+  A completer that returns no points is scored on the points it was given.
 - Metrics (:func:`prednbv.completion.metrics.compute_metrics`, batch size 1): F-score@1 %, CD-ℓ1 ×1000, CD-ℓ2 ×1000,
   on the fine output mapped back to the canonical unit-sphere frame, against all 16384 ground-truth points.
   Class mean = mean over its objects; overall = mean over class means (the official aggregation).
@@ -28,6 +32,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
+from prednbv.completion.base import Completer
 from prednbv.errors import ConfigError
 from prednbv.training import curriculum as cur
 from prednbv.training.data import CAMERA_DIR, LIDAR_DIR
@@ -41,10 +46,12 @@ class Model:
     """A model under evaluation: its label, network and input recipe."""
 
     label: str
-    net: torch.nn.Module
+    net: torch.nn.Module | None
     frame: str
     sampling: str
     n_points: int
+    completer: Completer | None = None
+    """A completer by name in place of ``net`` (see the module's protocol)."""
 
 
 def load_model(path, label: str | None = None, frame: str | None = None) -> Model:
@@ -58,6 +65,20 @@ def load_model(path, label: str | None = None, frame: str | None = None) -> Mode
     default = "PoinTr-C" if tc.get("curriculum") else "PoinTr"
     return Model(label or default, net, frame or tc.get("input_frame", "canonical"),
                  tc.get("sampling", "zero_pad"), int(tc.get("n_points", 2048)))
+
+
+def named_completer(name: str) -> Model:
+    """The registered completer ``name`` as a model under evaluation (ConfigError for an unknown name)."""
+    from prednbv.completion.registry import make_completer
+
+    return Model(name, None, "canonical", "zero_pad", 2048, make_completer(name).completer)
+
+
+def load_models(paths: Sequence[str], labels: Sequence[str | None], frames: Sequence[str | None],
+                completers: Sequence[str] = ()) -> list[Model]:
+    """The named completers, then each checkpoint with its label and input frame (None: its own)."""
+    return [*map(named_completer, completers),
+            *(load_model(p, lab, fr) for p, lab, fr in zip(paths, labels, frames, strict=True))]
 
 
 class Row(NamedTuple):
@@ -101,10 +122,17 @@ def run_model(model: Model, batches: list[cur.Perturbed]) -> list[tuple[dict, np
 
     out = []
     for batch in batches:
-        _, fine = model.net(batch.partial)
+        fine = _complete(model.completer, batch.partial) if model.completer else model.net(batch.partial)[1]
         pred, gt = batch.norm.to_canonical(fine), batch.norm.to_canonical(batch.gt)
         out.append((compute_metrics(pred, gt), pred[0].numpy()))
     return out
+
+
+def _complete(completer: Completer, partial: torch.Tensor) -> torch.Tensor:
+    """(1, K, 3) prediction of a completer from a (1, N, 3) zero-padded input (its points, if it predicts none)."""
+    points = partial[0][cur.valid_rows(partial)[0]].double().numpy()
+    cloud = np.asarray(completer.complete(points), dtype=np.float64)
+    return torch.from_numpy(cloud if len(cloud) else points).float()[None]
 
 
 def evaluate(models: Sequence[Model], root, split: str = "test", sensors: Sequence[str] = ("camera", "lidar"),
@@ -152,32 +180,36 @@ def evaluate(models: Sequence[Model], root, split: str = "test", sensors: Sequen
 
 
 def _evaluate_sensor(paths: Sequence[str], labels: Sequence[str | None], frames: Sequence[str | None], root,
-                     split: str, sensor: str, max_per_class: int, seed: int, keep_predictions: int, threads: int):
-    """One sensor in a worker process: load the checkpoints there and run :func:`evaluate`."""
+                     split: str, sensor: str, max_per_class: int, seed: int, keep_predictions: int, threads: int,
+                     completers: Sequence[str]):
+    """One sensor in a worker process: load the models there and run :func:`evaluate`."""
     if threads:
         torch.set_num_threads(threads)
-    models = [load_model(p, lab, fr) for p, lab, fr in zip(paths, labels, frames, strict=True)]
+    models = load_models(paths, labels, frames, completers)
     return evaluate(models, root, split, (sensor,), max_per_class, seed, keep_predictions=keep_predictions,
                     progress=False)
 
 
 def evaluate_checkpoints(paths: Sequence[str], labels: Sequence[str | None], frames: Sequence[str | None], root,
                          split: str = "test", sensors: Sequence[str] = ("camera", "lidar"), max_per_class: int = 0,
-                         seed: int = 0, keep_predictions: int = 1, processes: int = 1, threads: int = 0):
-    """:func:`evaluate` from checkpoint paths (one label and input frame, or None, per path), one sensor per
-    worker process when ``processes > 1``. ConfigError for a negative count or fewer than one process."""
+                         seed: int = 0, keep_predictions: int = 1, processes: int = 1, threads: int = 0,
+                         completers: Sequence[str] = ()):
+    """:func:`evaluate` of the named ``completers`` and the checkpoint paths (one label and input frame, or None,
+    per path), one sensor per worker process when ``processes > 1``. ConfigError for a negative count, fewer than
+    one process or an unknown completer."""
     check_counts(max_per_class=max_per_class, keep_predictions=keep_predictions, threads=threads)
     if processes < 1:
         raise ConfigError(f"processes must be at least 1, got {processes}")
     if processes == 1 or len(sensors) == 1:
         if threads:
             torch.set_num_threads(threads)
-        models = [load_model(p, lab, fr) for p, lab, fr in zip(paths, labels, frames, strict=True)]
+        models = load_models(paths, labels, frames, completers)
         return evaluate(models, root, split, sensors, max_per_class, seed, keep_predictions=keep_predictions)
     import multiprocessing as mp
 
+    load_models([], [], [], completers)  # an unknown name fails here, not in a worker
     jobs = [(list(paths), list(labels), list(frames), str(root), split, s, max_per_class, seed, keep_predictions,
-             threads) for s in sensors]
+             threads, list(completers)) for s in sensors]
     with mp.get_context("spawn").Pool(min(processes, len(sensors))) as pool:
         parts = pool.starmap(_evaluate_sensor, jobs)
     rows, examples, names = [], {}, {}
