@@ -73,13 +73,13 @@ def test_a_plane_whose_mirror_lands_in_seen_empty_space_is_refused():
     assert all(free.is_free(c).mean() < 0.1 for c in copies)
 
 
-def test_a_shape_with_no_symmetry_comes_back_alone_with_low_confidence():
+def test_a_shape_with_no_symmetry_comes_back_alone_with_zero_confidence():
     parts = [trimesh.creation.box((1, 1, 1)), trimesh.creation.box((0.5, 0.3, 2)).apply_translation((0.4, 0.3, 0.5)),
              trimesh.creation.cylinder(0.2, 1.0).apply_translation((-0.5, 0.2, 0.3))]
     points, _, _ = _view(trimesh.util.concatenate(parts))
     many = SymmetryCompleter().complete_many(points)
     np.testing.assert_array_equal(many.cloud, points)
-    assert many.agreement.max() < 0.5
+    assert not many.agreement.any()  # it says it found nothing: no point is a prediction
 
 
 def test_deterministic_shapes_dtypes_and_fast():

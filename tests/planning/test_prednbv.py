@@ -64,6 +64,22 @@ def test_the_map_gain_is_weighed_by_distrust(scene):
     assert map_.target.max() > 0 and (map_.target <= map_.gains).all()
 
 
+def test_a_prediction_that_promises_nothing_is_the_map_only_case(scene):
+    """The observed cloud back (a completer that found no structure) promises no view a point: the decision ranks by
+    the map's gain alone, says it trusted the prediction 0, and promises nothing, so no capture moves the trust."""
+    planner = PredNBVPlanner(IdentityCompleter())
+    state = first_state(scene, planner)
+    planner.calibration.trust = 0.5  # as after an earlier decision
+    assert not planner.predicts(state) and planner.weight(state) == 0.0
+    map_ = planner.map_scores(state)
+    np.testing.assert_allclose(planner.rank(state).gains, map_.gains / map_.gains.max())
+    figures = planner.select(state).diagnostics
+    assert figures["trust"] == 0.0 and "predicted_share" not in figures  # no promise for the calibration to judge
+    assert planner.calibration.update(state.observed, 0.2) == 0.5  # an empty promise would have confirmed: 0.75
+    oracle = OraclePlanner(scene.surface_samples(2000, seed=0))
+    assert oracle.weight(first_state(scene, oracle)) == 1.0  # a prediction that promises: weighed by the trust
+
+
 @pytest.mark.parametrize("check_tau", [0.9, 1.0])
 def test_a_check_view_ranks_by_the_target_frontier_at_check_tau_once(scene, check_tau):
     planner = OraclePlanner(scene.surface_samples(2000, seed=0),

@@ -99,8 +99,9 @@ class SymmetryCompleter(Completer):
     -----
     :meth:`complete_many` returns one prediction whose agreement is a confidence: a copied point carries the score of
     the symmetry that made it times the share of the accepted symmetries that predict it (:func:`copy_confidence`),
-    an observed point the best symmetry's score (so a cloud with no symmetry comes back alone and with low
-    confidence).
+    an observed point the best symmetry's score. A cloud with no symmetry comes back alone with confidence 0: the
+    completer says it predicts nothing, and the robust planner then ranks by its map alone
+    (:meth:`~prednbv.planning.prednbv.robust.PredNBVPlanner.predicts`).
     """
 
     def __init__(self, num_points: int = 4096, turns: int = 24, tolerance: float = 0.005,

@@ -3,7 +3,8 @@ trusting a wrong prediction, each switched off by setting its options to None
 (:class:`~prednbv.planning.prednbv.options.PredNBVOptions`):
 
 - ``trust`` (:class:`~.layers.trust.Calibration`): the share of a chosen view's promised points its capture
-  confirmed updates a trust in [0, 1];
+  confirmed updates a trust in [0, 1]; a prediction that promises no candidate anything (a completer that found
+  no structure gives back the observed cloud) is no prediction: that decision weighs it 0 and promises nothing;
 - ``map_gain`` (:class:`~.layers.map_gain.MapGain`): a view's gain is trust × its predicted gain + (1 − trust) ×
   the map's gain (each over its best): the unknown voxels of the target's box in the sensor's sight, leaving
   out stale ones;
@@ -65,6 +66,16 @@ class PredNBVPlanner(PaperPredNBV):
         """How far the prediction is trusted now (1 without calibration)."""
         return 1.0 if self.calibration is None else self.calibration.trust
 
+    def predicts(self, state: PlannerState) -> bool:
+        """Whether this step's prediction promises any candidate a positive gain. A completer that found no
+        structure gives back the observed cloud (the symmetry completer with confidence 0), which promises
+        nothing: "no prediction", the map-only case, not a perfect prediction."""
+        return bool(self.scores(state).gains.max(initial=0.0) > 0)
+
+    def weight(self, state: PlannerState) -> float:
+        """The prediction's weight in this decision: the trust, or 0 where there is no prediction."""
+        return self.trust if self.predicts(state) else 0.0
+
     def map_scores(self, state: PlannerState) -> MapScores:
         """The map's :class:`~.layers.map_gain.MapScores` of this step's candidates (once per step)."""
         return self.cache.get(state, claims_key("map", state), "scoring",
@@ -80,7 +91,7 @@ class PredNBVPlanner(PaperPredNBV):
         checked, self.check_view = self.check_view, False
         scored = self.map_gain is not None and self.cache.has(state, claims_key("map", state))
         if decision.index is not None:
-            if self.calibration is not None:
+            if self.calibration is not None and self.predicts(state):  # no prediction: nothing to confirm
                 counted, prediction = self.scores(state).counted[decision.index], self.predict(state)
                 confidence = None if prediction.agreement is None else prediction.agreement[counted]
                 self.calibration.promise(prediction.points[counted], len(state.observed), confidence,
@@ -96,9 +107,9 @@ class PredNBVPlanner(PaperPredNBV):
         return super().select(state)
 
     def rank(self, state: PlannerState) -> Ranking:
-        """Trust × predicted + (1 − trust) × the map's gain, each over its best; a check view ranks by the map's
-        ``check`` count (where any view sees one: its gain, or with ``measure='frontier'`` its target frontier)
-        and keeps ``check_tau`` of the best."""
+        """w × predicted + (1 − w) × the map's gain, each over its best (w: :meth:`weight`); a check view ranks
+        by the map's ``check`` count (where any view sees one: its gain, or with ``measure='frontier'`` its target
+        frontier) and keeps ``check_tau`` of the best."""
         predicted = self.scores(state).gains
         fraction = self.options.consensus.check_tau if self.check_view else self.options.fraction
         if self.map_gain is None:
@@ -106,20 +117,24 @@ class PredNBVPlanner(PaperPredNBV):
         if not self._map_in_gain(state):  # the map's weight is 0: the same ranking without scoring its frontiers
             return Ranking(_unit(predicted), fraction)
         map_ = self.map_scores(state)
-        gains = self.trust * _unit(predicted) + (1 - self.trust) * _unit(map_.gains)
+        weight = self.weight(state)
+        gains = weight * _unit(predicted) + (1 - weight) * _unit(map_.gains)
         if self.check_view and map_.check.max(initial=0.0) > 0:
             gains = map_.check
         return Ranking(gains, fraction)
 
     def _map_in_gain(self, state: PlannerState) -> bool:
-        """Whether this step's gain weighs the map at all (trust under 1)."""
-        return self.map_gain is not None and self.trust != 1.0
+        """Whether this step's gain weighs the map at all (the prediction's weight under 1)."""
+        return self.map_gain is not None and self.weight(state) != 1.0
 
     def diagnostics(self, state: PlannerState, decision: ViewDecision, scores, predicted: int) -> dict:
-        """The paper's figures with the trust and, where the map is in the gain, the chosen view's map gain, the
-        candidates' best map gain and their best count of frontier voxels next to the target; ``best_view``
-        marks a check view."""
-        figures = super().diagnostics(state, decision, scores, predicted) | dict(trust=self.trust)
+        """The paper's figures with the trust the decision placed in the prediction (:meth:`weight`; without a
+        prediction no predicted gain or share: the view promised nothing, and the calibration leaves it out) and,
+        where the map is in the gain, the chosen view's map gain, the candidates' best map gain and their best
+        count of frontier voxels next to the target; ``best_view`` marks a check view."""
+        figures = super().diagnostics(state, decision, scores, predicted) | dict(trust=self.weight(state))
+        if not self.predicts(state):
+            figures = {k: v for k, v in figures.items() if k not in ("predicted_gain", "predicted_share")}
         if decision.index is None or not self._map_in_gain(state):
             return figures
         map_ = self.map_scores(state)
