@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from prednbv.completion.base import Predictions
+from prednbv.completion.base import Completer, Predictions
 from prednbv.completion.free_space import ViewFreeSpace
 from prednbv.completion.symmetry import SymmetryCompleter
 from prednbv.completion.symmetry_fit import fit_vertical_axis, reflect
@@ -82,6 +82,32 @@ def test_a_shape_with_no_symmetry_comes_back_alone_with_zero_confidence():
     assert not many.agreement.any()  # it says it found nothing: no point is a prediction
 
 
+class _Fixed(Completer):
+    """A witness that predicts the same cloud whatever it sees."""
+
+    def __init__(self, points):
+        self.points = points
+
+    def complete(self, points):
+        return self.points
+
+
+def test_a_witness_keeps_the_copies_of_weaker_symmetries_it_predicts_too():
+    parts = [trimesh.creation.box((1, 1, 1)), trimesh.creation.box((0.5, 0.3, 2)).apply_translation((0.4, 0.3, 0.5)),
+             trimesh.creation.cylinder(0.2, 1.0).apply_translation((-0.5, 0.2, 0.3))]
+    points, surface, _ = _view(trimesh.util.concatenate(parts))
+    alone = SymmetryCompleter().complete(points)  # no symmetry strong enough: the cloud alone
+    far = SymmetryCompleter(witness=_Fixed(surface + 100.0)).complete(points)
+    np.testing.assert_array_equal(alone, points)
+    np.testing.assert_array_equal(far, points)  # a witness that agrees with nothing adds nothing
+    truth = SymmetryCompleter(witness=_Fixed(surface)).complete_many(points)
+    new = truth.cloud[~_near_surface(truth.cloud, points, 1e-9)]
+    assert len(new) > 100  # weaker planes' copies where the true surface is
+    radius = np.linalg.norm(points - points.mean(axis=0), axis=1).max()
+    assert _near_surface(new, surface, 0.01 * radius * (1 + 1e-9)).all()  # each within 1 % of a witness point
+    assert (truth.agreement > 0).all()
+
+
 def test_deterministic_shapes_dtypes_and_fast():
     points, _, _ = _view(trimesh.creation.cylinder(radius=0.5, height=2.0, sections=128))
     completer = SymmetryCompleter(num_points=3000)
@@ -122,6 +148,10 @@ def test_tiny_and_invalid_input():
         SymmetryCompleter(turns=1)
     with pytest.raises(ConfigError):
         SymmetryCompleter(min_plane_score=2)
+    with pytest.raises(ConfigError, match="witness must be a Completer"):
+        SymmetryCompleter(witness="pointr_c")
+    with pytest.raises(ConfigError, match="witness_radius"):
+        SymmetryCompleter(witness_radius=0)
 
 
 def test_a_copied_point_is_as_sure_as_its_symmetry_times_the_share_of_symmetries_that_predict_it():

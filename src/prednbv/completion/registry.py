@@ -3,7 +3,8 @@
 ``make_completer("symmetry")`` is what ``prednbv complete --completer symmetry`` and
 ``benchmarks/bench_real_partial.py --completer symmetry`` build. ``pointr_c`` is the shipped PoinTr-C (or any
 ``checkpoint``), ``symmetry`` the training-free :class:`~prednbv.completion.symmetry.SymmetryCompleter`,
-``identity`` the observed cloud itself (no prediction).
+``symmetry_pointr`` the symmetry completer with PoinTr-C (or ``checkpoint``) as the witness of its weaker
+hypotheses, ``identity`` the observed cloud itself (no prediction).
 """
 
 from __future__ import annotations
@@ -38,6 +39,15 @@ def _symmetry(checkpoint=None, device: str = "cpu") -> CompleterChoice:
 
     _no_checkpoint("symmetry", checkpoint)
     return CompleterChoice(SymmetryCompleter(), "symmetry of the observed cloud (no training)")
+
+
+@register_completer("symmetry_pointr")
+def _symmetry_pointr(checkpoint=None, device: str = "cpu") -> CompleterChoice:
+    from prednbv.completion.symmetry import SymmetryCompleter
+
+    witness = default_completer(checkpoint, device)
+    return CompleterChoice(SymmetryCompleter(witness=witness.completer),
+                           f"symmetry of the observed cloud, weaker symmetries where {witness.description} agrees")
 
 
 @register_completer("identity")

@@ -26,6 +26,9 @@ meets observed surface, keep what agrees, refine, and copy into the rest.
    only when at most ``max_against`` of its turned points are free, and the copied points the judge says are free
    are dropped. A single view overlaps its own mirror little, so the free space is most of the evidence there is:
    with it the real-dev table's views that predict double (``benchmarks/RESULTS.md``, issue 25).
+4. A witness (``witness``: an independent completer, the shipped PoinTr-C): a hypothesis too weak to stand alone
+   (score at least ``witness_score``, no overlap asked) keeps the copied points the witness predicts too (within
+   ``witness_radius``): two sources that agree point by point. Registered as ``symmetry_pointr``.
 
 Observed points are returned unchanged (the same float64 values), so a benchmark can tell prediction from echo.
 """
@@ -90,6 +93,15 @@ class SymmetryCompleter(Completer):
         yet seen (a plane that maps the view onto itself predicts nothing); in [0, 1].
     max_against : float
         With a judge, the largest share of an axis's turned points that may lie in space seen empty, in [0, 1].
+    witness : Completer, optional
+        An independent completer (the shipped PoinTr-C): hypotheses too weak to stand alone (:meth:`witnessed`) keep
+        the copied points it predicts too, within ``witness_radius``.
+    witness_score : float
+        The score (plane or axis) a hypothesis needs when the witness confirms its copies point by point; support
+        is not required; in [0, 1].
+    witness_radius : float
+        Fraction of the cloud's radius within which the witness must place a point to confirm a copied one
+        (default 1 %: twice ``tolerance``, the F-score's threshold), in (0, 1).
     sample_points : int
         Observed points mirrored to score each plane hypothesis.
     seed : int
@@ -107,6 +119,7 @@ class SymmetryCompleter(Completer):
     def __init__(self, num_points: int = 4096, turns: int = 24, tolerance: float = 0.005,
                  min_rotation_score: float = 0.6, min_span_deg: float = 60.0, min_plane_score: float = 0.8,
                  min_plane_support: float = 0.2, min_plane_new: float = 0.05, max_against: float = 0.1,
+                 witness: Completer | None = None, witness_score: float = 0.3, witness_radius: float = 0.01,
                  sample_points: int = 300, seed: int = 0):
         if isinstance(num_points, bool) or not isinstance(num_points, (int, np.integer)) or num_points < 1:
             raise ConfigError(f"num_points must be an integer >= 1, got {num_points!r}")
@@ -121,6 +134,13 @@ class SymmetryCompleter(Completer):
         self.min_plane_new = _check_fraction("min_plane_new", min_plane_new)
         self.min_span_deg, self.sample_points, self.seed = float(min_span_deg), int(sample_points), int(seed)
         self.max_against = _check_fraction("max_against", max_against)
+        if witness is not None and not isinstance(witness, Completer):
+            raise ConfigError(f"witness must be a Completer (e.g. the shipped PoinTr-C), got {type(witness).__name__}")
+        self.witness, self.witness_score = witness, _check_fraction("witness_score", witness_score)
+        if not (isinstance(witness_radius, numbers.Real) and 0 < witness_radius < 1):
+            raise ConfigError(f"witness_radius must be in (0, 1) (a fraction of the cloud's radius), got "
+                              f"{witness_radius!r}")
+        self.witness_radius = float(witness_radius)
 
     def complete(self, points: np.ndarray) -> np.ndarray:
         """(N, 3) float64 world -> (M, 3) float64 world, M <= num_points: observed points and symmetric copies."""
@@ -133,6 +153,9 @@ class SymmetryCompleter(Completer):
         pts = validate_points(points, what="observed cloud")
         rng = np.random.default_rng(self.seed)
         copies, scores = self.copies(pts, rng, free_space)
+        if self.witness is not None:
+            more, more_scores = self.witnessed(pts, rng, copies, free_space)
+            copies, scores = copies + more, scores + more_scores
         if free_space is not None:  # the judge drops copied points in space seen empty, and copies it empties
             judged = [c[~np.asarray(free_space.is_free(c), dtype=bool)] for c in copies]
             copies, scores = [c for c in judged if len(c)], [v for c, v in zip(judged, scores, strict=True) if len(c)]
@@ -159,6 +182,26 @@ class SymmetryCompleter(Completer):
             turns = np.arange(1, self.turns) * 2 * np.pi / self.turns
             return [np.concatenate([turn_about_axis(inliers, axis.centre, a) for a in turns])], [axis.score]
         return self.mirrors(points, rng, surf, free_space)
+
+    def witnessed(self, points: np.ndarray, rng: np.random.Generator, accepted: list[np.ndarray],
+                  free_space=None) -> tuple[list[np.ndarray], list[float]]:
+        """The copies of hypotheses scoring at least ``witness_score`` (no support asked), each cut to the points
+        the witness's completion (less what ``free_space`` holds) has a point near, and to those no ``accepted``
+        copy already holds; with their hypotheses' scores."""
+        weak = SymmetryCompleter(turns=self.turns, tolerance=self.tolerance, min_rotation_score=self.witness_score,
+                                 min_span_deg=self.min_span_deg, min_plane_score=self.witness_score,
+                                 min_plane_support=0.0, min_plane_new=self.min_plane_new,
+                                 max_against=self.max_against, sample_points=self.sample_points)
+        copies, scores = weak.copies(points, rng, free_space)
+        seen = np.asarray(self.witness.complete(points), dtype=np.float64) if copies else np.zeros((0, 3))
+        if free_space is not None:
+            seen = seen[~np.asarray(free_space.is_free(seen), dtype=bool)]
+        if not len(seen):
+            return [], []
+        held, radius = [np.concatenate(accepted)] if accepted else [], self.witness_radius * cloud_radius(points)
+        kept = [c[(agreement(c, [seen], radius) > 0) & (agreement(c, held, 1e-9) == 0 if held else True)]
+                for c in copies]
+        return [c for c in kept if len(c)], [v for c, v in zip(kept, scores, strict=True) if len(c)]
 
     def metres(self, radius: float, free_space=None) -> float:
         """The tolerance in metres for a cloud of ``radius``: ``tolerance · radius``, and at least one voxel of a
