@@ -2,8 +2,9 @@
 
 The views are the real-partial table's (one camera and one LiDAR view per real-dev mesh, seed 0). Each completer
 completes every view ``--repeats`` times after one warm-up run; the table gives the median and the worst view (each
-view's median) and the ratio of medians to PoinTr-C's. ``symmetry`` is timed as the planner and ``--veto`` call
-it: ``complete_many(points, free_space=the view's)``; the others with ``complete(points)``.
+view's median) and the ratio of medians to PoinTr-C's. ``symmetry`` and ``symmetry_pointr`` are timed as the
+planner and ``--veto`` call them: ``complete_many(points, free_space=the view's)``; the others with
+``complete(points)``.
 
     OMP_NUM_THREADS=2 nice -n 15 .venv/bin/python benchmarks/bench_completion_time.py --threads 2
 """
@@ -54,7 +55,7 @@ def seconds(run, repeats: int) -> float:
 def time_completer(name: str, sensor_views: list, repeats: int) -> np.ndarray:
     """(V,) median seconds of one completion per view."""
     completer = make_completer(name).completer
-    if name == "symmetry":
+    if name.startswith("symmetry"):
         return np.array([seconds(lambda v=v: completer.complete_many(v.points, free_space=v.free_space), repeats)
                          for v in sensor_views])
     return np.array([seconds(lambda v=v: completer.complete(v.points), repeats) for v in sensor_views])
