@@ -7,7 +7,8 @@ decision (0 where the prediction promised nothing: the map alone ranked), the co
 metres and the seconds; at the end the calibration per completer (realised / promised coverage over the flown views
 that had a prediction, ``analysis.reports.calibration``). ``--veto``: the same planner with the map's veto
 (``PredNBVOptions.veto=True``). ``--out DIR`` keeps every record (``DIR/<mesh>-<completer>.json``) and reuses the
-ones already there, so a run resumes.
+ones already there, so a run resumes. ``--planner``: another planner of the family (``prednbv-tour``,
+``tour-noprediction``), its records named ``<mesh>-<planner>-<completer>.json``.
 
     OMP_NUM_THREADS=1 nice -n 15 .venv/bin/python benchmarks/bench_trust.py --meshes milk_carton bread omron_base --veto
 """
@@ -30,13 +31,15 @@ def parse(argv=None) -> argparse.Namespace:
     parser.add_argument("--completers", nargs="+", default=["pointr_c", "symmetry", "identity"],
                         help="completer names, and 'oracle' for the true surface")
     parser.add_argument("--veto", action="store_true", help="the default planner with the map's veto")
+    parser.add_argument("--planner", default="prednbv", help="the planner the completers fly (default prednbv)")
     parser.add_argument("--out", type=Path, help="keep the records here, and reuse the ones already there")
     return parser.parse_args(argv)
 
 
-def episode(mesh: str, name: str, options) -> EpisodeRecord:
-    """The real-dev episode of ``mesh`` (camera, seed 0) with completer ``name`` (or the oracle planner)."""
-    planner = "oracle" if name == "oracle" else "prednbv"
+def episode(mesh: str, name: str, options, planner: str = "prednbv") -> EpisodeRecord:
+    """The real-dev episode of ``mesh`` (camera, seed 0) by ``planner`` with completer ``name`` (or the oracle
+    planner)."""
+    planner = "oracle" if name == "oracle" else planner
     experiment = next(e for e in suite("real-dev").experiments(planners=[planner], options=options)
                       if e.scene.name == mesh)
     setup = build(experiment)
@@ -51,9 +54,10 @@ def main(argv=None) -> int:
     records = {name: [] for name in args.completers}
     for mesh in args.meshes:
         for name in args.completers:
-            path = args.out / f"{mesh}-{name}.json" if args.out else None
+            stem = mesh if args.planner == "prednbv" else f"{mesh}-{args.planner}"
+            path = args.out / f"{stem}-{name}.json" if args.out else None
             tic = time.perf_counter()
-            record = EpisodeRecord.load(path) if path and path.exists() else episode(mesh, name, options)
+            record = EpisodeRecord.load(path) if path and path.exists() else episode(mesh, name, options, args.planner)
             if path and not path.exists():
                 path.parent.mkdir(parents=True, exist_ok=True)
                 record.save(path)
