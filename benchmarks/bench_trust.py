@@ -1,6 +1,6 @@
 """The robust Pred-NBV's trust in its prediction over an episode, per completer, on real-dev meshes.
 
-Each mesh of the ``real-dev`` suite (camera, suite settings, seed 0) is flown by the default planner (``prednbv``)
+Each mesh of the ``real-dev`` suite (camera, suite settings, seed 0 or ``--seed``) is flown by the default planner (``prednbv``)
 once per completer: the shipped PoinTr-C, the symmetry completer, the observed cloud (``identity``, no prediction)
 and, as the bound, the true surface (``oracle``, the ``oracle`` planner). Printed per episode: the trust at each
 decision (0 where the prediction promised nothing: the map alone ranked), the coverage at the stop, the views, the
@@ -8,7 +8,8 @@ metres and the seconds; at the end the calibration per completer (realised / pro
 that had a prediction, ``analysis.reports.calibration``). ``--veto``: the same planner with the map's veto
 (``PredNBVOptions.veto=True``). ``--out DIR`` keeps every record (``DIR/<mesh>-<completer>.json``) and reuses the
 ones already there, so a run resumes. ``--planner``: another planner of the family (``prednbv-tour``,
-``tour-noprediction``), its records named ``<mesh>-<planner>-<completer>.json``.
+``tour-noprediction``), its records named ``<mesh>-<planner>-<completer>.json``; ``--seed N`` (not 0) adds
+``-seedN`` to the mesh's part of the name.
 
     OMP_NUM_THREADS=1 nice -n 15 .venv/bin/python benchmarks/bench_trust.py --meshes milk_carton bread omron_base --veto
 """
@@ -31,16 +32,16 @@ def parse(argv=None) -> argparse.Namespace:
     parser.add_argument("--completers", nargs="+", default=["pointr_c", "symmetry", "identity"],
                         help="completer names, and 'oracle' for the true surface")
     parser.add_argument("--veto", action="store_true", help="the default planner with the map's veto")
+    parser.add_argument("--seed", type=int, default=0, help="the episodes' seed (default 0)")
     parser.add_argument("--planner", default="prednbv", help="the planner the completers fly (default prednbv)")
     parser.add_argument("--out", type=Path, help="keep the records here, and reuse the ones already there")
     return parser.parse_args(argv)
 
 
-def episode(mesh: str, name: str, options, planner: str = "prednbv") -> EpisodeRecord:
-    """The real-dev episode of ``mesh`` (camera, seed 0) by ``planner`` with completer ``name`` (or the oracle
-    planner)."""
+def episode(mesh: str, name: str, options, planner: str = "prednbv", seed: int = 0) -> EpisodeRecord:
+    """The real-dev episode of ``mesh`` (camera) by ``planner`` with completer ``name`` (or the oracle planner)."""
     planner = "oracle" if name == "oracle" else planner
-    experiment = next(e for e in suite("real-dev").experiments(planners=[planner], options=options)
+    experiment = next(e for e in suite("real-dev").experiments(planners=[planner], seeds=[seed], options=options)
                       if e.scene.name == mesh)
     setup = build(experiment)
     if name != "oracle":
@@ -55,9 +56,11 @@ def main(argv=None) -> int:
     for mesh in args.meshes:
         for name in args.completers:
             stem = mesh if args.planner == "prednbv" else f"{mesh}-{args.planner}"
+            stem = stem if args.seed == 0 else f"{stem}-seed{args.seed}"
             path = args.out / f"{stem}-{name}.json" if args.out else None
             tic = time.perf_counter()
-            record = EpisodeRecord.load(path) if path and path.exists() else episode(mesh, name, options, args.planner)
+            record = EpisodeRecord.load(path) if path and path.exists() else episode(mesh, name, options,
+                                                                                     args.planner, args.seed)
             if path and not path.exists():
                 path.parent.mkdir(parents=True, exist_ok=True)
                 record.save(path)
