@@ -1,10 +1,10 @@
 """The robust Pred-NBV's trust in its prediction over an episode, per completer, on real-dev meshes.
 
-Each mesh of the ``real-dev`` suite (camera, suite settings, seed 0 or ``--seed``) is flown by the default planner (``prednbv``)
-once per completer: the shipped PoinTr-C, the symmetry completer, the observed cloud (``identity``, no prediction)
-and, as the bound, the true surface (``oracle``, the ``oracle`` planner). Printed per episode: the trust at each
-decision (0 where the prediction promised nothing: the map alone ranked), the coverage at the stop, the views, the
-metres and the seconds; at the end the calibration per completer (realised / promised coverage over the flown views
+Each mesh of the ``real-dev`` suite (camera, suite settings, seed 0 or ``--seed``) is flown by the default planner
+(``prednbv``) once per completer: the shipped PoinTr-C, the symmetry completer, the observed cloud (``identity``, no
+prediction) and, as the bound, the true surface (``oracle``, the ``oracle`` planner). Printed per episode: the trust
+at each decision (0 where the prediction promised nothing: the map alone ranked), the coverage at the stop, the views,
+the metres and the seconds; at the end the calibration per completer (realised / promised coverage over the flown views
 that had a prediction, ``analysis.reports.calibration``). ``--veto``: the same planner with the map's veto
 (``PredNBVOptions.veto=True``). ``--out DIR`` keeps every record (``DIR/<mesh>-<completer>.json``) and reuses the
 ones already there, so a run resumes. ``--planner``: another planner of the family (``prednbv-tour``,
