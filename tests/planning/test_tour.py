@@ -9,7 +9,7 @@ from prednbv.planning import make_planner, planner_spec
 from prednbv.planning.episode import EpisodeConfig, run_episode
 from prednbv.planning.mapping.paths import PathPlanner
 from prednbv.planning.prednbv.tour import CoverOptions, TourOptions, TourPlanner
-from prednbv.planning.prednbv.tour_cover import cover_tour, leg_costs, per_weight
+from prednbv.planning.prednbv.tour_cover import cover_tour, latency, leg_costs, newly_seen, per_weight, rate_order
 from prednbv.sensors import DepthCamera
 
 
@@ -87,3 +87,29 @@ def test_a_tour_made_to_start_at_a_view_covers_the_rest_from_there():
     assert per_weight(forced) == pytest.approx(5.0 / 3) and per_weight(free._replace(covered=0.0)) == np.inf
     with pytest.raises(ConfigError, match="CoverOptions.keep"):
         CoverOptions(keep=1)
+
+
+def test_the_latency_order_flies_first_the_view_that_sees_the_most_per_metre():
+    seen = np.array([[1, 0], [0, 1]], dtype=bool)  # view 0 (1 m east) sees target 0, view 1 (2 m west) target 1
+    positions = np.array([[1.0, 0, 0], [-2.0, 0, 0]])
+    weights = np.array([1.0, 10.0])
+    shortest = cover_tour(seen, weights, 1.0, np.zeros(3), positions, straight)
+    assert shortest.views.tolist() == [0, 1] and shortest.length == shortest.cost == pytest.approx(1 + 3)
+    soonest = cover_tour(seen, weights, 1.0, np.zeros(3), positions, straight, order="latency")
+    # east first leaves 11 unseen for 1 m, then 10 for 3 m: 41; west first 11 for 2 m, then 1 for 3 m: 25
+    assert soonest.views.tolist() == [1, 0] and soonest.length == pytest.approx(2 + 3)
+    assert soonest.cost == pytest.approx(25.0) and per_weight(soonest) == pytest.approx(25.0 / 11)
+    with pytest.raises(ConfigError, match="CoverOptions.order"):
+        CoverOptions(order="soonest")
+
+
+def test_the_latency_counts_each_target_once_and_a_tie_keeps_the_shortest_tour():
+    nodes = np.array([[0, 0, 0], [1, 1, 0], [0, 1, 1]], dtype=bool)  # the robot, then two views sharing target 1
+    lengths = straight(np.array([[0.0, 0, 0], [1.0, 0, 0], [3.0, 0, 0]]))
+    np.testing.assert_allclose(newly_seen(nodes, np.ones(3), [0, 1, 2]), [0, 2, 1])
+    assert latency(lengths, nodes, np.ones(3), [0, 1, 2]) == pytest.approx(1 * 3 + 2 * 1)
+    assert rate_order(lengths, nodes, np.ones(3)) == [0, 1, 2]  # 2 per metre against 2/3 per metre
+    seen = np.eye(2, dtype=bool)
+    positions = np.array([[1.0, 0, 0], [2.0, 0, 0]])
+    tied = cover_tour(seen, np.ones(2), 1.0, np.zeros(3), positions, straight, order="latency")
+    assert tied.views.tolist() == [0, 1] and tied.cost == pytest.approx(1 * 2 + 1 * 1)

@@ -48,7 +48,15 @@ from prednbv.planning.prednbv.layers.map_gain import stale_keys
 from prednbv.planning.prednbv.options import PredNBVOptions
 from prednbv.planning.prednbv.oracle import FixedCompleter
 from prednbv.planning.prednbv.robust import PredNBVPlanner
-from prednbv.planning.prednbv.tour_cover import Targets, Tour, cover_tour, flown_first, leg_costs, per_weight
+from prednbv.planning.prednbv.tour_cover import (
+    ORDERS,
+    Targets,
+    Tour,
+    cover_tour,
+    flown_first,
+    leg_costs,
+    per_weight,
+)
 from prednbv.planning.registry import PlannerInputs, register_planner
 from prednbv.planning.views.candidates import ring_candidates
 from prednbv.planning.views.scorer import point_spacing
@@ -78,6 +86,10 @@ class CoverOptions:
     """A leg whose straight segment the map blocks counts this many times its straight length."""
     tour: str = "threshold_accepting"
     """The TSP heuristic ordering the cover (as ``offline``'s: 'greedy', 'threshold_accepting', ...)."""
+    order: str = "length"
+    """How the cover is ordered (:mod:`~prednbv.planning.prednbv.tour_cover`): 'length', the shortest tour;
+    'latency', that tour or the greedy rate order, whichever leaves the less target weight unseen along the way
+    (the first leg, the one flown, then sees the most per metre it costs; ``keep`` compares tours by it too)."""
     done: float = 0.02
     """The tour is complete when the target weight the candidates can see is under this share of the episode's
     most (0: only the layers' stops)."""
@@ -94,6 +106,7 @@ class CoverOptions:
     def __post_init__(self):
         check_choice("CoverOptions.targets", self.targets, TARGETS)
         check_choice("CoverOptions.tour", self.tour, TOURS)
+        check_choice("CoverOptions.order", self.order, ORDERS)
         if not 0 < self.coverage <= 1:
             raise ConfigError(f"CoverOptions.coverage must be in (0, 1], got {self.coverage!r}")
         check_lattice("CoverOptions", self.radii, self.elevations_deg, self.azimuth_step_deg, "d_max multiples")
@@ -224,7 +237,8 @@ class TourPlanner(PredNBVPlanner):
         seen = targets.seen & self.not_revisited(state, poses)[:, None]
         flight = self.flight(state)
         plan = partial(cover_tour, seen, targets.weights, o.coverage, state.position, poses[:, :3, 3],
-                       lambda points: leg_costs(flight, points, o.detour), o.tour, int(self.rng.integers(2**31)))
+                       lambda points: leg_costs(flight, points, o.detour), o.tour, int(self.rng.integers(2**31)),
+                       order=o.order)
         tour, kept = plan(), self._carried_index(poses)
         if kept is not None and seen[kept].any() and (len(tour.views) == 0 or tour.views[0] != kept):
             tour = min(plan(first=kept), tour, key=per_weight)  # a tie keeps the carried view

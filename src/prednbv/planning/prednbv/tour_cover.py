@@ -1,5 +1,12 @@
 """The tour planner's plan of one decision, free of planner state: a greedy cover of the targets the candidates see,
-ordered as an open tour from the robot over map lengths (:func:`leg_costs`), and what it costs per target weight."""
+ordered as an open tour from the robot over map lengths (:func:`leg_costs`), and what it costs per target weight.
+
+Two orders (``order``): 'length', the shortest open tour (a TSP heuristic); 'latency', the one of that tour and the
+greedy rate order (:func:`rate_order`: next the view that sees the most weight not yet seen per metre of its leg)
+that leaves the less target weight unseen along the way (:func:`latency`: the area above the planned coverage
+curve over distance), so the tour's first legs see the most weight soonest. A tour replanned after every capture
+flies only its first leg, so that leg should be worth its metres; the shortest tour may start with a near view
+that sees little and leave the big views for later tours that never fly them."""
 
 from __future__ import annotations
 
@@ -21,6 +28,8 @@ class Tour(NamedTuple):
     covered : target weight the cover sees.
     targets : number of targets some candidate sees.
     length : metres of the tour from the robot (by the ``costs`` it was ordered with).
+    cost : what its order minimised: ``length`` ('length'), or the target weight still unseen integrated over the
+        metres flown (:func:`latency`, 'latency').
     target_points : (targets, 3) where they are (world frame; empty where the caller did not say).
     """
 
@@ -31,6 +40,10 @@ class Tour(NamedTuple):
     targets: int
     length: float = 0.0
     target_points: np.ndarray = np.zeros((0, 3))
+    cost: float = 0.0
+
+
+ORDERS = ("length", "latency")
 
 
 class Targets(NamedTuple):
@@ -53,10 +66,11 @@ def leg_costs(planner: PathPlanner, positions: np.ndarray, detour: float) -> np.
 
 
 def cover_tour(seen: np.ndarray, weights: np.ndarray, coverage: float, start: np.ndarray, positions: np.ndarray,
-               costs, method: str = "greedy", seed: int = 0, first: int | None = None) -> Tour:
+               costs, method: str = "greedy", seed: int = 0, first: int | None = None, order: str = "length") -> Tour:
     """The :class:`Tour` of (K, T) bool ``seen`` (which targets each candidate sees) with (T,) target ``weights``:
-    a greedy cover of ``coverage`` of the weight the candidates see, ordered as an open tour from ``start`` (3,)
-    among the candidates' (K, 3) ``positions``; ``costs(points) -> (N, N)`` lengths between (N, 3) points.
+    a greedy cover of ``coverage`` of the weight the candidates see, ordered (``order``, module docstring) as an
+    open tour from ``start`` (3,) among the candidates' (K, 3) ``positions``; ``costs(points) -> (N, N)`` lengths
+    between (N, 3) points; ``method`` the TSP heuristic.
     first : a candidate the tour must fly to first (in the cover, the rest covering what it does not)."""
     gains = seen @ weights
     coverable = seen.any(axis=0)
@@ -65,18 +79,57 @@ def cover_tour(seen: np.ndarray, weights: np.ndarray, coverage: float, start: np
     covered = seen[lead].any(axis=0) if lead else np.zeros(seen.shape[1], dtype=bool)
     picks = np.asarray(lead + greedy_cover(seen, covered, coverage * weight, weights), int)
     lengths = costs(np.concatenate([np.asarray(start)[None], positions[picks]]))
-    if lead:  # the rest as an open tour from the lead view, after the leg to it
-        order = [0] + [k + 1 for k in tour_order(lengths[1:, 1:], method, seed)]
-    else:
-        order = tour_order(lengths, method, seed)
-    length = float(sum(lengths[a, b] for a, b in zip(order[:-1], order[1:], strict=True)))
+    nodes = np.concatenate([np.zeros((1, seen.shape[1]), dtype=bool), seen[picks]])  # the robot sees nothing new
+    fixed = len(lead)  # the rest as an open tour from the lead view, after the leg to it
+    shortest = list(range(fixed)) + [k + fixed for k in tour_order(lengths[fixed:, fixed:], method, seed)]
+    orders = [shortest] if order == "length" else [shortest, rate_order(lengths, nodes, weights, fixed + 1)]
+    scores = [latency(lengths, nodes, weights, o) if order == "latency" else path_length(lengths, o) for o in orders]
+    best = orders[int(np.argmin(scores))]  # a tie keeps the shortest
     covered = float(weights[seen[picks].any(axis=0)].sum()) if len(picks) else 0.0
-    return Tour(picks[np.asarray(order[1:], dtype=int) - 1], gains, weight, covered, int(coverable.sum()), length)
+    return Tour(picks[np.asarray(best[1:], dtype=int) - 1], gains, weight, covered, int(coverable.sum()),
+                path_length(lengths, best), cost=float(min(scores)))
+
+
+def path_length(lengths: np.ndarray, order: list[int]) -> float:
+    """Metres of the open path visiting the nodes of (N, N) ``lengths`` in ``order``."""
+    return float(sum(lengths[a, b] for a, b in zip(order[:-1], order[1:], strict=True)))
+
+
+def newly_seen(nodes: np.ndarray, weights: np.ndarray, order: list[int]) -> np.ndarray:
+    """(len(order),) the target weight each node of ``order`` sees that the nodes before it did not ((N, T) bool
+    ``nodes`` seen, (T,) ``weights``)."""
+    seen_before = np.logical_or.accumulate(nodes[order], axis=0)
+    fresh = nodes[order].copy()
+    fresh[1:] &= ~seen_before[:-1]
+    return fresh @ np.asarray(weights, np.float64)
+
+
+def latency(lengths: np.ndarray, nodes: np.ndarray, weights: np.ndarray, order: list[int]) -> float:
+    """The target weight still unseen integrated over the metres of the open path ``order`` (each leg's metres ×
+    the weight its end and the nodes after see): the area above the planned coverage curve over distance."""
+    fresh = newly_seen(nodes, weights, order)
+    legs = lengths[order[:-1], order[1:]]
+    still = np.cumsum(fresh[::-1])[::-1][1:]  # the weight the end of each leg and the nodes after it see
+    return float(legs @ still)
+
+
+def rate_order(lengths: np.ndarray, nodes: np.ndarray, weights: np.ndarray, fixed: int = 1) -> list[int]:
+    """An open path from node 0 over (N, N) ``lengths``, its first ``fixed`` nodes as they are, then each next node
+    the one seeing the most target weight not yet seen per metre of its leg (ties: the lowest node)."""
+    order, left = list(range(fixed)), list(range(fixed, len(lengths)))
+    covered = nodes[order].any(axis=0)
+    weights = np.asarray(weights, np.float64)
+    while left:
+        rate = (nodes[left] & ~covered) @ weights / lengths[order[-1], left]
+        order.append(left.pop(int(np.argmax(rate))))
+        covered |= nodes[order[-1]]
+    return order
 
 
 def per_weight(tour: Tour) -> float:
-    """Metres of ``tour`` per target weight it covers (inf when it covers none)."""
-    return tour.length / tour.covered if tour.covered > 0 else np.inf
+    """What ``tour``'s order minimised (its ``cost``: metres, or the unseen weight over metres) per target weight it
+    covers (inf when it covers none)."""
+    return tour.cost / tour.covered if tour.covered > 0 else np.inf
 
 
 def flown_first(index: int, views: np.ndarray) -> list[int]:
