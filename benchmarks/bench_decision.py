@@ -16,9 +16,14 @@ new map (every voxel of the box asked, as every decision did before) is its own 
 Side by side: the hulls in one thread (``scorer.HULL_THREADS = 1``, the loop before), and RRT-Connect for every
 eligible view (what ``plan_winners`` planned before it skipped runs that cannot win).
 
-Run: OMP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_decision.py
+Every row also gives its decision over the default's (same hull threads, same process). The tour's rows: its
+defaults, and its hulls on 1500 points (``hpr_points=1500``; the default's 3000).
+
+Run: OMP_NUM_THREADS=2 .venv/bin/python benchmarks/bench_decision.py [--tour-only] [--rounds N]
+(``--tour-only``: the default's and the tour's rows only, N rounds of them one after another)
 """
 
+import argparse
 import copy
 import time
 from dataclasses import replace
@@ -38,9 +43,16 @@ from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera
 
 N_PRED, RUNS = 16384, 5
+DEFAULT = "default (robust: hybrid gain, the map's frontiers by lines of sight)"
+TOURS = (("prednbv-tour (rings + lattice, set cover of predicted and frontier targets, tour)", TourOptions()),
+         ("prednbv-tour, hulls on 1500 points (hpr_points=1500)", TourOptions(hpr_points=1500)))
 
 
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tour-only", action="store_true", help="the default's and the tour's rows only")
+    parser.add_argument("--rounds", type=int, default=1, help="with --tour-only: rounds of those rows")
+    args = parser.parse_args()
     scene = Scene(generate("airplane", seed=0), name="airplane")
     prediction = scene.surface_samples(N_PRED, seed=3)
     t0 = time.perf_counter()
@@ -48,21 +60,27 @@ def main():
     state = runner.reset()
     print(f"episode reset (first capture + map insert): {time.perf_counter() - t0:.2f} s; "
           f"{len(state.observed)} observed points\n")
-    print("| planner | hull threads | decision median (s) | scoring (s) | paths (s) | paths found / candidates "
-          "| RRT runs |")
-    print("|---|---|---|---|---|---|---|")
+    print("| planner | hull threads | decision median (s) | / default's | scoring (s) | paths (s) | "
+          "paths found / candidates | RRT runs |")
+    print("|---|---|---|---|---|---|---|---|")
+    if args.tour_only:
+        for _ in range(args.rounds):
+            reference = decide(DEFAULT, PredNBVOptions(), state, prediction)[1]
+            for name, options in TOURS:
+                decide(name, options, state, prediction, reference=reference)
+        return
     settings = (("paper preset (exact HPR)", PredNBVOptions.paper()),
-                ("default (robust: hybrid gain, the map's frontiers by lines of sight)", PredNBVOptions()),
+                (DEFAULT, PredNBVOptions()),
                 ("default, the map's frontiers by HPR on 3000 points (option; the default before)",
                  PredNBVOptions(map_gain=MapGainOptions(visibility="hpr"))),
                 ("default, the map's frontiers by exact HPR (option)",
                  PredNBVOptions(map_gain=MapGainOptions(visibility="hpr", hpr_points=None))),
-                ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer")),
-                ("prednbv-tour (rings + lattice, set cover of predicted and frontier targets, tour)", TourOptions()))
-    threads, decisions = scorer.HULL_THREADS, {}
+                ("paper preset, z-buffer (option)", replace(PredNBVOptions.paper(), visibility="zbuffer"))) + TOURS
+    threads, decisions, medians = scorer.HULL_THREADS, {}, {}
     for name, options in settings:
         for scorer.HULL_THREADS in sorted({threads, 1}, reverse=True):
-            decisions[name] = decide(name, options, state, prediction)
+            decisions[name], medians[name, scorer.HULL_THREADS] = decide(
+                name, options, state, prediction, reference=medians.get((DEFAULT, scorer.HULL_THREADS)))
     scorer.HULL_THREADS = threads
     decide("default, its first decision on a new map (every voxel of the frontier box asked)", PredNBVOptions(),
            state, prediction, new_map=lambda: replace(state, occupancy=fresh_map(state.occupancy, [runner.frame])))
@@ -102,9 +120,11 @@ def episode_decisions(scene, prediction, steps=8):
           f"median {np.median(runs['new map']):.3f}")
 
 
-def decide(name, options, state, prediction, new_map=None):
-    """Print one row: RUNS decisions of ``options`` on ``state`` after a first one; return the last decision.
-    new_map : if given, called (untimed) before each timed decision for the state it decides on."""
+def decide(name, options, state, prediction, new_map=None, reference=None):
+    """Print one row: RUNS decisions of ``options`` on ``state`` after a first one; return the last decision and
+    the median seconds.
+    new_map : if given, called (untimed) before each timed decision for the state it decides on.
+    reference : the default's median seconds, for the ratio column (None: this row is the default's, or none)."""
     planner = TourPlanner(FixedCompleter(prediction), options) if isinstance(options, TourOptions) else \
         OraclePlanner(prediction, options)
     planner.reset(np.random.default_rng(0))
@@ -118,9 +138,10 @@ def decide(name, options, state, prediction, new_map=None):
         runs.append((time.perf_counter() - t, decision.timings["scoring"], decision.timings["path_planning"]))
     total, scoring, paths = np.median(np.array(runs), axis=0)
     rrt = sum(1 for p in decision.paths if p is not None and len(p.waypoints) > 2)
-    print(f"| {name} | {scorer.HULL_THREADS} | {total:.3f} | {scoring:.3f} | {paths:.3f} | "
-          f"{int(decision.reachable.sum())}/{len(decision.reachable)} | {rrt} |")
-    return decision
+    ratio = f"{total / reference:.2f}" if reference else ("1.00" if name == DEFAULT else "")
+    print(f"| {name} | {scorer.HULL_THREADS} | {total:.3f} | {ratio} | {scoring:.3f} | {paths:.3f} | "
+          f"{int(decision.reachable.sum())}/{len(decision.reachable)} | {rrt} |", flush=True)
+    return decision, total
 
 
 def every_candidate(state, prediction, decision):
