@@ -11,9 +11,11 @@ layer's option changed: ``check_always`` (the map always disagrees with a stop: 
 ``surface0`` (the ratio rule alone marks a quiet capture), ``hpr_map`` (the map's frontiers by HPR on 3000 points);
 the paper's options: ``tau0.5`` / ``tau0.8``, ``rotations4`` (test-time rotations, points weighted by agreement),
 ``exact_hpr`` (exact hidden-point removal); of the tour (``--base prednbv-tour``): ``tour``, ``tour_nokeep``,
-``tour_nokeep_retire``, ``tour_retire``, ``tour_latency``, ``tour_veto``, ``tour_veto_latency``, ``tour_veto_latency_hpr1500`` (:data:`VARIANTS`). The variants of earlier sittings' defaults are in git
-history and benchmarks/HISTORY.md. Prints, per variant: mean points seen / frontier's, the worst per-object coverage /
-frontier's, mean distance / frontier's, collisions; the episodes and tables land in OUT (resumable).
+``tour_nokeep_retire``, ``tour_retire``, ``tour_latency``, ``tour_veto``, ``tour_veto_latency``,
+``tour_veto_latency_hpr1500``; of ``--base tour-noprediction``: ``nopred_latency`` (:data:`VARIANTS`). The variants
+of earlier sittings' defaults are in git history and benchmarks/HISTORY.md. Prints, per variant: mean points seen /
+frontier's, the worst per-object coverage / frontier's, mean distance / frontier's, collisions; the episodes and
+tables land in OUT (resumable).
 
 Run: .venv/bin/python benchmarks/bench_planner_ablation.py --suite real-dev --out runs/ablation-real-dev --jobs 2
      [--objects N] [--names OBJECT ...] [--variants paper default ...] [--base oracle] [--seeds N]
@@ -62,6 +64,7 @@ VARIANTS = {
     "tour_veto": (("veto", True),),
     "tour_veto_latency": (("veto", True), ("cover.order", "latency")),
     "tour_veto_latency_hpr1500": (("veto", True), ("cover.order", "latency"), ("hpr_points", 1500)),
+    "nopred_latency": (("cover.order", "latency"),),
 }
 """Variants of ``--base prednbv-tour`` (or ``oracle-tour``): ``tour`` (its defaults: the previous tour's next view
 kept unless the new tour costs less per target weight), ``tour_nokeep`` (every tour replanned from scratch, the
@@ -69,7 +72,8 @@ first version), ``tour_nokeep_retire`` (that, predicted points that ``map_gain.s
 and did not confirm no longer targets), ``tour_retire`` (the default and retiring), ``tour_latency`` (the cover
 ordered to see the most target weight soonest: ``cover.order='latency'``), ``tour_veto`` (the map vetoes predicted
 points in space it saw empty: ``veto``), ``tour_veto_latency`` (both), ``tour_veto_latency_hpr1500`` (both, the
-hulls on 1500 points)."""
+hulls on 1500 points), ``nopred_latency`` (with ``--base tour-noprediction``: the latency order without a
+prediction)."""
 
 
 def experiments(suite_name, variants, objects, base="prednbv", names=None, seeds=1, episodes=None):
