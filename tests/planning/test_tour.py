@@ -113,3 +113,29 @@ def test_the_latency_counts_each_target_once_and_a_tie_keeps_the_shortest_tour()
     positions = np.array([[1.0, 0, 0], [2.0, 0, 0]])
     tied = cover_tour(seen, np.ones(2), 1.0, np.zeros(3), positions, straight, order="latency")
     assert tied.views.tolist() == [0, 1] and tied.cost == pytest.approx(1 * 2 + 1 * 1)
+
+
+def test_the_veto_latency_preset_and_the_oracle_tour_never_vetoes_the_truth(scene):
+    preset = planner_spec("prednbv-tour").preset("veto-latency")
+    assert preset == TourOptions(veto=True, hpr_points=1500, cover=CoverOptions(order="latency"))
+    oracle = make_planner("oracle-tour", scene=scene, surface_samples=500, options=preset)
+    assert oracle.options.veto is False and oracle.options.cover.order == "latency"
+
+
+def test_with_the_veto_no_predicted_point_in_space_seen_empty_is_a_target(scene):
+    from prednbv.planning.episode import EpisodeRunner
+    from prednbv.planning.prednbv.oracle import FixedCompleter
+
+    surface = scene.surface_samples(2000, seed=0)
+    config = EpisodeConfig(max_steps=3, seed=1, surface_samples=2000, map_resolution=0.08)
+    targets = {}
+    for veto in (False, True):
+        planner = TourPlanner(FixedCompleter(surface), TourOptions(veto=veto, cover=CoverOptions(targets="prediction")))
+        state = EpisodeRunner(scene, planner, DepthCamera(96, 72), config).reset()
+        eye = state.pose[:3, 3]
+        phantom = eye + np.linspace(0.3, 0.6, 5)[:, None] * (np.array([0, 0, 0.5]) - eye)  # seen empty
+        assert state.occupancy.is_free(phantom).all()
+        planner.completer = FixedCompleter(np.concatenate([surface, phantom]))
+        targets[veto] = planner.targets(state).points
+    assert state.occupancy.is_free(targets[False]).any()  # without the veto the tour chases empty space
+    assert not state.occupancy.is_free(targets[True]).any() and 0 < len(targets[True]) < len(targets[False])

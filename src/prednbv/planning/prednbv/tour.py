@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numbers
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 import numpy as np
@@ -140,6 +140,14 @@ class TourOptions(PredNBVOptions):
     def noprediction(cls) -> TourOptions:
         """The map's frontiers only: no calibration (nothing is predicted), no predicted points as obstacles."""
         return cls(trust=None, prediction_obstacles=False, cover=CoverOptions(targets="map"))
+
+    @classmethod
+    def veto_latency(cls) -> TourOptions:
+        """The map vetoes predicted points in space it saw empty (``veto``), the cover is ordered to see the most
+        target weight soonest (``cover.order='latency'``) and the hulls are drawn on 1500 points: proposed as the
+        tour's defaults (chosen on paper20 airplane-0 and rocket-0 and real-dev milk_carton and dog, seed 0;
+        benchmarks/RESULTS.md)."""
+        return cls(veto=True, hpr_points=1500, cover=CoverOptions(order="latency"))
 
 
 class TourPlanner(PredNBVPlanner):
@@ -322,7 +330,8 @@ class TourPlanner(PredNBVPlanner):
                               target_points=np.round(evenly_thinned(tour.target_points, TARGET_POINTS), 3).tolist())
 
 
-@register_planner("prednbv-tour", options=TourOptions, presets={"map": TourOptions.noprediction},
+@register_planner("prednbv-tour", options=TourOptions,
+                  presets={"map": TourOptions.noprediction, "veto-latency": TourOptions.veto_latency},
                   needs="completer", summary="Pred-NBV planning a tour that covers the prediction and the map's "
                                              "frontier, replanned after every capture")
 def _tour(inputs: PlannerInputs) -> TourPlanner:
@@ -332,8 +341,10 @@ def _tour(inputs: PlannerInputs) -> TourPlanner:
 @register_planner("oracle-tour", options=TourOptions, needs="scene", predicts_with="true surface",
                   summary="the tour handed the true surface")
 def _oracle_tour(inputs: PlannerInputs) -> TourPlanner:
+    """The map never vetoes the truth (``veto`` off whatever the options say), as the ``oracle``'s."""
     surface = inputs.scene.surface_samples(inputs.surface_samples, seed=1)
-    return TourPlanner(FixedCompleter(surface), inputs.options, name="oracle-tour")
+    options = replace(inputs.options or TourOptions(), veto=False)
+    return TourPlanner(FixedCompleter(surface), options, name="oracle-tour")
 
 
 @register_planner("tour-noprediction", options=TourOptions, default=TourOptions.noprediction,
