@@ -14,6 +14,10 @@ there, where its straight segment is blocked), captures, and plans again. With `
 tour's next view is carried over as a candidate and flown first unless the tour planned afresh costs fewer metres
 per target weight it covers, so a replanned tour does not zig-zag; with ``retire`` (off) predicted points that
 ``map_gain.stale_after`` chosen views promised and did not confirm stop being targets, as stale frontier voxels do.
+With ``order='latency'`` (off) the cover is ordered to see the most target weight soonest rather than by the
+shortest tour (:mod:`~prednbv.planning.prednbv.tour_cover`); the ``veto-latency`` preset adds to it the map's veto
+of predicted points in space it saw empty (``veto``: most of the predicted weight a tour chases after its first
+capture lies there) and hulls on 1500 points (benchmarks/RESULTS.md, issue 24).
 
 The robust default's layers stay as they are (:class:`~prednbv.planning.prednbv.robust.PredNBVPlanner`):
 calibration sets the trust from what captures confirm, stale frontiers drop out, the quiet run and the consensus
