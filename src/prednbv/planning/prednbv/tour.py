@@ -14,6 +14,10 @@ there, where its straight segment is blocked), captures, and plans again. With `
 tour's next view is carried over as a candidate and flown first unless the tour planned afresh costs fewer metres
 per target weight it covers, so a replanned tour does not zig-zag; with ``retire`` (off) predicted points that
 ``map_gain.stale_after`` chosen views promised and did not confirm stop being targets, as stale frontier voxels do.
+With ``order='latency'`` (off) the cover is ordered to see the most target weight soonest rather than by the
+shortest tour (:mod:`~prednbv.planning.prednbv.tour_cover`); the ``veto-latency`` preset adds to it the map's veto
+of predicted points in space it saw empty (``veto``: most of the predicted weight a tour chases after its first
+capture lies there) and hulls on 1500 points (benchmarks/RESULTS.md, issue 24).
 
 The robust default's layers stay as they are (:class:`~prednbv.planning.prednbv.robust.PredNBVPlanner`):
 calibration sets the trust from what captures confirm, stale frontiers drop out, the quiet run and the consensus
@@ -28,7 +32,7 @@ from __future__ import annotations
 
 import numbers
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 import numpy as np
@@ -48,7 +52,15 @@ from prednbv.planning.prednbv.layers.map_gain import stale_keys
 from prednbv.planning.prednbv.options import PredNBVOptions
 from prednbv.planning.prednbv.oracle import FixedCompleter
 from prednbv.planning.prednbv.robust import PredNBVPlanner
-from prednbv.planning.prednbv.tour_cover import Targets, Tour, cover_tour, flown_first, leg_costs, per_weight
+from prednbv.planning.prednbv.tour_cover import (
+    ORDERS,
+    Targets,
+    Tour,
+    cover_tour,
+    flown_first,
+    leg_costs,
+    per_weight,
+)
 from prednbv.planning.registry import PlannerInputs, register_planner
 from prednbv.planning.views.candidates import ring_candidates
 from prednbv.planning.views.scorer import point_spacing
@@ -78,6 +90,10 @@ class CoverOptions:
     """A leg whose straight segment the map blocks counts this many times its straight length."""
     tour: str = "threshold_accepting"
     """The TSP heuristic ordering the cover (as ``offline``'s: 'greedy', 'threshold_accepting', ...)."""
+    order: str = "length"
+    """How the cover is ordered (:mod:`~prednbv.planning.prednbv.tour_cover`): 'length', the shortest tour;
+    'latency', that tour or the greedy rate order, whichever leaves the less target weight unseen along the way
+    (the first leg, the one flown, then sees the most per metre it costs; ``keep`` compares tours by it too)."""
     done: float = 0.02
     """The tour is complete when the target weight the candidates can see is under this share of the episode's
     most (0: only the layers' stops)."""
@@ -94,6 +110,7 @@ class CoverOptions:
     def __post_init__(self):
         check_choice("CoverOptions.targets", self.targets, TARGETS)
         check_choice("CoverOptions.tour", self.tour, TOURS)
+        check_choice("CoverOptions.order", self.order, ORDERS)
         if not 0 < self.coverage <= 1:
             raise ConfigError(f"CoverOptions.coverage must be in (0, 1], got {self.coverage!r}")
         check_lattice("CoverOptions", self.radii, self.elevations_deg, self.azimuth_step_deg, "d_max multiples")
@@ -127,6 +144,14 @@ class TourOptions(PredNBVOptions):
     def noprediction(cls) -> TourOptions:
         """The map's frontiers only: no calibration (nothing is predicted), no predicted points as obstacles."""
         return cls(trust=None, prediction_obstacles=False, cover=CoverOptions(targets="map"))
+
+    @classmethod
+    def veto_latency(cls) -> TourOptions:
+        """The map vetoes predicted points in space it saw empty (``veto``), the cover is ordered to see the most
+        target weight soonest (``cover.order='latency'``) and the hulls are drawn on 1500 points: proposed as the
+        tour's defaults (chosen on paper20 airplane-0 and rocket-0 and real-dev milk_carton and dog, seed 0;
+        benchmarks/RESULTS.md)."""
+        return cls(veto=True, hpr_points=1500, cover=CoverOptions(order="latency"))
 
 
 class TourPlanner(PredNBVPlanner):
@@ -224,7 +249,8 @@ class TourPlanner(PredNBVPlanner):
         seen = targets.seen & self.not_revisited(state, poses)[:, None]
         flight = self.flight(state)
         plan = partial(cover_tour, seen, targets.weights, o.coverage, state.position, poses[:, :3, 3],
-                       lambda points: leg_costs(flight, points, o.detour), o.tour, int(self.rng.integers(2**31)))
+                       lambda points: leg_costs(flight, points, o.detour), o.tour, int(self.rng.integers(2**31)),
+                       order=o.order)
         tour, kept = plan(), self._carried_index(poses)
         if kept is not None and seen[kept].any() and (len(tour.views) == 0 or tour.views[0] != kept):
             tour = min(plan(first=kept), tour, key=per_weight)  # a tie keeps the carried view
@@ -308,7 +334,8 @@ class TourPlanner(PredNBVPlanner):
                               target_points=np.round(evenly_thinned(tour.target_points, TARGET_POINTS), 3).tolist())
 
 
-@register_planner("prednbv-tour", options=TourOptions, presets={"map": TourOptions.noprediction},
+@register_planner("prednbv-tour", options=TourOptions,
+                  presets={"map": TourOptions.noprediction, "veto-latency": TourOptions.veto_latency},
                   needs="completer", summary="Pred-NBV planning a tour that covers the prediction and the map's "
                                              "frontier, replanned after every capture")
 def _tour(inputs: PlannerInputs) -> TourPlanner:
@@ -318,8 +345,10 @@ def _tour(inputs: PlannerInputs) -> TourPlanner:
 @register_planner("oracle-tour", options=TourOptions, needs="scene", predicts_with="true surface",
                   summary="the tour handed the true surface")
 def _oracle_tour(inputs: PlannerInputs) -> TourPlanner:
+    """The map never vetoes the truth (``veto`` off whatever the options say), as the ``oracle``'s."""
     surface = inputs.scene.surface_samples(inputs.surface_samples, seed=1)
-    return TourPlanner(FixedCompleter(surface), inputs.options, name="oracle-tour")
+    options = replace(inputs.options or TourOptions(), veto=False)
+    return TourPlanner(FixedCompleter(surface), options, name="oracle-tour")
 
 
 @register_planner("tour-noprediction", options=TourOptions, default=TourOptions.noprediction,
