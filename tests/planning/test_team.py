@@ -4,11 +4,15 @@ import numpy as np
 import pytest
 
 from prednbv.errors import ConfigError, PlanningError
+from prednbv.geometry import look_at
 from prednbv.planning import make_planner
+from prednbv.planning.base import Planner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRecord, EpisodeRunner, run_episode
+from prednbv.planning.episode.loop import decision_to
 from prednbv.planning.episode.record import ImpossibleRecord
-from prednbv.planning.team.runner import TeamRunner
-from prednbv.planning.team.separation import breaches, closest_approach, count_breaches, position_at
+from prednbv.planning.team import TeamRunner, run_team_episode
+from prednbv.planning.team.airspace import count_track_breaches, team_tracks
+from prednbv.planning.team.separation import breaches, closest_approach, count_breaches, position_at, track, track_gap
 from prednbv.sensors import DepthCamera
 
 CAMERA = DepthCamera(96, 72)
@@ -18,21 +22,33 @@ CONFIG = EpisodeConfig(max_steps=3, seed=1, surface_samples=4000, map_resolution
 # ----------------------------------------------------------------------------- separation, by hand
 def test_position_at_constant_speed_holds_the_end():
     leg = np.array([[0.0, 0, 0], [3, 0, 0], [3, 4, 0]])  # 3 m then 4 m
-    np.testing.assert_allclose(position_at(leg, np.array([0.0, 1.5, 5.0, 7.0, 9.0])),
+    np.testing.assert_allclose(position_at(track(leg), np.array([0.0, 1.5, 5.0, 7.0, 9.0])),
                                [[0, 0, 0], [1.5, 0, 0], [3, 2, 0], [3, 4, 0], [3, 4, 0]])
-    np.testing.assert_allclose(position_at(leg[:1], np.array([0.0, 2.0])), [[0, 0, 0], [0, 0, 0]])  # hovers
+    np.testing.assert_allclose(position_at(track(leg[:1]), np.array([0.0, 2.0])), [[0, 0, 0], [0, 0, 0]])  # hovers
+    np.testing.assert_allclose(position_at(track(leg, start=2.0), np.array([0.0, 3.0])), [[0, 0, 0], [1, 0, 0]])
+
+
+@pytest.mark.parametrize("delay", [0.0, 2.0, 6.0])
+def test_crossing_legs_closest_approach_is_exact(delay):
+    # a flies x = 0 -> 10 from t = 0; b flies y = -5 -> 5 along x = 5 from t = delay: gap² = (t - 5)² + (t - delay
+    # - 5)², smallest at t = 5 + delay / 2: delay / √2 (between any two samples: no sampling step)
+    a = track(np.array([[0.0, 0, 0], [10, 0, 0]]))
+    b = track(np.array([[5.0, -5, 0], [5, 5, 0]]), start=delay)
+    assert track_gap(a, b) == pytest.approx(delay / np.sqrt(2), abs=1e-12)
+    # from t = 8 on (after the closest moment for a delay under 6) the pair only draws apart: the gap at t = 8
+    assert track_gap(a, b, since=8.0) == pytest.approx(np.hypot(8 - 5, 8 - delay - 5), abs=1e-12)
 
 
 def test_head_on_legs_break_the_separation():
     a = np.array([[0.0, 0, 0], [10, 0, 0]])
-    assert closest_approach([a, a[::-1]], 1.0)[0, 1] == pytest.approx(0.0)  # they meet at x = 5 after 5 m
+    assert closest_approach([a, a[::-1]])[0, 1] == pytest.approx(0.0)  # they meet at x = 5 after 5 m
     assert breaches([a, a[::-1]], 1.0)[0, 1] and count_breaches([a, a[::-1]], 1.0) == 1
 
 
 def test_parallel_legs_apart_keep_it():
     a = np.array([[0.0, 0, 0], [10, 0, 0]])
     b = a + [0, 3, 0]
-    gaps = closest_approach([a, b], 2.0)
+    gaps = closest_approach([a, b])
     assert gaps[0, 1] == pytest.approx(3.0) and np.isinf(gaps[0, 0])
     assert not breaches([a, b], 2.0).any() and breaches([a, b], 3.5)[0, 1]
 
@@ -40,7 +56,7 @@ def test_parallel_legs_apart_keep_it():
 def test_an_agent_arriving_beside_a_hovering_one():
     # a flies 10 m to x = 10; b hovers at (10.5, 0, 0): nearest at the end, 0.5 m; a third far away never
     a, b, c = np.array([[0.0, 0, 0], [10, 0, 0]]), np.array([[10.5, 0, 0]]), np.array([[0.0, 50, 0]])
-    gaps = closest_approach([a, b, c], 1.0)
+    gaps = closest_approach([a, b, c])
     assert gaps[0, 1] == pytest.approx(0.5) and gaps[1, 2] == pytest.approx(np.hypot(10.5, 50))
     assert count_breaches([a, b, c], 1.0) == 1 and count_breaches([a, b, c], 0.4) == 0
 
@@ -65,7 +81,8 @@ def test_a_claimed_view_leaves_nothing_for_a_teammate(scene, name):
 
 # ----------------------------------------------------------------------------- team episodes
 def _team(scene, agents=2, **changes):
-    return run_episode(scene, make_planner("oracle", scene=scene), CAMERA, replace(CONFIG, agents=agents, **changes))
+    return run_team_episode(scene, make_planner("oracle", scene=scene), CAMERA,
+                            replace(CONFIG, agents=agents, **changes))
 
 
 def test_a_team_of_one_is_the_single_agent_episode(scene):
@@ -113,7 +130,7 @@ def test_an_agent_whose_leg_would_break_the_separation_waits(scene):
     for round_ in sorted({s.time for s in record.steps if s.time > 0}):
         legs = [s.waypoints for s in record.steps if s.time == round_]
         if len(legs) == 2:
-            assert closest_approach(legs, 1.0)[0, 1] >= 0.95 * gap
+            assert closest_approach(legs)[0, 1] >= 0.95 * gap
 
 
 def test_team_config_and_record_refuse_the_impossible(scene, team):
@@ -168,3 +185,79 @@ def test_a_team_starts_spread_or_together(scene):
     together, separation = starts("together")  # 2 × separation apart along the ring: a chord a little shorter
     gap = np.linalg.norm(together[0] - together[1])
     assert separation < gap <= 2 * separation and np.allclose(together[0], spread[0])
+
+
+# ----------------------------------------------------------------------------- the asynchronous schedule
+class Scripted(Planner):
+    """Each agent flies to its own list of places in turn (aimed at the box): the one after where it is; then it
+    has none."""
+
+    name = "scripted"
+
+    def __init__(self, places):
+        self.places = [np.asarray(p, np.float64) for p in places]
+
+    def candidates(self, state):
+        return np.stack([look_at(p, np.array([0.0, 0, 0.5])) for p in self.places[state.agent]])
+
+    def select(self, state):
+        at = np.flatnonzero(np.all(self.places[state.agent] == state.position, axis=1))
+        k = int(at[0]) + 1 if len(at) else 0
+        if k >= len(self.places[state.agent]):
+            return decision_to(state, self.candidates(state), 0)._replace(index=None, reason="script done")
+        return decision_to(state, self.candidates(state), k)
+
+    def stop_reason(self, state, before, ratio):
+        return ""
+
+
+def _scripted(scene, starts, places, schedule="events", **changes):
+    poses = np.stack([look_at(np.asarray(p, np.float64), np.array([0.0, 0, 0.5])) for p in starts])
+    config = replace(CONFIG, agents=len(starts), start_poses=poses, schedule=schedule, max_steps=10, **changes)
+    return run_team_episode(scene, Scripted(places), CAMERA, config)
+
+
+# agent 0 flies 3 m then 4 m, agent 1 5 m then 4 m (straight legs in free space beside the 2 x 1 x 1 m box)
+STARTS = [(3.0, 0, 0.5), (-3.0, -2, 0.5)]
+PLACES = [[(3.0, 3, 0.5), (3.0, -1, 0.5)], [(-3.0, 3, 0.5), (-3.0, -1, 0.5)]]
+
+
+def test_events_land_in_the_order_their_legs_end(scene):
+    record = _scripted(scene, STARTS, PLACES)
+    assert [(s.agent, s.time) for s in record.steps] == [(0, 0), (1, 0), (0, 3), (1, 5), (0, 7), (1, 9)]
+    assert [s.path_length for s in record.steps[2:]] == pytest.approx([3, 5, 4, 4])
+    assert record.agent_distances == pytest.approx([7, 9]) and record.makespan == pytest.approx(9)
+    assert record.stop_reason == "script done" and record.waits == 0 and record.separation_violations == 0
+    rounds = _scripted(scene, STARTS, PLACES, schedule="rounds")  # each round waits for its longest leg: 5, then 4
+    assert [(s.agent, s.time) for s in rounds.steps] == [(0, 0), (1, 0), (0, 5), (1, 5), (0, 9), (1, 9)]
+
+
+def test_an_agent_waits_for_a_teammate_to_pass(scene):
+    # agent 0 flies 8 m along y = -2 from x = 4 to x = -4; agent 1 lands after 1 m at (0, -3.5) and wants (0, -1)
+    # next, 2.5 m across agent 0's line: flown from t = 1 it would hold (0, -1) from t = 3.5, and agent 0 would
+    # pass 1 m from it at t = 4, under the 1.2 m kept; so agent 1 waits until agent 0 lands at t = 8, then flies
+    # (t = 8 .. 10.5); the nearest the two ever come is 1.5 m (agent 0 passing agent 1's start)
+    starts, places = [(4.0, -2, 0.5), (1.0, -3.5, 0.5)], [[(-4.0, -2, 0.5)], [(0.0, -3.5, 0.5), (0.0, -1, 0.5)]]
+    record = _scripted(scene, starts, places, separation=1.2)
+    assert [(s.agent, s.time) for s in record.steps] == [(0, 0), (1, 0), (1, 1), (0, 8), (1, 10.5)]
+    assert record.waits == 1 and record.separation_violations == 0
+    tracks = team_tracks(record.steps, 2)
+    assert track_gap(*tracks) == pytest.approx(1.5) and count_track_breaches(tracks, 1.6) == 1
+    flown_at_once = track([starts[0], places[0][0]]), track(places[1], start=1.0)  # had agent 1 not waited
+    assert track_gap(*flown_at_once) == pytest.approx(1.0)
+
+
+def test_an_event_scheduled_team_is_deterministic_and_keeps_apart(scene):
+    a, b = (_team(scene, schedule="events", max_steps=2) for _ in range(2))
+    assert [(s.agent, s.index, s.time) for s in a.steps] == [(s.agent, s.index, s.time) for s in b.steps]
+    assert a.collisions == 0 and a.separation_violations == 0 and len(a.steps) > 2
+    flown = np.zeros(2)
+    for s in a.steps:  # an agent's capture lands no sooner than the metres it has flown
+        flown[s.agent] += s.path_length
+        assert s.time >= flown[s.agent] - 1e-9
+    assert a.to_json()["config"]["schedule"] == "events"
+
+
+def test_run_episode_is_one_agent(scene):
+    with pytest.raises(ConfigError, match="run_team_episode"):
+        run_episode(scene, make_planner("random"), CAMERA, replace(CONFIG, agents=2))

@@ -18,7 +18,7 @@ from prednbv.experiments.config import (
     SensorConfig,
 )
 from prednbv.planning.episode import EpisodeConfig
-from prednbv.planning.episode.config import TEAM_SELECTIONS, TEAM_STARTS
+from prednbv.planning.episode.config import TEAM_SCHEDULES, TEAM_SELECTIONS, TEAM_STARTS
 
 MAX_AGENTS = 16
 """The largest team the CLI flies (each round plans every agent's view in turn)."""
@@ -48,6 +48,9 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
     parser.add_argument("--team-start", choices=TEAM_STARTS, default="spread",
                         help="where a team starts: 'spread' evenly around the object (default) or 'together' "
                              "side by side from one launch point")
+    parser.add_argument("--team-schedule", choices=TEAM_SCHEDULES, default="rounds",
+                        help="when a team plans: 'rounds' (every agent a view, the legs flown at once; the "
+                             "default) or 'events' (an agent plans as soon as its leg ends)")
     parser.add_argument("--release", action="store_true",
                         help="start every planner that has one from its 'release' preset: the authors' released "
                              "code (prednbv, prednbv-paper, oracle, observed, basic_nbv)")
@@ -127,12 +130,13 @@ def experiment_from_args(args) -> Experiment:
 
 
 def team_changes(args) -> dict:
-    """The :class:`EpisodeConfig` fields of ``--agents``, ``--team-selection`` and ``--team-start`` (none for a
-    single agent)."""
+    """The :class:`EpisodeConfig` fields of ``--agents``, ``--team-selection``, ``--team-start`` and
+    ``--team-schedule`` (none for a single agent)."""
     from prednbv.limits import check_count
 
     agents = check_count("--agents", args.agents, MAX_AGENTS, why="UAVs in a team")
-    return {} if agents == 1 else {"agents": agents, "selection": args.team_selection, "team_start": args.team_start}
+    return {} if agents == 1 else {"agents": agents, "selection": args.team_selection, "team_start": args.team_start,
+                                   "schedule": args.team_schedule}
 
 
 def check_whole(flag: str, value, low: int = 0) -> int:

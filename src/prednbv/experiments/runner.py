@@ -8,6 +8,7 @@ from typing import NamedTuple
 from prednbv.errors import ConfigError
 from prednbv.experiments.config import Experiment
 from prednbv.planning.episode import EpisodeRecord, run_episode
+from prednbv.planning.team import run_team_episode
 
 
 class EpisodeSetup(NamedTuple):
@@ -47,8 +48,10 @@ def build(experiment: Experiment, warn=None) -> EpisodeSetup:
 
 def fly(experiment: Experiment, setup: EpisodeSetup, observers=()) -> EpisodeRecord:
     """Run the episode of ``setup`` (built from ``experiment``; ``observers`` as :func:`run_episode`'s); the record
-    carries the object's name and class, the completer and the experiment."""
-    record = run_episode(setup.scene, setup.planner, setup.sensor, setup.config, setup.pose_error, observers)
+    carries the object's name and class, the completer and the experiment. A team (``agents`` > 1) flies
+    :func:`~prednbv.planning.team.run_team_episode`, one agent :func:`run_episode`."""
+    run = run_team_episode if setup.config.agents > 1 else run_episode
+    record = run(setup.scene, setup.planner, setup.sensor, setup.config, setup.pose_error, observers)
     record.planner, record.object_name, record.object_class = (experiment.planner.label, experiment.scene.label,
                                                                experiment.scene.group)
     record.completer, record.experiment = setup.completer, experiment.to_json()

@@ -16,7 +16,9 @@ TEAM_SELECTIONS = ("joint", "independent")
 """How a team picks its views (``selection``)."""
 TEAM_STARTS = ("spread", "together")
 """Where a team starts (``team_start``)."""
-TEAM_FIELDS = ("agents", "selection", "separation", "team_start", "start_poses")
+TEAM_SCHEDULES = ("rounds", "events")
+"""When a team's agents plan (``schedule``)."""
+TEAM_FIELDS = ("agents", "selection", "separation", "team_start", "start_poses", "schedule")
 """The fields of a team (written only when ``agents`` > 1)."""
 
 
@@ -66,11 +68,12 @@ class EpisodeConfig:
     """The episode's one seed (sensor noise, start pose, planner choices), a whole number >= 0."""
     agents: int = 1
     """UAVs flying at once on one shared map and prediction (:mod:`prednbv.planning.team`); with more than one,
-    ``max_steps`` counts rounds (every agent takes up to one view per round) and the stop rule judges a round."""
+    ``max_steps`` counts rounds (with ``schedule='events'``: views, agents × max_steps in all) and the stop rule
+    judges a round (with events: every ``agents`` captures)."""
     selection: str = "joint"
     """How a team picks its views: 'joint' (sequential greedy: each agent in turn takes its planner's view with
-    what its teammates' views of the round will see removed from its targets) or 'independent' (each agent runs
-    the single-agent planner on the shared map)."""
+    what its teammates' views (of the round, or in flight) will see removed from its targets) or 'independent'
+    (each agent runs the single-agent planner on the shared map)."""
     separation: float | None = None
     """Metres every two agents' centres keep at every moment; None: 2 × safety_radius."""
     team_start: str = "spread"
@@ -79,6 +82,10 @@ class EpisodeConfig:
     point, 2 × separation apart along the ring)."""
     start_poses: np.ndarray | None = None
     """Explicit (agents, 4, 4) T_world_sensor starts of a team; overrides ``team_start``."""
+    schedule: str = "rounds"
+    """When a team's agents plan: 'rounds' (synchronous: every agent gets a view, the legs are flown at once and
+    the next round waits for the longest) or 'events' (asynchronous: an agent plans as soon as its leg ends, on
+    the map of every capture so far, its teammates' targets in flight claimed; :mod:`prednbv.planning.team`)."""
 
     def __post_init__(self):
         for name in ("max_steps", "seed"):
@@ -104,6 +111,7 @@ class EpisodeConfig:
             raise ConfigError(f"agents must be a whole number >= 1, got {self.agents!r}")
         check_choice("selection", self.selection, TEAM_SELECTIONS)
         check_choice("team_start", self.team_start, TEAM_STARTS)
+        check_choice("schedule", self.schedule, TEAM_SCHEDULES)
         if self.separation is not None and not (np.isfinite(self.separation) and self.separation > 0):
             raise ConfigError(f"separation must be positive metres or None, got {self.separation}")
         if self.start_poses is not None and np.shape(self.start_poses) != (self.agents, 4, 4):

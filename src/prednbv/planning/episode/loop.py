@@ -241,11 +241,12 @@ def run_episode(scene: Scene, planner: Planner, sensor, config: EpisodeConfig | 
     """Run one episode of ``planner`` in ``scene`` with ``sensor``; see :class:`EpisodeConfig`. pose_error : a
     :class:`~prednbv.sensors.PoseError` per capture, or None. Each of ``observers`` is called
     ``observer(runner, frame, decision)`` after every capture (``decision`` None for the start view), after
-    ``observer.start(runner)`` if it has one (e.g. :class:`prednbv.ros.bag.EpisodeBag`)."""
+    ``observer.start(runner)`` if it has one (e.g. :class:`prednbv.ros.bag.EpisodeBag`). A team (``agents`` > 1)
+    flies with :func:`prednbv.planning.team.run_team_episode` (:func:`prednbv.experiments.run_experiment` picks
+    whichever fits)."""
     if config is not None and getattr(config, "agents", 1) > 1:
-        from prednbv.planning.team.runner import run_team_episode
-
-        return run_team_episode(scene, planner, sensor, config, pose_error, observers)
+        raise ConfigError(f"run_episode flies one agent; a team of {config.agents} flies with "
+                          "prednbv.planning.team.run_team_episode (prednbv.experiments.run_experiment picks it)")
     runner = EpisodeRunner(scene, planner, sensor, config, pose_error)
     runner.reset()
     for observer in observers:

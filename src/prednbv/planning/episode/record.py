@@ -58,9 +58,9 @@ class StepRecord:
     agent: int | None = None
     """In a team, the agent that took the view (None: a single agent's episode)."""
     time: float | None = None
-    """In a team, the round's clock when the view is in the shared map: metres flown by the longest leg of each
-    round so far, the team flying at one constant speed and every round waiting for its longest leg (None: a
-    single agent's episode, whose clock is ``distance``)."""
+    """In a team, the clock (metres flown at the team's one constant speed) when the view is in the shared map:
+    with rounds, the longest leg of each round so far (every round waits for its longest leg); with events, the
+    moment its leg ended (None: a single agent's episode, whose clock is ``distance``)."""
 
     def to_json(self) -> dict:
         d = asdict(self)

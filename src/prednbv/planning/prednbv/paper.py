@@ -64,7 +64,7 @@ def claimed_observed(scorer: ViewScorer, prediction: np.ndarray, observed: np.nd
 
 def claims_key(name: str, state: PlannerState) -> str:
     """The step-cache name of a value that depends on the teammates' claimed views (``name`` without claims)."""
-    return f"{name}/{len(state.claimed)} claimed" if len(state.claimed) else name
+    return f"{name}/claimed {hash(state.claimed.tobytes())}" if len(state.claimed) else name
 
 
 class PaperPredNBV(Planner):

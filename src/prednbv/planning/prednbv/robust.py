@@ -74,8 +74,8 @@ class PredNBVPlanner(PaperPredNBV):
     def select(self, state: PlannerState) -> ViewDecision:
         if self.finishing:
             return self._finish(state)
-        if self.calibration is not None and state.agent == 0:
-            self.calibration.update(state.observed, self.unobserved_radius(state))
+        if self.calibration is not None:
+            self.calibration.update(state.observed, self.unobserved_radius(state), state.agent)
         decision = self.view(state)
         checked, self.check_view = self.check_view, False
         scored = self.map_gain is not None and self.cache.has(state, claims_key("map", state))
@@ -84,7 +84,7 @@ class PredNBVPlanner(PaperPredNBV):
                 counted, prediction = self.scores(state).counted[decision.index], self.predict(state)
                 confidence = None if prediction.agreement is None else prediction.agreement[counted]
                 self.calibration.promise(prediction.points[counted], len(state.observed), confidence,
-                                         more=state.agent > 0)
+                                         state.agent)
             if scored:
                 self.map_gain.looked(self.map_scores(state), decision.index)
         if self.consensus is not None and self._map_in_gain(state):

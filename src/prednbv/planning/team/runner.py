@@ -1,11 +1,21 @@
-"""A team episode: N agents on one shared observed cloud, occupancy map and prediction, flying in rounds.
+"""A team episode: N agents on one shared observed cloud, occupancy map and prediction.
 
-Each round every agent in turn (agent 0 first) asks the one planner for a view from its own pose:
+Two schedules (``EpisodeConfig.schedule``):
 
-- ``selection='joint'`` (sequential greedy assignment): the views the agents before it took this round are
-  ``claimed`` in its :class:`~prednbv.planning.base.PlannerState`, and every planner leaves out of its targets
-  what they will see (Pred-NBV's predicted points, the frontier voxels of ``frontier`` and of Pred-NBV's map gain,
-  ``basic_nbv``'s unknown voxels near the target), so an agent does not fly to what a teammate will see;
+- ``'rounds'`` (synchronous): each round every agent in turn (agent 0 first) asks the one planner for a view from
+  its own pose, the round's legs are flown at once, the next round waits for the longest (:meth:`TeamRunner.round`);
+- ``'events'`` (asynchronous, event-driven): an agent plans as soon as its leg ends, on the map holding every
+  capture made so far; agents without a leg (at the start, or waiting) plan, in agent order, whenever a capture
+  lands (:meth:`TeamRunner.event`). The clock is the moment of each capture: the team flies at one constant speed,
+  and the time the team reaches a coverage is the clock of the capture that reaches it.
+
+Selection:
+
+- ``selection='joint'``: the views of the agents before it this round (with events: the targets of its teammates
+  in flight) are ``claimed`` in the agent's :class:`~prednbv.planning.base.PlannerState`, and every planner leaves
+  out of its targets what they will see (Pred-NBV's predicted points, the frontier voxels of ``frontier`` and of
+  Pred-NBV's map gain, ``basic_nbv``'s unknown voxels near the target), so an agent does not fly to what a
+  teammate will see;
 - ``selection='independent'``: each agent runs the single-agent planner on the shared map, nothing claimed.
 
 The planners that score targets honour claims: the Pred-NBV family (``prednbv``, ``prednbv-paper``, ``oracle``,
@@ -13,20 +23,25 @@ The planners that score targets honour claims: the Pred-NBV family (``prednbv``,
 ``region='target'``; with ``region='all'`` claims are not removed). The others (``random``, ``offline``, the tours)
 pick the same views with and without claims: their joint team is an independent one.
 
-Safety between agents: the round's legs are flown at once at one constant speed
-(:mod:`prednbv.planning.team.separation`). An agent's leg is checked against the legs its teammates before it
-took and against the places where the others are now (where they stay should they not move); a leg that would
-come nearer than ``separation`` to any of them is not flown: the agent waits the round out where it is (counted
-in ``waits``) and claims nothing. Every pair of legs flown is then checked again; a breach would be counted in
+Safety between agents (:mod:`prednbv.planning.team.separation`, exact): with rounds, an agent's leg is checked
+against the legs its teammates before it took and the places where the others are now; with events, against
+every teammate's motion from now on (its leg in flight, then its target; or its place). A leg that would come
+nearer than ``separation`` to any of them is not flown: the agent waits (counted in ``waits``; with rounds the
+round out, with events until the next capture lands) and claims nothing. Flown legs are checked again (rounds: every
+pair of a round's legs; events: every pair of agents' whole motion over the episode); a breach would be counted in
 ``separation_violations`` like a collision (the rule keeps it at 0). An agent without a view also waits; a round
-in which no agent moves ends the episode.
+in which no agent moves (with events: no agent in flight after every one has planned) ends the episode.
 
-The shared map takes every capture of a round, in the agents' order; the stop rule judges the round (points seen
-before it / after it), and ``max_steps`` counts rounds. The planner's per-episode layers (Pred-NBV's trust) learn
-from a round at its first decision. A team of one is the single-agent episode.
+The shared map takes every capture, in the order they land (a round's in agent order). The stop rule judges a
+round (points seen before it / after it), with events every ``agents`` captures; ``max_steps`` counts rounds, with
+events views (``agents`` × ``max_steps`` in all). With events a leg still in the air when the episode stops is
+not counted (the record holds the captures taken). The planner's per-episode layers learn from every decision
+(Pred-NBV's trust judges an agent's last promise at its next decision). A team of one is the single-agent episode.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -36,13 +51,15 @@ from prednbv.planning.episode.config import EpisodeConfig
 from prednbv.planning.episode.loop import EpisodeRunner, decision_to
 from prednbv.planning.episode.record import EpisodeRecord, StepRecord
 from prednbv.planning.mapping.paths import path_length
+from prednbv.planning.team.airspace import Airspace, count_track_breaches, team_tracks
 from prednbv.planning.team.assign import assign_views
 from prednbv.planning.team.separation import count_breaches
 
 
 class TeamRunner(EpisodeRunner):
-    """The team episode one round at a time: ``reset()`` takes every agent's start view, ``round()`` plays one
-    round; ``poses`` (A, 4, 4) and ``distances`` (A,) are each agent's now, ``clock`` the round clock (metres).
+    """The team episode one round or one event at a time: ``reset()`` takes every agent's start view, ``round()``
+    plays one round, ``event()`` plans for every agent without a leg and lands the next leg; ``poses`` (A, 4, 4)
+    and ``distances`` (A,) are each agent's now (with events: at its last capture), ``clock`` the clock (metres).
     Each of ``observers`` is called ``observer(runner, frame, decision)`` after every capture (``decision`` None
     for a start view)."""
 
@@ -59,6 +76,8 @@ class TeamRunner(EpisodeRunner):
         for agent, start in enumerate(self.poses):
             self._take(agent, start, np.stack([start[:3, 3]] * 2), None)
         self._totals()
+        self.airspace, self.asked = Airspace(self.poses[:, :3, 3]), np.zeros(c.agents, dtype=bool)
+        self._judged, self._unjudged = len(self.state.observed), 0
 
     def _take(self, agent: int, pose: np.ndarray, waypoints: np.ndarray, decision: ViewDecision | None) -> StepRecord:
         """Agent ``agent`` flies ``waypoints`` and captures at ``pose``; the step is recorded as its view at the
@@ -119,15 +138,74 @@ class TeamRunner(EpisodeRunner):
             self._stop(f"max_steps ({c.max_steps} rounds) reached")
         return records
 
+    # ----------------------------------------------------------------- an event
+    def event(self) -> StepRecord | None:
+        """Every agent without a leg that has not planned since the last capture plans now (agent order), then the
+        leg that ends first lands and its capture is taken (module docstring); None when nobody is in the air."""
+        self._plan_idle()
+        agent = self.airspace.next_landing()
+        if agent is None:
+            self._stop(self._idle_reason or f"every agent's leg would break the separation ({self.record_.waits} "
+                       "waits)")
+            return None
+        flight = self.airspace.land(agent)
+        self.clock = flight.end
+        d = flight.decision
+        record = self._take(agent, d.pose, d.path.waypoints, d)
+        self.asked[:] = False
+        self._totals()
+        self._judge_events()
+        return record
+
+    def _plan_idle(self) -> None:
+        """Each agent without a leg and not asked since the last capture asks the planner for a view from its
+        pose, its teammates' targets in flight claimed (joint); it flies if the leg keeps the separation."""
+        c, state = self.config, self.state
+        self._idle_reason = ""
+        for agent in np.flatnonzero(~self.asked & np.array([f is None for f in self.airspace.flights])):
+            self.asked[agent] = True
+            claimed = self.airspace.claimed(agent) if c.selection == "joint" else np.zeros((0, 4, 4))
+            decision = self.planner.select(replace(state, pose=self.poses[agent].copy(), claimed=claimed,
+                                                   agent=int(agent)))
+            if decision.index is None:
+                self._idle_reason = self._idle_reason or decision.reason or "no reachable candidate"
+            elif self.airspace.clear(agent, decision.path.waypoints, self.clock, c.separation):
+                self.airspace.fly(agent, decision, self.clock)
+                self._decision = decision
+            else:
+                self.record_.waits += 1
+
+    def _judge_events(self) -> None:
+        """The stop rule on every ``agents`` captures since the last judgement, and the view budget."""
+        c = self.config
+        self._unjudged += 1
+        if self._unjudged == c.agents:
+            reason, self._judged, self._unjudged = self.session.judge(self._judged), len(self.state.observed), 0
+            if reason:
+                return self._stop(reason)
+        if len(self.record_.steps) - c.agents >= c.agents * c.max_steps:
+            self._stop(f"max_steps ({c.max_steps} views per agent, {c.agents * c.max_steps} in all) reached")
+
     def step_to(self, indices) -> list[StepRecord]:
         """One round in which agent a flies to ``candidates()[indices[a]]`` (the Gymnasium team's action), the
-        separation kept as in a planned round; unreachable candidates leave their agents where they are."""
+        separation kept as in a planned round; unreachable candidates leave their agents where they are (a team
+        stepped by index flies rounds: ConfigError with ``schedule='events'``)."""
+        if self.config.schedule != "rounds":
+            raise ConfigError("a team stepped one candidate per agent flies rounds; use schedule='rounds'")
         poses = self.candidates()
         indices = np.asarray(indices).reshape(-1)
         if len(indices) != self.config.agents or not np.all((indices >= 0) & (indices < len(poses))):
             raise ConfigError(f"need one candidate index in [0, {len(poses)}) per agent ({self.config.agents}), "
                               f"got {indices.tolist()}")
         return self.round(ChosenViews(self.planner, indices.astype(int)))
+
+    def record(self) -> EpisodeRecord:
+        """The record so far; with events its ``separation_violations`` are counted again over every pair of
+        agents' whole motion (:func:`~prednbv.planning.team.airspace.team_tracks`)."""
+        record, c = super().record(), self.config
+        if c.schedule == "events":
+            record.separation_violations = count_track_breaches(team_tracks(record.steps, c.agents), c.separation)
+        return record
 
     def _totals(self) -> None:
         r = self.record_
@@ -155,6 +233,7 @@ def run_team_episode(scene, planner, sensor, config: EpisodeConfig, pose_error=N
     runner.reset()
     if runner.config.max_steps == 0:
         runner._stop("max_steps (0) reached")
+    play = runner.event if runner.config.schedule == "events" else runner.round
     while not runner.done:
-        runner.round()
+        play()
     return runner.record()

@@ -13,7 +13,8 @@ class Calibration:
 
     After a view is chosen, :meth:`promise` records the predicted points it promised; after its capture,
     :meth:`update` averages the trust with the share of them the observed cloud now confirms (an observed point
-    within ``radius``). A capture that added no point confirms nothing.
+    within ``radius``). A capture that added no point confirms nothing. In a team each agent's promise is its
+    own, judged at that agent's next decision (by everything the team has seen by then).
     """
 
     def __init__(self, options: TrustOptions):
@@ -21,30 +22,23 @@ class Calibration:
         self.reset()
 
     def reset(self) -> None:
-        self.trust, self._promised = 1.0, None
+        self.trust, self._promised = 1.0, {}
 
     def promise(self, points: np.ndarray, points_seen: int, confidence: np.ndarray | None = None,
-                more: bool = False) -> None:
-        """(N, 3) predicted points the chosen view promised, with the number of points seen before its capture and
-        the (N,) confidence the prediction placed in each (None: all alike); a capture confirms the promise in
-        proportion to the confidence of the points it saw, so a guess the completer was unsure of costs less trust
-        when it is not seen. ``more``: a teammate's view of the same round, whose promise joins the round's."""
+                agent: int = 0) -> None:
+        """(N, 3) predicted points the view ``agent`` chose promised, with the number of points seen before its
+        capture and the (N,) confidence the prediction placed in each (None: all alike); a capture confirms the
+        promise in proportion to the confidence of the points it saw, so a guess the completer was unsure of costs
+        less trust when it is not seen."""
         points = np.asarray(points, dtype=np.float64)
         weights = None if confidence is None else np.asarray(confidence, dtype=np.float64).reshape(len(points))
-        if more and self._promised is not None:
-            before, _, before_weights = self._promised
-            if weights is not None or before_weights is not None:
-                weights = np.concatenate([np.ones(len(before)) if before_weights is None else before_weights,
-                                          np.ones(len(points)) if weights is None else weights])
-            points = np.concatenate([before, points])
-        self._promised = (points, points_seen, weights)
+        self._promised[agent] = (points, points_seen, weights)
 
-    def update(self, observed, radius: float) -> float:
-        """The trust after the capture of the promised view (unchanged if none is pending)."""
-        if self._promised is None:
+    def update(self, observed, radius: float, agent: int = 0) -> float:
+        """The trust after the capture of ``agent``'s promised view (unchanged if none is pending)."""
+        if agent not in self._promised:
             return self.trust
-        promised, before, weights = self._promised
-        self._promised = None
+        promised, before, weights = self._promised.pop(agent)
         if len(observed) == before or len(promised) == 0:
             confirmed = 0.0 if len(promised) else 1.0
         else:
