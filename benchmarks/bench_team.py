@@ -31,6 +31,9 @@ def main():
     parser.add_argument("--starts", nargs="+", default=["spread"], choices=["spread", "together"],
                         help="where teams start (EpisodeConfig.team_start); 'together' runs go to n<N>-<selection>-"
                              "together")
+    parser.add_argument("--schedules", nargs="+", default=["rounds"], choices=["rounds", "events"],
+                        help="when teams plan (EpisodeConfig.schedule); 'events' runs go to n<N>-<selection>[-<start>]"
+                             "-events")
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--report", action="store_true",
                         help="run nothing: tabulate every episode saved under --out (all planners and seeds)")
@@ -45,14 +48,17 @@ def run(args) -> list:
     """Run (or resume) every (N, selection) benchmark; their records."""
     suites = {name: _only(SUITES[name], args.objects) for name in args.suites}
     records = []
-    teams = [(1, "joint", "spread")] if 1 in args.agents else []
-    teams += [(n, sel, start) for n in args.agents if n > 1 for start in args.starts for sel in args.selections]
-    for agents, selection, start in teams:  # smaller teams first: a run cut short compares them on every object
+    teams = [(1, "joint", "spread", "rounds")] if 1 in args.agents else []
+    teams += [(n, sel, start, schedule) for n in args.agents if n > 1 for schedule in args.schedules
+              for start in args.starts for sel in args.selections]
+    for agents, selection, start, schedule in teams:  # smaller teams first: a run cut short compares them everywhere
         for name, chosen in suites.items():
             if chosen is None:
                 continue
-            folder = f"{args.out}/{name}/n{agents}-{selection}" + ("" if start == "spread" else f"-{start}")
-            team = {} if agents == 1 else {"agents": agents, "selection": selection, "team_start": start}
+            folder = (f"{args.out}/{name}/n{agents}-{selection}" + ("" if start == "spread" else f"-{start}")
+                      + ("" if schedule == "rounds" else f"-{schedule}"))
+            team = {} if agents == 1 else {"agents": agents, "selection": selection, "team_start": start,
+                                           "schedule": schedule}
             outcome = run_suite(chosen, folder, planners=args.planners, seeds=args.seeds, team=team)
             records += outcome.records
             for error in outcome.errors:

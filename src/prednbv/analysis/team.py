@@ -1,8 +1,9 @@
 """Teams of UAVs against a single one: coverage against time and against total distance, Table II for teams
 (N agents, joint or independent selection) and the comparisons issue 27 asks, from episode records.
 
-Time is the round clock of a team's steps (:attr:`~prednbv.planning.episode.StepRecord.time`: metres flown by
-each round's longest leg, the team at one constant speed) and a single agent's distance. A curve is a step
+Time is the clock of a team's steps (:attr:`~prednbv.planning.episode.StepRecord.time`: metres at the team's one
+constant speed; with rounds each round lasts its longest leg, with events a capture lands when its leg ends) and
+a single agent's distance. A curve is a step
 function: the coverage of the last view in the map by time t.
 """
 
@@ -17,11 +18,13 @@ from prednbv.io import pyplot, save_figure
 
 def team_of(record) -> tuple[str, int, str]:
     """(planner, agents, selection) of a record: 'joint' or 'independent', '/together' added for a team that
-    started side by side ('joint' for a single agent, whose views nobody shares)."""
+    started side by side and '/events' for the asynchronous schedule ('joint' for a single agent, whose views
+    nobody shares)."""
     if record.agents == 1:
         return record.planner, 1, "joint"
-    start = record.config.get("team_start", "spread")
-    return record.planner, record.agents, record.config["selection"] + ("" if start == "spread" else f"/{start}")
+    start, schedule = record.config.get("team_start", "spread"), record.config.get("schedule", "rounds")
+    return record.planner, record.agents, (record.config["selection"] + ("" if start == "spread" else f"/{start}")
+                                           + ("" if schedule == "rounds" else f"/{schedule}"))
 
 
 def clocks(record) -> np.ndarray:
@@ -69,7 +72,7 @@ def final_time(record) -> float:
 def table2(records) -> str:
     """Markdown Table II for teams: per planner, team size and selection, means over episodes."""
     rows = ["| planner | agents | selection | episodes | points seen | coverage | total distance (m) | makespan (m) "
-            "| round clock (m) | views | collisions | separation violations | waits |",
+            "| clock (m) | views | collisions | separation violations | waits |",
             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for key in sorted({team_of(r) for r in records}):
         mine = [r for r in records if team_of(r) == key]
@@ -121,7 +124,7 @@ def against_single(records, slack: float = 0.0) -> str:
 
 
 def _joint_vs_independent(records, by) -> str:
-    rows = ["| planner | agents | start | episodes | coverage joint − independent at equal time (mean, min) |",
+    rows = ["| planner | agents | start/schedule | episodes | coverage joint − independent at equal time (mean, min) |",
             "|---|---:|---|---:|---:|"]
     for planner, agents, selection in sorted({team_of(r) for r in records if r.agents > 1}):
         if not selection.startswith("joint"):
