@@ -261,3 +261,19 @@ def test_an_event_scheduled_team_is_deterministic_and_keeps_apart(scene):
 def test_run_episode_is_one_agent(scene):
     with pytest.raises(ConfigError, match="run_team_episode"):
         run_episode(scene, make_planner("random"), CAMERA, replace(CONFIG, agents=2))
+
+
+def test_team_effort_ranks_a_teammate_by_gain_per_metre(scene):
+    """With ``team_effort`` a decision with claims ranks by the hybrid gain left over (straight distance + revisit
+    radius); without claims it ranks as the default."""
+    from prednbv.planning.prednbv.options import PredNBVOptions
+
+    planner = make_planner("oracle", scene=scene, options=PredNBVOptions(team_effort=True))
+    plain = make_planner("oracle", scene=scene)
+    state = EpisodeRunner(scene, planner, CAMERA, CONFIG).reset()
+    np.testing.assert_array_equal(planner.rank(state).gains, plain.rank(state).gains)
+    first = planner.select(state)
+    claimed = replace(state, claimed=first.pose[None], agent=1)
+    poses = planner.candidates(claimed)
+    metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + planner.revisit_radius(claimed)
+    np.testing.assert_allclose(planner.rank(claimed).gains, plain.rank(claimed).gains / metres)

@@ -155,9 +155,12 @@ class PaperPredNBV(Planner):
         visited position."""
         if len(state.visited) == 0:
             return np.ones(len(poses), dtype=bool)
-        radius = self.options.revisit_radius or state.safety_radius
         d = np.linalg.norm(poses[:, None, :3, 3] - state.visited[None], axis=2).min(axis=1)
-        return d > radius
+        return d > self.revisit_radius(state)
+
+    def revisit_radius(self, state: PlannerState) -> float:
+        """Metres within which a visited position closes a candidate (default: the safety radius)."""
+        return self.options.revisit_radius or state.safety_radius
 
     def decide(self, poses, gains, winners: Winners, open_, costs, prediction, timings) -> ViewDecision:
         """The cheapest reachable view among the winners (path length, or the straight-line ``costs``)."""

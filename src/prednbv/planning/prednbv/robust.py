@@ -96,6 +96,16 @@ class PredNBVPlanner(PaperPredNBV):
         return super().select(state)
 
     def rank(self, state: PlannerState) -> Ranking:
+        """:meth:`hybrid_rank`; with ``team_effort`` and teammates' views claimed, its gains per metre (the
+        straight distance to each view plus the revisit radius)."""
+        ranking = self.hybrid_rank(state)
+        if not (self.options.team_effort and len(state.claimed)):
+            return ranking
+        poses = self.candidates(state)
+        metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + self.revisit_radius(state)
+        return ranking._replace(gains=ranking.gains / metres)
+
+    def hybrid_rank(self, state: PlannerState) -> Ranking:
         """Trust × predicted + (1 − trust) × the map's gain, each over its best; a check view ranks by the map's
         ``check`` count (where any view sees one: its gain, or with ``measure='frontier'`` its target frontier)
         and keeps ``check_tau`` of the best."""
