@@ -16,7 +16,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from prednbv.analysis.team import against_single, must_holds, plot_coverage_vs_time, table2, team_of
-from prednbv.experiments import SUITES, run_suite
+from prednbv.experiments import SUITES, run_experiments
+from prednbv.experiments.arguments import parse_planner_options
 
 
 def main():
@@ -34,6 +35,9 @@ def main():
     parser.add_argument("--schedules", nargs="+", default=["rounds"], choices=["rounds", "events"],
                         help="when teams plan (EpisodeConfig.schedule); 'events' runs go to n<N>-<selection>[-<start>]"
                              "-events")
+    parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                        help="a planner option (as prednbv run's) for the planners that take it; they are labelled "
+                             "NAME[KEY=VALUE] and their runs go to n<N>-...-KEY=VALUE")
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--report", action="store_true",
                         help="run nothing: tabulate every episode saved under --out (all planners and seeds)")
@@ -47,6 +51,7 @@ def main():
 def run(args) -> list:
     """Run (or resume) every (N, selection) benchmark; their records."""
     suites = {name: _only(SUITES[name], args.objects) for name in args.suites}
+    options = parse_planner_options(args.option, False)
     records = []
     teams = [(1, "joint", "spread", "rounds")] if 1 in args.agents else []
     teams += [(n, sel, start, schedule) for n in args.agents if n > 1 for schedule in args.schedules
@@ -56,14 +61,21 @@ def run(args) -> list:
             if chosen is None:
                 continue
             folder = (f"{args.out}/{name}/n{agents}-{selection}" + ("" if start == "spread" else f"-{start}")
-                      + ("" if schedule == "rounds" else f"-{schedule}"))
+                      + ("" if schedule == "rounds" else f"-{schedule}") + "".join(f"-{o}" for o in args.option))
             team = {} if agents == 1 else {"agents": agents, "selection": selection, "team_start": start,
                                            "schedule": schedule}
-            outcome = run_suite(chosen, folder, planners=args.planners, seeds=args.seeds, team=team)
+            experiments = [replace(e, planner=replace(e.planner, label=_label(e.planner)))
+                           for e in chosen.experiments(args.planners, args.seeds, options=options, team=team)]
+            outcome = run_experiments(experiments, folder, title=f"prednbv benchmark: {name}, {args.seeds} seed(s)")
             records += outcome.records
             for error in outcome.errors:
                 print("error:", error)
     return records
+
+
+def _label(planner) -> str:
+    """A planner's table name: NAME, or NAME[KEY=VALUE,...] with options."""
+    return planner.name + (f"[{','.join(f'{k}={v}' for k, v in planner.options)}]" if planner.options else "")
 
 
 def saved(out) -> list:
