@@ -27,6 +27,12 @@ def team_of(record) -> tuple[str, int, str]:
                                            + ("" if schedule == "rounds" else f"/{schedule}"))
 
 
+def alone(planner: str) -> str:
+    """The planner a label flies as a single agent and as independent agents: NAME of NAME[KEY=VALUE] (the team
+    options, e.g. ``team_effort``, act on claimed views only)."""
+    return planner.partition("[")[0]
+
+
 def clocks(record) -> np.ndarray:
     """(S,) the time of each step: the team's round clock, or a single agent's distance flown."""
     return np.array([s.distance if s.time is None else s.time for s in record.steps], np.float64)
@@ -109,7 +115,7 @@ def against_single(records, slack: float = 0.0) -> str:
             "(median, max) | total distance then / single's (median, max) | final total distance / single's "
             "(median) |", "|---|---:|---|---:|---:|---:|---:|"]
     for key in sorted({team_of(r) for r in records if r.agents > 1}):
-        pairs = [(r, by.get((r.scene, r.seed, key[0], 1, "joint"))) for r in records if team_of(r) == key]
+        pairs = [(r, by.get((r.scene, r.seed, alone(key[0]), 1, "joint"))) for r in records if team_of(r) == key]
         pairs = [(r, s) for r, s in pairs if s is not None and s.distance > 0]
         if not pairs:
             continue
@@ -131,7 +137,7 @@ def _joint_vs_independent(records, by) -> str:
             continue
         gaps = []
         for r in records:
-            other = by.get((r.scene, r.seed, planner, agents, selection.replace("joint", "independent")))
+            other = by.get((r.scene, r.seed, alone(planner), agents, selection.replace("joint", "independent")))
             if team_of(r) == (planner, agents, selection) and other is not None:
                 t = min(final_time(r), final_time(other))
                 gaps.append(coverage_at(r, t) - coverage_at(other, t))
@@ -142,17 +148,18 @@ def _joint_vs_independent(records, by) -> str:
 
 
 def _prednbv_vs_frontier(records, by) -> str:
-    rows = ["| agents | selection | episodes | coverage prednbv − frontier at equal total distance (mean, min) |",
-            "|---:|---|---:|---:|"]
-    for _, agents, selection in sorted({team_of(r) for r in records if r.planner == "prednbv"}):
+    rows = ["| planner | agents | selection | episodes | coverage − frontier's at equal total distance (mean, min) |",
+            "|---|---:|---|---:|---:|"]
+    for planner, agents, selection in sorted({team_of(r) for r in records if alone(r.planner) == "prednbv"}):
         gaps = []
         for r in records:
             other = by.get((r.scene, r.seed, "frontier", agents, selection))
-            if team_of(r) == ("prednbv", agents, selection) and other is not None:
+            if team_of(r) == (planner, agents, selection) and other is not None:
                 d = min(r.distance, other.distance)
                 gaps.append(coverage_at(r, d, "distance") - coverage_at(other, d, "distance"))
         if gaps:
-            rows.append(f"| {agents} | {selection} | {len(gaps)} | {np.mean(gaps):+.3f}, {np.min(gaps):+.3f} |")
+            rows.append(f"| `{planner}` | {agents} | {selection} | {len(gaps)} | {np.mean(gaps):+.3f}, "
+                        f"{np.min(gaps):+.3f} |")
     return "\n".join(rows)
 
 
@@ -168,7 +175,7 @@ def plot_coverage_vs_time(path, records, planners) -> None:
         for key in sorted(k for k in {team_of(r) for r in records} if k[0] == planner):
             curves = []
             for r in (r for r in records if team_of(r) == key):
-                single = by.get((r.scene, r.seed, planner, 1, "joint"))
+                single = by.get((r.scene, r.seed, alone(planner), 1, "joint"))
                 if single is not None and single.distance > 0:
                     curves.append([coverage_at(r, g * single.distance) for g in grid])
             if curves:
