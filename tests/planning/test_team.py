@@ -11,7 +11,7 @@ from prednbv.planning.episode import EpisodeConfig, EpisodeRecord, EpisodeRunner
 from prednbv.planning.episode.loop import decision_to
 from prednbv.planning.episode.record import ImpossibleRecord
 from prednbv.planning.team import TeamRunner, run_team_episode
-from prednbv.planning.team.airspace import count_track_breaches, team_tracks
+from prednbv.planning.team.airspace import count_track_breaches
 from prednbv.planning.team.separation import breaches, closest_approach, count_breaches, position_at, track, track_gap
 from prednbv.sensors import DepthCamera
 
@@ -211,10 +211,14 @@ class Scripted(Planner):
         return ""
 
 
-def _scripted(scene, starts, places, schedule="events", **changes):
+def _scripted(scene, starts, places, schedule="events", **changes) -> TeamRunner:
     poses = np.stack([look_at(np.asarray(p, np.float64), np.array([0.0, 0, 0.5])) for p in starts])
     config = replace(CONFIG, agents=len(starts), start_poses=poses, schedule=schedule, max_steps=10, **changes)
-    return run_team_episode(scene, Scripted(places), CAMERA, config)
+    runner = TeamRunner(scene, Scripted(places), CAMERA, config)
+    runner.reset()
+    while not runner.done:
+        runner.event() if schedule == "events" else runner.round()
+    return runner
 
 
 # agent 0 flies 3 m then 4 m, agent 1 5 m then 4 m (straight legs in free space beside the 2 x 1 x 1 m box)
@@ -223,12 +227,12 @@ PLACES = [[(3.0, 3, 0.5), (3.0, -1, 0.5)], [(-3.0, 3, 0.5), (-3.0, -1, 0.5)]]
 
 
 def test_events_land_in_the_order_their_legs_end(scene):
-    record = _scripted(scene, STARTS, PLACES)
+    record = _scripted(scene, STARTS, PLACES).record()
     assert [(s.agent, s.time) for s in record.steps] == [(0, 0), (1, 0), (0, 3), (1, 5), (0, 7), (1, 9)]
     assert [s.path_length for s in record.steps[2:]] == pytest.approx([3, 5, 4, 4])
     assert record.agent_distances == pytest.approx([7, 9]) and record.makespan == pytest.approx(9)
     assert record.stop_reason == "script done" and record.waits == 0 and record.separation_violations == 0
-    rounds = _scripted(scene, STARTS, PLACES, schedule="rounds")  # each round waits for its longest leg: 5, then 4
+    rounds = _scripted(scene, STARTS, PLACES, schedule="rounds").record()  # a round waits for its longest leg
     assert [(s.agent, s.time) for s in rounds.steps] == [(0, 0), (1, 0), (0, 5), (1, 5), (0, 9), (1, 9)]
 
 
@@ -238,10 +242,11 @@ def test_an_agent_waits_for_a_teammate_to_pass(scene):
     # pass 1 m from it at t = 4, under the 1.2 m kept; so agent 1 waits until agent 0 lands at t = 8, then flies
     # (t = 8 .. 10.5); the nearest the two ever come is 1.5 m (agent 0 passing agent 1's start)
     starts, places = [(4.0, -2, 0.5), (1.0, -3.5, 0.5)], [[(-4.0, -2, 0.5)], [(0.0, -3.5, 0.5), (0.0, -1, 0.5)]]
-    record = _scripted(scene, starts, places, separation=1.2)
+    runner = _scripted(scene, starts, places, separation=1.2)
+    record = runner.record()
     assert [(s.agent, s.time) for s in record.steps] == [(0, 0), (1, 0), (1, 1), (0, 8), (1, 10.5)]
     assert record.waits == 1 and record.separation_violations == 0
-    tracks = team_tracks(record.steps, 2)
+    tracks = runner.airspace.tracks()
     assert track_gap(*tracks) == pytest.approx(1.5) and count_track_breaches(tracks, 1.6) == 1
     flown_at_once = track([starts[0], places[0][0]]), track(places[1], start=1.0)  # had agent 1 not waited
     assert track_gap(*flown_at_once) == pytest.approx(1.0)

@@ -30,6 +30,7 @@ class Airspace:
     def __init__(self, positions: np.ndarray):
         self.positions = np.asarray(positions, np.float64).reshape(-1, 3).copy()
         self.flights: list[Flight | None] = [None] * len(self.positions)
+        self.flown: list[list[Track]] = [[hover(p)] for p in self.positions]  # every leg begun, in order
 
     def motion(self, agent: int) -> Track:
         """What ``agent`` does from now on: its flight (then holding its target), or holding its place."""
@@ -45,6 +46,13 @@ class Airspace:
 
     def fly(self, agent: int, decision: ViewDecision, now: float) -> None:
         self.flights[agent] = Flight(decision, track(decision.path.waypoints, now))
+        self.flown[agent].append(self.flights[agent].motion)
+
+    def tracks(self) -> list[Track]:
+        """Each agent's whole motion so far: every leg it began (one still in the air included), holding its
+        place between them."""
+        return [Track(np.maximum.accumulate(np.concatenate([t.times for t in legs])),  # rounding: a leg begins
+                      np.concatenate([t.positions for t in legs])) for legs in self.flown]  # when the last ended
 
     def land(self, agent: int) -> Flight:
         """``agent``'s flight, ended: it holds its target from now on."""
@@ -63,19 +71,8 @@ class Airspace:
         return np.stack(poses) if poses else np.zeros((0, 4, 4))
 
 
-def team_tracks(steps, agents: int) -> list[Track]:
-    """Each agent's whole motion of a recorded event-scheduled episode: every leg begins at its step's ``time``
-    less its ``path_length`` and the agent holds its place between legs (start views: no motion)."""
-    tracks = []
-    for agent in range(agents):
-        legs = [s for s in steps if s.agent == agent]
-        times = [track(s.waypoints, s.time - s.path_length).times for s in legs]
-        knots = np.maximum.accumulate(np.concatenate(times))  # rounding: a leg begins when the last one ended
-        tracks.append(Track(knots, np.concatenate([s.waypoints for s in legs])))
-    return tracks
-
-
-def count_track_breaches(tracks: list[Track], separation: float) -> int:
-    """Pairs of agents (each pair once) whose whole ``tracks`` come nearer than ``separation`` at some moment."""
-    return sum(track_gap(tracks[i], tracks[j]) < separation for i, j in zip(*np.triu_indices(len(tracks), 1),
-                                                                               strict=True))
+def count_track_breaches(tracks: list[Track], separation: float, until: float = np.inf) -> int:
+    """Pairs of agents (each pair once) whose ``tracks`` come nearer than ``separation`` at some moment up to
+    ``until``."""
+    return sum(track_gap(tracks[i], tracks[j], until=until) < separation
+               for i, j in zip(*np.triu_indices(len(tracks), 1), strict=True))

@@ -51,7 +51,7 @@ from prednbv.planning.episode.config import EpisodeConfig
 from prednbv.planning.episode.loop import EpisodeRunner, decision_to
 from prednbv.planning.episode.record import EpisodeRecord, StepRecord
 from prednbv.planning.mapping.paths import path_length
-from prednbv.planning.team.airspace import Airspace, count_track_breaches, team_tracks
+from prednbv.planning.team.airspace import Airspace, count_track_breaches
 from prednbv.planning.team.assign import assign_views
 from prednbv.planning.team.separation import count_breaches
 
@@ -201,10 +201,11 @@ class TeamRunner(EpisodeRunner):
 
     def record(self) -> EpisodeRecord:
         """The record so far; with events its ``separation_violations`` are counted again over every pair of
-        agents' whole motion (:func:`~prednbv.planning.team.airspace.team_tracks`)."""
+        agents' whole motion until now (:meth:`~prednbv.planning.team.airspace.Airspace.tracks`: legs still in
+        the air included, which the record's steps leave out)."""
         record, c = super().record(), self.config
         if c.schedule == "events":
-            record.separation_violations = count_track_breaches(team_tracks(record.steps, c.agents), c.separation)
+            record.separation_violations = count_track_breaches(self.airspace.tracks(), c.separation, self.clock)
         return record
 
     def _totals(self) -> None:

@@ -42,11 +42,11 @@ def position_at(motion: Track, times: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(times, motion.times, motion.positions[:, axis]) for axis in range(3)], axis=1)
 
 
-def track_gap(a: Track, b: Track, since: float = 0.0) -> float:
+def track_gap(a: Track, b: Track, since: float = 0.0, until: float = np.inf) -> float:
     """The exact smallest distance (metres) between two agents moving along ``a`` and ``b`` from time ``since``
-    on (each holds its last knot forever, so the gap after both last knots stays the last one)."""
-    knots = np.concatenate([a.times, b.times, [since]])
-    knots = np.unique(knots[knots >= since])
+    to ``until`` (each holds its last knot forever, so the gap after both last knots stays the last one)."""
+    knots = np.concatenate([a.times, b.times, [since], [until] if np.isfinite(until) else []])
+    knots = np.unique(knots[(knots >= since) & (knots <= until)])
     gap = position_at(a, knots) - position_at(b, knots)  # (T, 3): linear in time between consecutive knots
     start, change = gap[:-1], np.diff(gap, axis=0)
     squared = np.einsum("ij,ij->i", change, change)
