@@ -227,7 +227,9 @@ PLACES = [[(3.0, 3, 0.5), (3.0, -1, 0.5)], [(-3.0, 3, 0.5), (-3.0, -1, 0.5)]]
 
 
 def test_events_land_in_the_order_their_legs_end(scene):
-    record = _scripted(scene, STARTS, PLACES).record()
+    runner = _scripted(scene, STARTS, PLACES)
+    record = runner.record()
+    np.testing.assert_array_equal([position_at(t, np.zeros(1))[0] for t in runner.airspace.tracks()], STARTS)
     assert [(s.agent, s.time) for s in record.steps] == [(0, 0), (1, 0), (0, 3), (1, 5), (0, 7), (1, 9)]
     assert [s.path_length for s in record.steps[2:]] == pytest.approx([3, 5, 4, 4])
     assert record.agent_distances == pytest.approx([7, 9]) and record.makespan == pytest.approx(9)

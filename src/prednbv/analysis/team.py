@@ -130,20 +130,26 @@ def against_single(records, slack: float = 0.0) -> str:
 
 
 def _joint_vs_independent(records, by) -> str:
-    rows = ["| planner | agents | start/schedule | episodes | coverage joint − independent at equal time (mean, min) |",
-            "|---|---:|---|---:|---:|"]
+    rows = ["| planner | agents | start/schedule | episodes | coverage joint − independent at equal time (mean, min) "
+            "| at 0.25 / 0.5 × the single agent's makespan (mean, min) |", "|---|---:|---|---:|---:|---:|"]
     for planner, agents, selection in sorted({team_of(r) for r in records if r.agents > 1}):
         if not selection.startswith("joint"):
             continue
-        gaps = []
+        gaps, early = [], []
         for r in records:
             other = by.get((r.scene, r.seed, alone(planner), agents, selection.replace("joint", "independent")))
             if team_of(r) == (planner, agents, selection) and other is not None:
                 t = min(final_time(r), final_time(other))
                 gaps.append(coverage_at(r, t) - coverage_at(other, t))
+                single = by.get((r.scene, r.seed, alone(planner), 1, "joint"))
+                if single is not None:
+                    early.append([coverage_at(r, f * single.distance) - coverage_at(other, f * single.distance)
+                                  for f in (0.25, 0.5)])
         if gaps:
+            at = " / ".join(f"{np.mean(g):+.3f}, {np.min(g):+.3f}" for g in np.array(early).reshape(-1, 2).T) \
+                if early else "—"
             rows.append(f"| `{planner}` | {agents} | {selection.partition('/')[2] or 'spread'} | {len(gaps)} | "
-                        f"{np.mean(gaps):+.3f}, {np.min(gaps):+.3f} |")
+                        f"{np.mean(gaps):+.3f}, {np.min(gaps):+.3f} | {at} |")
     return "\n".join(rows)
 
 

@@ -34,7 +34,7 @@ def track(waypoints: np.ndarray, start: float = 0.0) -> Track:
 
 def hover(position: np.ndarray) -> Track:
     """The :class:`Track` of an agent holding ``position`` (3,) at every moment."""
-    return Track(np.zeros(1), np.asarray(position, np.float64).reshape(1, 3))
+    return Track(np.zeros(1), np.array(position, np.float64).reshape(1, 3))  # a copy: the place may move on
 
 
 def position_at(motion: Track, times: np.ndarray) -> np.ndarray:
