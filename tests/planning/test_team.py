@@ -284,3 +284,12 @@ def test_team_effort_ranks_a_teammate_by_gain_per_metre(scene):
     poses = planner.candidates(claimed)
     metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + planner.revisit_radius(claimed)
     np.testing.assert_allclose(planner.rank(claimed).gains, plain.rank(claimed).gains / metres)
+
+
+def test_a_team_stepped_by_index_flies_rounds(scene):
+    runner = TeamRunner(scene, make_planner("random"), CAMERA, replace(CONFIG, agents=2, schedule="events"))
+    runner.reset()
+    with pytest.raises(ConfigError, match="rounds"):
+        runner.step_to([0, 1])
+    with pytest.raises(ConfigError, match="schedule"):
+        EpisodeConfig(agents=2, schedule="auction")
