@@ -1,8 +1,9 @@
 """Teams of UAVs against a single one: coverage against time and against total distance, Table II for teams
 (N agents, joint or independent selection) and the comparisons issue 27 asks, from episode records.
 
-Time is the round clock of a team's steps (:attr:`~prednbv.planning.episode.StepRecord.time`: metres flown by
-each round's longest leg, the team at one constant speed) and a single agent's distance. A curve is a step
+Time is the clock of a team's steps (:attr:`~prednbv.planning.episode.StepRecord.time`: metres at the team's one
+constant speed; with rounds each round lasts its longest leg, with events a capture lands when its leg ends) and
+a single agent's distance. A curve is a step
 function: the coverage of the last view in the map by time t.
 """
 
@@ -17,11 +18,19 @@ from prednbv.io import pyplot, save_figure
 
 def team_of(record) -> tuple[str, int, str]:
     """(planner, agents, selection) of a record: 'joint' or 'independent', '/together' added for a team that
-    started side by side ('joint' for a single agent, whose views nobody shares)."""
+    started side by side and '/events' for the asynchronous schedule ('joint' for a single agent, whose views
+    nobody shares)."""
     if record.agents == 1:
         return record.planner, 1, "joint"
-    start = record.config.get("team_start", "spread")
-    return record.planner, record.agents, record.config["selection"] + ("" if start == "spread" else f"/{start}")
+    start, schedule = record.config.get("team_start", "spread"), record.config.get("schedule", "rounds")
+    return record.planner, record.agents, (record.config["selection"] + ("" if start == "spread" else f"/{start}")
+                                           + ("" if schedule == "rounds" else f"/{schedule}"))
+
+
+def alone(planner: str) -> str:
+    """The planner a label flies as a single agent and as independent agents: NAME of NAME[KEY=VALUE] (the team
+    options, e.g. ``team_effort``, act on claimed views only)."""
+    return planner.partition("[")[0]
 
 
 def clocks(record) -> np.ndarray:
@@ -69,7 +78,7 @@ def final_time(record) -> float:
 def table2(records) -> str:
     """Markdown Table II for teams: per planner, team size and selection, means over episodes."""
     rows = ["| planner | agents | selection | episodes | points seen | coverage | total distance (m) | makespan (m) "
-            "| round clock (m) | views | collisions | separation violations | waits |",
+            "| clock (m) | views | collisions | separation violations | waits |",
             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for key in sorted({team_of(r) for r in records}):
         mine = [r for r in records if team_of(r) == key]
@@ -106,7 +115,7 @@ def against_single(records, slack: float = 0.0) -> str:
             "(median, max) | total distance then / single's (median, max) | final total distance / single's "
             "(median) |", "|---|---:|---|---:|---:|---:|---:|"]
     for key in sorted({team_of(r) for r in records if r.agents > 1}):
-        pairs = [(r, by.get((r.scene, r.seed, key[0], 1, "joint"))) for r in records if team_of(r) == key]
+        pairs = [(r, by.get((r.scene, r.seed, alone(key[0]), 1, "joint"))) for r in records if team_of(r) == key]
         pairs = [(r, s) for r, s in pairs if s is not None and s.distance > 0]
         if not pairs:
             continue
@@ -121,35 +130,42 @@ def against_single(records, slack: float = 0.0) -> str:
 
 
 def _joint_vs_independent(records, by) -> str:
-    rows = ["| planner | agents | start | episodes | coverage joint − independent at equal time (mean, min) |",
-            "|---|---:|---|---:|---:|"]
+    rows = ["| planner | agents | start/schedule | episodes | coverage joint − independent at equal time (mean, min) "
+            "| at 0.25 / 0.5 × the single agent's makespan (mean, min) |", "|---|---:|---|---:|---:|---:|"]
     for planner, agents, selection in sorted({team_of(r) for r in records if r.agents > 1}):
         if not selection.startswith("joint"):
             continue
-        gaps = []
+        gaps, early = [], []
         for r in records:
-            other = by.get((r.scene, r.seed, planner, agents, selection.replace("joint", "independent")))
+            other = by.get((r.scene, r.seed, alone(planner), agents, selection.replace("joint", "independent")))
             if team_of(r) == (planner, agents, selection) and other is not None:
                 t = min(final_time(r), final_time(other))
                 gaps.append(coverage_at(r, t) - coverage_at(other, t))
+                single = by.get((r.scene, r.seed, alone(planner), 1, "joint"))
+                if single is not None:
+                    early.append([coverage_at(r, f * single.distance) - coverage_at(other, f * single.distance)
+                                  for f in (0.25, 0.5)])
         if gaps:
+            at = " / ".join(f"{np.mean(g):+.3f}, {np.min(g):+.3f}" for g in np.array(early).reshape(-1, 2).T) \
+                if early else "—"
             rows.append(f"| `{planner}` | {agents} | {selection.partition('/')[2] or 'spread'} | {len(gaps)} | "
-                        f"{np.mean(gaps):+.3f}, {np.min(gaps):+.3f} |")
+                        f"{np.mean(gaps):+.3f}, {np.min(gaps):+.3f} | {at} |")
     return "\n".join(rows)
 
 
 def _prednbv_vs_frontier(records, by) -> str:
-    rows = ["| agents | selection | episodes | coverage prednbv − frontier at equal total distance (mean, min) |",
-            "|---:|---|---:|---:|"]
-    for _, agents, selection in sorted({team_of(r) for r in records if r.planner == "prednbv"}):
+    rows = ["| planner | agents | selection | episodes | coverage − frontier's at equal total distance (mean, min) |",
+            "|---|---:|---|---:|---:|"]
+    for planner, agents, selection in sorted({team_of(r) for r in records if alone(r.planner) == "prednbv"}):
         gaps = []
         for r in records:
             other = by.get((r.scene, r.seed, "frontier", agents, selection))
-            if team_of(r) == ("prednbv", agents, selection) and other is not None:
+            if team_of(r) == (planner, agents, selection) and other is not None:
                 d = min(r.distance, other.distance)
                 gaps.append(coverage_at(r, d, "distance") - coverage_at(other, d, "distance"))
         if gaps:
-            rows.append(f"| {agents} | {selection} | {len(gaps)} | {np.mean(gaps):+.3f}, {np.min(gaps):+.3f} |")
+            rows.append(f"| `{planner}` | {agents} | {selection} | {len(gaps)} | {np.mean(gaps):+.3f}, "
+                        f"{np.min(gaps):+.3f} |")
     return "\n".join(rows)
 
 
@@ -165,7 +181,7 @@ def plot_coverage_vs_time(path, records, planners) -> None:
         for key in sorted(k for k in {team_of(r) for r in records} if k[0] == planner):
             curves = []
             for r in (r for r in records if team_of(r) == key):
-                single = by.get((r.scene, r.seed, planner, 1, "joint"))
+                single = by.get((r.scene, r.seed, alone(planner), 1, "joint"))
                 if single is not None and single.distance > 0:
                     curves.append([coverage_at(r, g * single.distance) for g in grid])
             if curves:

@@ -85,8 +85,8 @@ class PredNBVPlanner(PaperPredNBV):
     def select(self, state: PlannerState) -> ViewDecision:
         if self.finishing:
             return self._finish(state)
-        if self.calibration is not None and state.agent == 0:
-            self.calibration.update(state.observed, self.unobserved_radius(state))
+        if self.calibration is not None:
+            self.calibration.update(state.observed, self.unobserved_radius(state), state.agent)
         decision = self.view(state)
         checked, self.check_view = self.check_view, False
         scored = self.map_gain is not None and self.cache.has(state, claims_key("map", state))
@@ -95,7 +95,7 @@ class PredNBVPlanner(PaperPredNBV):
                 counted, prediction = self.scores(state).counted[decision.index], self.predict(state)
                 confidence = None if prediction.agreement is None else prediction.agreement[counted]
                 self.calibration.promise(prediction.points[counted], len(state.observed), confidence,
-                                         more=state.agent > 0)
+                                         state.agent)
             if scored:
                 self.map_gain.looked(self.map_scores(state), decision.index)
         if self.consensus is not None and self._map_in_gain(state):
@@ -107,6 +107,16 @@ class PredNBVPlanner(PaperPredNBV):
         return super().select(state)
 
     def rank(self, state: PlannerState) -> Ranking:
+        """:meth:`hybrid_rank`; with ``team_effort`` and teammates' views claimed, its gains per metre (the
+        straight distance to each view plus the revisit radius)."""
+        ranking = self.hybrid_rank(state)
+        if not (self.options.team_effort and len(state.claimed)):
+            return ranking
+        poses = self.candidates(state)
+        metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + self.revisit_radius(state)
+        return ranking._replace(gains=ranking.gains / metres)
+
+    def hybrid_rank(self, state: PlannerState) -> Ranking:
         """w × predicted + (1 − w) × the map's gain, each over its best (w: :meth:`weight`); a check view ranks
         by the map's ``check`` count (where any view sees one: its gain, or with ``measure='frontier'`` its target
         frontier) and keeps ``check_tau`` of the best."""
