@@ -3,7 +3,11 @@
 Settings (each a paper20 suite of :data:`prednbv.experiments.SUITES`, seed 0 by default):
 - ``lidar`` (``paper20-lidar``, a level VLP-16): prednbv, frontier, oracle, basic_nbv, prednbv-paper;
 - ``camera``, ``camera-noisy``, ``lidar-noisy`` (``paper20``, ``paper20-noisy``, ``paper20-lidar-noisy``: 1 % range
-  noise, 5 % dropout, 0.1 m and 1° pose error): prednbv.
+  noise, 5 % dropout, 0.1 m and 1° pose error): prednbv;
+- ``real-dev``, ``real-dev-noisy``, ``real-dev-lidar``, ``real-dev-lidar-noisy``: the same on real-dev (prednbv;
+  frontier too with the LiDAR).
+``--planners`` replaces a setting's planners, ``--option KEY=VALUE`` goes to those that take it (as in ``prednbv
+benchmark``).
 Episodes are saved under OUT/<setting> (a rerun resumes). Prints per setting and planner the means of points seen,
 coverage, metres flown, views and collisions, the worst coverage as a ratio to frontier's on the same object, and
 for the planners that record a prediction, realised / promised gain (benchmark.md's calibration).
@@ -18,16 +22,21 @@ import numpy as np
 
 from prednbv.analysis.reports import calibration
 from prednbv.experiments import SUITES, run_experiments
+from prednbv.experiments.arguments import parse_planner_options
 
 SETTINGS = {"lidar": ("paper20-lidar", ("prednbv", "frontier", "oracle", "basic_nbv", "prednbv-paper")),
             "camera": ("paper20", ("prednbv",)),
             "camera-noisy": ("paper20-noisy", ("prednbv",)),
-            "lidar-noisy": ("paper20-lidar-noisy", ("prednbv",))}
+            "lidar-noisy": ("paper20-lidar-noisy", ("prednbv",)),
+            "real-dev": ("real-dev", ("prednbv",)),
+            "real-dev-noisy": ("real-dev-noisy", ("prednbv",)),
+            "real-dev-lidar": ("real-dev-lidar", ("prednbv", "frontier")),
+            "real-dev-lidar-noisy": ("real-dev-lidar-noisy", ("prednbv",))}
 
 
-def experiments(setting: str, objects, seeds):
-    suite, planners = SETTINGS[setting]
-    return [e for e in SUITES[suite].experiments(planners, seeds) if e.scene.label in objects]
+def experiments(setting: str, objects, seeds, planners=None, options=()):
+    suite, default = SETTINGS[setting]
+    return [e for e in SUITES[suite].experiments(planners or default, seeds, options) if e.scene.label in objects]
 
 
 def rows(setting: str, records) -> list[str]:
@@ -49,7 +58,10 @@ def rows(setting: str, records) -> list[str]:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--objects", nargs="+", default=["rocket-0", "tower-0", "watercraft-0"])
-    parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="the seeds (default 0)")
+    parser.add_argument("--planners", nargs="+", help="instead of each setting's planners")
+    parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                        help="a field of the planners' options, as in prednbv benchmark (repeatable)")
     parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--out", type=Path, default=Path("runs/bench_lidar"))
@@ -58,7 +70,8 @@ def main():
              "worst coverage / frontier's | realised / promised |",
              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for setting in args.settings:
-        outcome = run_experiments(experiments(setting, args.objects, args.seeds), args.out / setting, jobs=args.jobs,
+        chosen = experiments(setting, args.objects, args.seeds, args.planners, parse_planner_options(args.option))
+        outcome = run_experiments(chosen, args.out / setting, jobs=args.jobs,
                                   title=f"bench_lidar: {setting}")
         lines += rows(setting, outcome.records)
         for error in outcome.errors:

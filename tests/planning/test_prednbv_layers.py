@@ -61,6 +61,7 @@ def test_a_capture_that_adds_little_new_surface_is_quiet_too():
     assert QuietRun(QuietOptions(surface=0.05)).verdict(cloud, 60, "", 0.2).reason == ""  # 10 >= 0.05 x 100
     quiet = QuietRun(QuietOptions(surface=0.2)).verdict(cloud, 60, "", 0.2)  # 10 < 0.2 x 100
     assert quiet.reason == "converged: new surface 10 < 0.2 x 100 points seen" and quiet.run == 1
+    assert (quiet.surface, quiet.threshold) == (10, pytest.approx(20.0))  # what the consensus forecast compares
 
 
 # ----------------------------------------------------------------- the consensus stop
@@ -112,12 +113,55 @@ def test_with_nothing_remaining_required_the_map_always_disagrees():
     assert consensus.verdict(quiet(2), lambda: 0.0).disagrees  # even before the map was ever scored
 
 
+def test_the_forecast_is_the_new_surface_per_map_gain_the_captures_realised():
+    consensus = Consensus(ConsensusOptions(judge="forecast"))  # memory 0.5
+    consensus.realised(50)  # no view promised anything yet: nothing learnt
+    assert consensus.per_gain is None
+    consensus.promised(200.0)
+    consensus.realised(50)  # 50 new surface points for 200 of map gain: 0.25
+    consensus.promised(100.0)
+    consensus.realised(75)  # 0.75: the average 0.5 x 0.25 + 0.5 x 0.75
+    assert consensus.per_gain == pytest.approx(0.5)
+    consensus.promised(0.0)
+    consensus.realised(40)  # a view of map gain 0 teaches nothing
+    assert consensus.per_gain == pytest.approx(0.5)
+
+
+def surface_quiet(run, threshold=10.0):
+    return QuietVerdict("converged: quiet", run, run >= 2, 3, threshold)
+
+
+@pytest.mark.parametrize("best, stops", [(19.0, True), (20.0, False)])
+def test_a_quiet_capture_stops_where_the_map_forecasts_a_quiet_next_capture(best, stops):
+    consensus = Consensus(ConsensusOptions(judge="forecast"))
+    assert consensus.forecast(surface_quiet(1), lambda: best).reason == ""  # nothing learnt: the quiet run alone
+    consensus.promised(100.0)
+    consensus.realised(50)  # 0.5 new surface per map gain: the best next view forecasts 0.5 x best
+    reason = consensus.forecast(surface_quiet(1), lambda: best).reason  # under 10 new surface points is quiet
+    assert reason == ("converged: quiet, and the map forecasts 10 new surface points for the best next view (< 10)"
+                      if stops else "")  # 9.5 shown rounded
+    assert consensus.forecast(LOUD, lambda: 0.0).reason == ""  # a loud capture never stops, whatever the map says
+
+
+def test_a_quiet_run_the_forecast_disagrees_with_takes_one_check_view():
+    consensus = Consensus(ConsensusOptions(judge="forecast"))
+    consensus.promised(100.0)
+    consensus.realised(50)
+    assert consensus.forecast(surface_quiet(2), lambda: 40.0) == ("", True)  # forecast 20 >= 10: check first
+    assert "3 captures in a row" in consensus.forecast(surface_quiet(3), lambda: 40.0).reason  # quiet too: stop
+    assert consensus.forecast(LOUD, lambda: 40.0).reason == ""
+    assert consensus.forecast(surface_quiet(2), lambda: 40.0).disagrees  # a new quiet run may ask again
+    fresh = Consensus(ConsensusOptions(judge="forecast"))
+    assert "2 captures in a row" in fresh.forecast(surface_quiet(2), lambda: 40.0).reason  # the map never learnt
+
+
 # ----------------------------------------------------------------- options
 @pytest.mark.parametrize("make", [
     lambda: QuietOptions(captures=0), lambda: QuietOptions(captures=2.5), lambda: QuietOptions(surface=-0.01),
     lambda: ConsensusOptions(remaining=-0.1), lambda: ConsensusOptions(min_voxels=-1),
     lambda: ConsensusOptions(check_tau=0.0), lambda: ConsensusOptions(check_tau=1.5),
-    lambda: ConsensusOptions(empty=float("nan")), lambda: MapGainOptions(visibility="zbuffer"),
+    lambda: ConsensusOptions(empty=float("nan")), lambda: ConsensusOptions(judge="peak"),
+    lambda: ConsensusOptions(memory=1.0), lambda: MapGainOptions(visibility="zbuffer"),
     lambda: MapGainOptions(floor="sea"), lambda: MapGainOptions(stale_after=1.5), lambda: TrustOptions(memory=1.0),
     lambda: PredNBVOptions(quiet=None), lambda: PredNBVOptions(map_gain=None),
     lambda: PredNBVOptions(consensus=None, frontier_finish=True), lambda: PredNBVOptions(trust=0.5),

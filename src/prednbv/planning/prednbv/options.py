@@ -17,6 +17,7 @@ from prednbv.planning.views.scorer import GAINS, HPR_RADII, HPR_SETS, VISIBILITI
 
 THRESHOLDS = ("paper", "release")
 MEASURES = ("volume", "frontier")
+JUDGES = ("share", "forecast")
 COSTS = ("path", "straight")
 
 
@@ -173,10 +174,19 @@ class QuietOptions:
 
 @dataclass(frozen=True)
 class ConsensusOptions:
-    """The consensus stop: the map's target frontier must agree before a quiet run stops the episode.
+    """The consensus stop: the map must agree before a quiet run stops the episode.
 
-    Shares compare the best next view's count of frontier voxels next to the target with the most any decision
-    of the episode saw."""
+    With ``judge='share'``, shares compare the best next view's count of frontier voxels next to the target with
+    the most any decision of the episode saw."""
+
+    judge: str = "share"
+    """How the map agrees: 'share', its target frontier's share of the episode's most (``remaining``,
+    ``min_voxels``, ``exhausted``, ``empty``); 'forecast', the new surface it forecasts for the best next view (that
+    view's map gain × the new surface per unit of map gain the episode's captures realised) under the quiet run's
+    ``surface`` share of the points seen: a quiet capture with a quiet forecast stops, a quiet run whose forecast is
+    not quiet takes one check view first (RESULTS.md, issue 29)."""
+    memory: float = 0.5
+    """With 'forecast': weight of the previous new surface per unit of map gain when a capture updates it."""
 
     remaining: float = 0.2
     """The map disagrees with a stop while that share is at least this (0: the map always disagrees)."""
@@ -190,6 +200,9 @@ class ConsensusOptions:
     """Where the map disagrees, the check view is the nearest keeping this share of the best target count."""
 
     def __post_init__(self):
+        check_choice("ConsensusOptions.judge", self.judge, JUDGES)
+        if not 0 <= self.memory < 1:
+            raise ConfigError(f"ConsensusOptions.memory must be in [0, 1), got {self.memory!r}")
         _at_least_zero("ConsensusOptions", ("remaining", self.remaining), ("exhausted", self.exhausted),
                        ("empty", self.empty))
         _whole("ConsensusOptions", "min_voxels", self.min_voxels, 0)

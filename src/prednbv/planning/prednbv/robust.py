@@ -9,9 +9,10 @@ trusting a wrong prediction, each switched off by setting its options to None
   out stale ones;
 - ``quiet`` (:class:`~.layers.quiet.QuietRun`): the episode stops only after captures in a row that add under
   the ratio rule's share of points or little new surface;
-- ``consensus`` (:class:`~.layers.consensus.Consensus`): the map must agree with such a stop; where it does not,
-  a check view (the nearest keeping ``check_tau`` of the best map gain) comes first, or with
-  ``frontier_finish`` the frontier baseline finishes the episode.
+- ``consensus`` (:class:`~.layers.consensus.Consensus`): the map must agree with such a stop (its target
+  frontier's share of the episode's most, or with ``judge='forecast'`` the new surface it forecasts for the best
+  next view); where it does not, a check view (the nearest keeping ``check_tau`` of the best map gain) comes
+  first, or with ``frontier_finish`` the frontier baseline finishes the episode.
 """
 
 from __future__ import annotations
@@ -87,6 +88,8 @@ class PredNBVPlanner(PaperPredNBV):
                                          more=state.agent > 0)
             if scored:
                 self.map_gain.looked(self.map_scores(state), decision.index)
+                if self.consensus is not None:
+                    self.consensus.promised(float(self.map_scores(state).gains[decision.index]))
         if self.consensus is not None and self._map_in_gain(state):
             self.consensus.saw(float(self.map_scores(state).target.max(initial=0.0)))
         return decision._replace(diagnostics=decision.diagnostics | ({"best_view": True} if checked else {}))
@@ -144,7 +147,11 @@ class PredNBVPlanner(PaperPredNBV):
         quiet = self.quiet.verdict(state.observed, before, reason, self.unobserved_radius(state))
         if self.consensus is None:
             return f"{quiet.reason}, on {quiet.run} captures in a row" if quiet.reason and quiet.enough else ""
-        verdict = self.consensus.verdict(quiet, lambda: float(self.map_scores(state).target.max(initial=0.0)))
+        self.consensus.realised(quiet.surface)
+        if self.options.consensus.judge == "forecast":
+            verdict = self.consensus.forecast(quiet, lambda: float(self.map_scores(state).gains.max(initial=0.0)))
+        else:
+            verdict = self.consensus.verdict(quiet, lambda: float(self.map_scores(state).target.max(initial=0.0)))
         if verdict.disagrees:
             self.finishing, self.check_view = self.options.frontier_finish, not self.options.frontier_finish
         return verdict.reason

@@ -1,6 +1,13 @@
-"""The consensus stop: before a quiet run stops the episode, the map must agree that little target frontier is
-left in sight; where it does not, one check view is taken first, and the episode stops if its capture is quiet
-too. Where the map sees next to nothing left, the episode stops before flying again."""
+"""The consensus stop: before a quiet run stops the episode, the map must agree that little is left in sight;
+where it does not, one check view is taken first, and the episode stops if its capture is quiet too.
+
+How the map agrees (``ConsensusOptions.judge``): 'share', little target frontier is left in sight (under a share of
+the episode's most; where next to nothing is left, the episode stops before flying again); 'forecast', the new
+surface the map forecasts for the best next view is under the quiet run's own threshold. The forecast is that
+view's map gain times the new surface per unit of map gain the episode's captures realised: the map's count in the
+quantity it ranks views by, judged on the same yardstick as the captures (new surface against the points seen),
+so neither decays because views lie farther apart, and a sensor that resolves little of what it has in sight (a
+LiDAR's channels) is judged by what it does resolve."""
 
 from __future__ import annotations
 
@@ -40,6 +47,38 @@ class Consensus:
     def reset(self) -> None:
         self.most: float | None = None  # the most target frontier any decision of the episode saw
         self._checked = False  # a check view was asked for in this quiet run
+        self.per_gain: float | None = None  # new surface per unit of map gain the captures realised
+        self._promised = 0.0  # the map gain of the view just chosen
+
+    def promised(self, gain: float) -> None:
+        """The view just chosen has map gain ``gain``."""
+        self._promised = gain
+
+    def realised(self, surface: int) -> None:
+        """Its capture added ``surface`` new surface: update :attr:`per_gain` (an exponential average with
+        ``memory``; a view of map gain 0 teaches nothing)."""
+        if self._promised > 0:
+            ratio = surface / self._promised
+            m = self.options.memory
+            self.per_gain = ratio if self.per_gain is None else m * self.per_gain + (1 - m) * ratio
+        self._promised = 0.0
+
+    def forecast(self, quiet: QuietVerdict, next_best: Callable[[], float]) -> StopVerdict:
+        """``judge='forecast'``: whether the capture of ``quiet`` stops the episode; ``next_best()``: the next
+        candidates' best map gain."""
+        self._checked = self._checked and quiet.run > 0
+        if not quiet.reason:
+            return StopVerdict("")
+        expected = None if self.per_gain is None else self.per_gain * next_best()
+        if expected is not None and expected < quiet.threshold:
+            return StopVerdict(f"{quiet.reason}, and the map forecasts {expected:.0f} new surface points for the "
+                               f"best next view (< {quiet.threshold:.0f})")
+        if not quiet.enough:
+            return StopVerdict("")
+        if not self._checked and expected is not None:
+            self._checked = True
+            return StopVerdict("", disagrees=True)
+        return StopVerdict(f"{quiet.reason}, on {quiet.run} captures in a row")
 
     def saw(self, count: float) -> None:
         """A decision scored the map: its candidates' best target frontier count."""

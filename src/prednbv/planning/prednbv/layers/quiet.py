@@ -18,6 +18,10 @@ class QuietVerdict(NamedTuple):
     """Quiet captures in a row, this one included (0 if it was not quiet)."""
     enough: bool
     """Whether the run is long enough to stop on."""
+    surface: int = 0
+    """The capture's new surface (points farther than the unobserved radius from every point seen before)."""
+    threshold: float = 0.0
+    """Under this much new surface a capture is quiet: ``QuietOptions.surface`` × the points seen."""
 
 
 class QuietRun:
@@ -33,16 +37,13 @@ class QuietRun:
     def verdict(self, observed, before: int, ratio_reason: str, radius: float) -> QuietVerdict:
         """The verdict on a capture that left ``observed`` (``before`` points seen before it); ``ratio_reason``:
         the paper's ratio rule's reason ('' if it holds no stop); ``radius``: the unobserved radius."""
-        reason = ratio_reason or self.little_surface(observed, before, radius)
+        surface, threshold = new_surface(observed, before, radius), self.options.surface * len(observed)
+        reason = ratio_reason or self.little_surface(surface, threshold, len(observed))
         self.run = self.run + 1 if reason else 0
-        return QuietVerdict(reason, self.run, self.run >= self.options.captures)
+        return QuietVerdict(reason, self.run, self.run >= self.options.captures, surface, threshold)
 
-    def little_surface(self, observed, before: int, radius: float) -> str:
-        """Why the capture added little new surface, or ''."""
-        share, after = self.options.surface, len(observed)
-        if share <= 0:
+    def little_surface(self, surface: int, threshold: float, seen: int) -> str:
+        """Why a capture that added ``surface`` new surface to ``seen`` points added little, or ''."""
+        if self.options.surface <= 0 or surface >= threshold:
             return ""
-        surface = new_surface(observed, before, radius)
-        if surface >= share * after:
-            return ""
-        return f"converged: new surface {surface} < {share:g} x {after} points seen"
+        return f"converged: new surface {surface} < {self.options.surface:g} x {seen} points seen"
