@@ -118,39 +118,46 @@ def test_the_forecast_is_the_new_surface_per_map_gain_the_captures_realised():
     consensus.realised(50)  # no view promised anything yet: nothing learnt
     assert consensus.per_gain is None
     consensus.promised(200.0)
-    consensus.realised(50)  # 50 new surface points for 200 of map gain: 0.25
+    consensus.realised(50)  # 50 new surface points for 200 of map gain
+    assert consensus.per_gain == pytest.approx(0.25)
     consensus.promised(100.0)
-    consensus.realised(75)  # 0.75: the average 0.5 x 0.25 + 0.5 x 0.75
-    assert consensus.per_gain == pytest.approx(0.5)
+    consensus.realised(75)  # averages (50 + 75) / 2 over (200 + 100) / 2: 125 / 300
+    assert consensus.per_gain == pytest.approx(125 / 300)
     consensus.promised(0.0)
     consensus.realised(40)  # a view of map gain 0 teaches nothing
-    assert consensus.per_gain == pytest.approx(0.5)
+    assert consensus.per_gain == pytest.approx(125 / 300)
 
 
-def surface_quiet(run, threshold=10.0):
-    return QuietVerdict("converged: quiet", run, run >= 2, 3, threshold)
+def surface_quiet(run, surface=3):
+    return QuietVerdict("converged: quiet", run, run >= 2, surface, 10.0)  # under 10 new surface points is quiet
+
+
+def learnt(surface=50, gain=100.0):
+    consensus = Consensus(ConsensusOptions(judge="forecast"))
+    consensus.promised(gain)
+    consensus.realised(surface)  # 0.5 new surface per map gain: the best next view forecasts 0.5 x its map gain
+    return consensus
 
 
 @pytest.mark.parametrize("best, stops", [(19.0, True), (20.0, False)])
 def test_a_quiet_capture_stops_where_the_map_forecasts_a_quiet_next_capture(best, stops):
-    consensus = Consensus(ConsensusOptions(judge="forecast"))
-    assert consensus.forecast(surface_quiet(1), lambda: best).reason == ""  # nothing learnt: the quiet run alone
-    consensus.promised(100.0)
-    consensus.realised(50)  # 0.5 new surface per map gain: the best next view forecasts 0.5 x best
-    reason = consensus.forecast(surface_quiet(1), lambda: best).reason  # under 10 new surface points is quiet
+    fresh = Consensus(ConsensusOptions(judge="forecast"))
+    assert fresh.forecast(surface_quiet(1), lambda: best).reason == ""  # nothing learnt: the quiet run alone
+    reason = learnt().forecast(surface_quiet(1), lambda: best).reason  # forecast 9.5 or 10
     assert reason == ("converged: quiet, and the map forecasts 10 new surface points for the best next view (< 10)"
                       if stops else "")  # 9.5 shown rounded
-    assert consensus.forecast(LOUD, lambda: 0.0).reason == ""  # a loud capture never stops, whatever the map says
+    assert learnt().forecast(LOUD, lambda: 0.0).reason == ""  # a loud capture never stops, whatever the map says
 
 
-def test_a_quiet_run_the_forecast_disagrees_with_takes_one_check_view():
-    consensus = Consensus(ConsensusOptions(judge="forecast"))
-    consensus.promised(100.0)
-    consensus.realised(50)
-    assert consensus.forecast(surface_quiet(2), lambda: 40.0) == ("", True)  # forecast 20 >= 10: check first
-    assert "3 captures in a row" in consensus.forecast(surface_quiet(3), lambda: 40.0).reason  # quiet too: stop
-    assert consensus.forecast(LOUD, lambda: 40.0).reason == ""
-    assert consensus.forecast(surface_quiet(2), lambda: 40.0).disagrees  # a new quiet run may ask again
+@pytest.mark.parametrize("check_surface, stops", [(9, True), (10, False)])
+def test_a_check_view_stops_the_episode_only_if_it_adds_less_than_the_quiet_threshold(check_surface, stops):
+    consensus = learnt()
+    assert consensus.forecast(surface_quiet(1), lambda: 40.0) == ("", False)  # forecast 20 >= 10, one quiet capture
+    assert consensus.forecast(surface_quiet(2), lambda: 40.0) == ("", True)  # two in a row: check the map first
+    check = consensus.forecast(surface_quiet(3, check_surface), lambda: 40.0).reason  # quiet by the ratio rule
+    assert check == ("converged: quiet, and the check view added 9 new surface points (< 10)" if stops else "")
+    if not stops:  # the map was right: the next quiet capture may ask for another check
+        assert consensus.forecast(surface_quiet(4), lambda: 40.0).disagrees
     fresh = Consensus(ConsensusOptions(judge="forecast"))
     assert "2 captures in a row" in fresh.forecast(surface_quiet(2), lambda: 40.0).reason  # the map never learnt
 

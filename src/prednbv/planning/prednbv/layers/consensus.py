@@ -47,42 +47,51 @@ class Consensus:
     def reset(self) -> None:
         self.most: float | None = None  # the most target frontier any decision of the episode saw
         self._checked = False  # a check view was asked for in this quiet run
-        self.per_gain: float | None = None  # new surface per unit of map gain the captures realised
+        self._pooled: tuple[float, float] | None = None  # averages of the new surface and map gain captures had
         self._promised = 0.0  # the map gain of the view just chosen
+
+    @property
+    def per_gain(self) -> float | None:
+        """The new surface per unit of map gain the episode's captures realised (None before any)."""
+        return None if self._pooled is None else self._pooled[0] / self._pooled[1]
 
     def promised(self, gain: float) -> None:
         """The view just chosen has map gain ``gain``."""
         self._promised = gain
 
     def realised(self, surface: int) -> None:
-        """Its capture added ``surface`` new surface: update :attr:`per_gain` (an exponential average with
-        ``memory``; a view of map gain 0 teaches nothing)."""
+        """Its capture added ``surface`` new surface: the averages behind :attr:`per_gain` take it in
+        (exponential, with ``memory``; a view of map gain 0 teaches nothing)."""
         if self._promised > 0:
-            ratio = surface / self._promised
-            m = self.options.memory
-            self.per_gain = ratio if self.per_gain is None else m * self.per_gain + (1 - m) * ratio
+            m, now = self.options.memory, (float(surface), self._promised)
+            self._pooled = now if self._pooled is None else tuple(m * a + (1 - m) * b
+                                                                  for a, b in zip(self._pooled, now, strict=True))
         self._promised = 0.0
+
+    def saw(self, count: float) -> None:
+        """A decision scored the map: its candidates' best target frontier count."""
+        self.most = count if self.most is None else max(self.most, count)
 
     def forecast(self, quiet: QuietVerdict, next_best: Callable[[], float]) -> StopVerdict:
         """``judge='forecast'``: whether the capture of ``quiet`` stops the episode; ``next_best()``: the next
-        candidates' best map gain."""
-        self._checked = self._checked and quiet.run > 0
-        if not quiet.reason:
+        candidates' best map gain. A check view tests the forecast on its own yardstick: its capture stops the
+        episode only if its new surface is under the quiet threshold."""
+        checking, self._checked = self._checked, False
+        if not quiet.reason or (checking and quiet.surface >= quiet.threshold):
             return StopVerdict("")
         expected = None if self.per_gain is None else self.per_gain * next_best()
         if expected is not None and expected < quiet.threshold:
             return StopVerdict(f"{quiet.reason}, and the map forecasts {expected:.0f} new surface points for the "
                                f"best next view (< {quiet.threshold:.0f})")
+        if checking:
+            return StopVerdict(f"{quiet.reason}, and the check view added {quiet.surface} new surface points "
+                               f"(< {quiet.threshold:.0f})")
         if not quiet.enough:
             return StopVerdict("")
-        if not self._checked and expected is not None:
+        if expected is not None:
             self._checked = True
             return StopVerdict("", disagrees=True)
         return StopVerdict(f"{quiet.reason}, on {quiet.run} captures in a row")
-
-    def saw(self, count: float) -> None:
-        """A decision scored the map: its candidates' best target frontier count."""
-        self.most = count if self.most is None else max(self.most, count)
 
     def left(self, best: float) -> MapLeft:
         """The :class:`MapLeft` of next candidates whose best target frontier count is ``best``."""
