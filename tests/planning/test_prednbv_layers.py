@@ -140,26 +140,25 @@ def learnt(surface=50, gain=100.0):
 
 
 @pytest.mark.parametrize("best, stops", [(19.0, True), (20.0, False)])
-def test_a_quiet_capture_stops_where_the_map_forecasts_a_quiet_next_capture(best, stops):
-    fresh = Consensus(ConsensusOptions(judge="forecast"))
-    assert fresh.forecast(surface_quiet(1), lambda: best).reason == ""  # nothing learnt: the quiet run alone
-    reason = learnt().forecast(surface_quiet(1), lambda: best).reason  # forecast 9.5 or 10
-    assert reason == ("converged: quiet, and the map forecasts 10 new surface points for the best next view (< 10)"
-                      if stops else "")  # 9.5 shown rounded
-    assert learnt().forecast(LOUD, lambda: 0.0).reason == ""  # a loud capture never stops, whatever the map says
+def test_a_quiet_run_stops_where_the_map_forecasts_a_quiet_next_capture(best, stops):
+    consensus = learnt()
+    assert consensus.forecast(surface_quiet(1), lambda: 0.0).reason == ""  # one quiet capture never stops
+    second = consensus.forecast(surface_quiet(2), lambda: best)  # two in a row; forecast 9.5 or 10
+    assert second == (("converged: quiet, on 2 captures in a row, and the map forecasts 10 new surface points for "
+                       "the best next view (< 10)", False) if stops else ("", True))  # 9.5 shown rounded
+    fresh = Consensus(ConsensusOptions(judge="forecast"))  # nothing learnt: the quiet run alone
+    assert fresh.forecast(surface_quiet(2), lambda: best).reason == "converged: quiet, on 2 captures in a row"
 
 
 @pytest.mark.parametrize("check_surface, stops", [(9, True), (10, False)])
 def test_a_check_view_stops_the_episode_only_if_it_adds_less_than_the_quiet_threshold(check_surface, stops):
     consensus = learnt()
-    assert consensus.forecast(surface_quiet(1), lambda: 40.0) == ("", False)  # forecast 20 >= 10, one quiet capture
-    assert consensus.forecast(surface_quiet(2), lambda: 40.0) == ("", True)  # two in a row: check the map first
+    assert consensus.forecast(surface_quiet(2), lambda: 40.0) == ("", True)  # forecast 20 >= 10: check the map
     check = consensus.forecast(surface_quiet(3, check_surface), lambda: 40.0).reason  # quiet by the ratio rule
     assert check == ("converged: quiet, and the check view added 9 new surface points (< 10)" if stops else "")
     if not stops:  # the map was right: the next quiet capture may ask for another check
         assert consensus.forecast(surface_quiet(4), lambda: 40.0).disagrees
-    fresh = Consensus(ConsensusOptions(judge="forecast"))
-    assert "2 captures in a row" in fresh.forecast(surface_quiet(2), lambda: 40.0).reason  # the map never learnt
+    assert consensus.forecast(LOUD, lambda: 40.0).reason == ""  # a loud capture never stops
 
 
 # ----------------------------------------------------------------- options

@@ -183,9 +183,8 @@ class ConsensusOptions:
     """How the map agrees: 'share', its target frontier's share of the episode's most (``remaining``,
     ``min_voxels``, ``exhausted``, ``empty``); 'forecast', the new surface it forecasts for the best next view (that
     view's map gain × the new surface per unit of map gain the episode's captures realised) under the quiet run's
-    ``surface`` share of the points seen: a quiet capture with a quiet forecast stops; a quiet run whose forecast is
-    not quiet takes a check view, which stops the episode if it adds less new surface than that (RESULTS.md, issue
-    29)."""
+    ``surface`` share of the points seen: a quiet run with a quiet forecast stops; one whose forecast is not quiet
+    takes a check view, which stops the episode if it adds less new surface than that (RESULTS.md, issue 29)."""
     memory: float = 0.5
     """With 'forecast': weight of the previous captures in the averages of new surface and map gain (exponential)."""
 

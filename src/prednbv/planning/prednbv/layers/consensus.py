@@ -74,20 +74,19 @@ class Consensus:
 
     def forecast(self, quiet: QuietVerdict, next_best: Callable[[], float]) -> StopVerdict:
         """``judge='forecast'``: whether the capture of ``quiet`` stops the episode; ``next_best()``: the next
-        candidates' best map gain. A check view tests the forecast on its own yardstick: its capture stops the
-        episode only if its new surface is under the quiet threshold."""
+        candidates' best map gain. Only a quiet run long enough stops, and only where the forecast is quiet too;
+        where it is not, a check view tests the forecast on its own yardstick: its capture stops the episode only if
+        its new surface is under the quiet threshold."""
         checking, self._checked = self._checked, False
-        if not quiet.reason or (checking and quiet.surface >= quiet.threshold):
+        if not quiet.enough or (checking and quiet.surface >= quiet.threshold):
             return StopVerdict("")
-        expected = None if self.per_gain is None else self.per_gain * next_best()
-        if expected is not None and expected < quiet.threshold:
-            return StopVerdict(f"{quiet.reason}, and the map forecasts {expected:.0f} new surface points for the "
-                               f"best next view (< {quiet.threshold:.0f})")
         if checking:
             return StopVerdict(f"{quiet.reason}, and the check view added {quiet.surface} new surface points "
                                f"(< {quiet.threshold:.0f})")
-        if not quiet.enough:
-            return StopVerdict("")
+        expected = None if self.per_gain is None else self.per_gain * next_best()
+        if expected is not None and expected < quiet.threshold:
+            return StopVerdict(f"{quiet.reason}, on {quiet.run} captures in a row, and the map forecasts "
+                               f"{expected:.0f} new surface points for the best next view (< {quiet.threshold:.0f})")
         if expected is not None:
             self._checked = True
             return StopVerdict("", disagrees=True)
