@@ -89,6 +89,24 @@ def test_the_consensus_stop_turns_a_disagreement_into_a_check_view():
     assert "3 captures in a row" in planner.stop_reason(state, 99, 0.95)  # the check view's capture is quiet too
 
 
+def test_the_forecast_learns_from_the_chosen_views_map_gain_and_what_its_capture_added(scene):
+    from prednbv.planning.prednbv import MapGainOptions
+
+    options = PredNBVOptions(map_gain=MapGainOptions(measure="volume"), consensus=ConsensusOptions(judge="forecast"))
+    planner = OraclePlanner(scene.surface_samples(2000, seed=0), options)
+    state = first_state(scene, planner)
+    planner.calibration.promise(np.array([[1e3, 1e3, 1e3]]), 0)
+    planner.calibration.update(state.observed, planner.unobserved_radius(state))  # trust 0.5: the map is in
+    decision = planner.select(state)
+    assert planner.map_scores(state).gains[decision.index] > 0
+    seen = len(state.observed)
+    assert planner.stop_reason(state, seen, 0.95) == ""  # a capture that added nothing: one quiet capture
+    assert planner.consensus.per_gain == 0.0  # 0 new surface for the chosen view's map gain
+    assert planner.stop_reason(state, seen, 0.95).endswith(  # two in a row, and the map forecasts 0 x its best
+        "on 2 captures in a row, and the map forecasts 0 new surface points for the best next view "
+        f"(< {0.003 * seen:.0f})")
+
+
 def test_the_frontier_finish_takes_over_and_stops_on_its_own_ratio(scene):
     options = PredNBVOptions(consensus=ConsensusOptions(remaining=0.0), frontier_finish=True)
     planner = PredNBVPlanner(IdentityCompleter(), options)
