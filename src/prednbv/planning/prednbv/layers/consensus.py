@@ -37,8 +37,9 @@ class StopVerdict(NamedTuple):
 
 
 class Consensus:
-    """The map's say in the stop. ``saw(count)`` after each decision that scored the map; ``verdict`` after each
-    capture, with a function that scores the next candidates against the map (called only when needed)."""
+    """The map's say in the stop. ``saw(count)`` and ``promised(gain)`` after each decision that scored the map;
+    ``realised(surface)`` after each capture, then ``verdict`` ('share') or ``forecast`` ('forecast'), with a
+    function that scores the next candidates against the map (called only when needed)."""
 
     def __init__(self, options: ConsensusOptions):
         self.options = options
