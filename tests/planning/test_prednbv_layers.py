@@ -61,6 +61,7 @@ def test_a_capture_that_adds_little_new_surface_is_quiet_too():
     assert QuietRun(QuietOptions(surface=0.05)).verdict(cloud, 60, "", 0.2).reason == ""  # 10 >= 0.05 x 100
     quiet = QuietRun(QuietOptions(surface=0.2)).verdict(cloud, 60, "", 0.2)  # 10 < 0.2 x 100
     assert quiet.reason == "converged: new surface 10 < 0.2 x 100 points seen" and quiet.run == 1
+    assert (quiet.surface, quiet.threshold) == (10, pytest.approx(20.0))  # what the consensus forecast compares
 
 
 # ----------------------------------------------------------------- the consensus stop
@@ -112,12 +113,61 @@ def test_with_nothing_remaining_required_the_map_always_disagrees():
     assert consensus.verdict(quiet(2), lambda: 0.0).disagrees  # even before the map was ever scored
 
 
+def test_the_forecast_is_the_new_surface_per_map_gain_the_captures_realised():
+    consensus = Consensus(ConsensusOptions(judge="forecast"))  # memory 0.5
+    consensus.realised(50)  # no view promised anything yet: nothing learnt
+    assert consensus.per_gain is None
+    consensus.promised(200.0)
+    consensus.realised(50)  # 50 new surface points for 200 of map gain
+    assert consensus.per_gain == pytest.approx(0.25)
+    consensus.promised(100.0)
+    consensus.realised(75)  # averages (50 + 75) / 2 over (200 + 100) / 2: 125 / 300
+    assert consensus.per_gain == pytest.approx(125 / 300)
+    consensus.promised(0.0)
+    consensus.realised(40)  # a view of map gain 0 teaches nothing
+    assert consensus.per_gain == pytest.approx(125 / 300)
+
+
+def surface_quiet(run, surface=3):
+    return QuietVerdict("converged: quiet", run, run >= 2, surface, 10.0)  # under 10 new surface points is quiet
+
+
+def learnt(surface=50, gain=100.0):
+    consensus = Consensus(ConsensusOptions(judge="forecast"))
+    consensus.promised(gain)
+    consensus.realised(surface)  # 0.5 new surface per map gain: the best next view forecasts 0.5 x its map gain
+    return consensus
+
+
+@pytest.mark.parametrize("best, stops", [(19.0, True), (20.0, False)])
+def test_a_quiet_run_stops_where_the_map_forecasts_a_quiet_next_capture(best, stops):
+    consensus = learnt()
+    assert consensus.forecast(surface_quiet(1), lambda: 0.0).reason == ""  # one quiet capture never stops
+    second = consensus.forecast(surface_quiet(2), lambda: best)  # two in a row; forecast 9.5 or 10
+    assert second == (("converged: quiet, on 2 captures in a row, and the map forecasts 10 new surface points for "
+                       "the best next view (< 10)", False) if stops else ("", True))  # 9.5 shown rounded
+    fresh = Consensus(ConsensusOptions(judge="forecast"))  # nothing learnt: the quiet run alone
+    assert fresh.forecast(surface_quiet(2), lambda: best).reason == "converged: quiet, on 2 captures in a row"
+
+
+@pytest.mark.parametrize("check_surface, stops", [(9, True), (10, False)])
+def test_a_check_view_stops_the_episode_only_if_it_adds_less_than_the_quiet_threshold(check_surface, stops):
+    consensus = learnt()
+    assert consensus.forecast(surface_quiet(2), lambda: 40.0) == ("", True)  # forecast 20 >= 10: check the map
+    check = consensus.forecast(surface_quiet(3, check_surface), lambda: 40.0).reason  # quiet by the ratio rule
+    assert check == ("converged: quiet, and the check view added 9 new surface points (< 10)" if stops else "")
+    if not stops:  # the map was right: the next quiet capture may ask for another check
+        assert consensus.forecast(surface_quiet(4), lambda: 40.0).disagrees
+    assert consensus.forecast(LOUD, lambda: 40.0).reason == ""  # a loud capture never stops
+
+
 # ----------------------------------------------------------------- options
 @pytest.mark.parametrize("make", [
     lambda: QuietOptions(captures=0), lambda: QuietOptions(captures=2.5), lambda: QuietOptions(surface=-0.01),
     lambda: ConsensusOptions(remaining=-0.1), lambda: ConsensusOptions(min_voxels=-1),
     lambda: ConsensusOptions(check_tau=0.0), lambda: ConsensusOptions(check_tau=1.5),
-    lambda: ConsensusOptions(empty=float("nan")), lambda: MapGainOptions(visibility="zbuffer"),
+    lambda: ConsensusOptions(empty=float("nan")), lambda: ConsensusOptions(judge="peak"),
+    lambda: ConsensusOptions(memory=1.0), lambda: MapGainOptions(visibility="zbuffer"),
     lambda: MapGainOptions(floor="sea"), lambda: MapGainOptions(stale_after=1.5), lambda: TrustOptions(memory=1.0),
     lambda: PredNBVOptions(quiet=None), lambda: PredNBVOptions(map_gain=None),
     lambda: PredNBVOptions(consensus=None, frontier_finish=True), lambda: PredNBVOptions(trust=0.5),

@@ -1,6 +1,13 @@
-"""The consensus stop: before a quiet run stops the episode, the map must agree that little target frontier is
-left in sight; where it does not, one check view is taken first, and the episode stops if its capture is quiet
-too. Where the map sees next to nothing left, the episode stops before flying again."""
+"""The consensus stop: before a quiet run stops the episode, the map must agree that little is left in sight;
+where it does not, one check view is taken first, and the episode stops if its capture is quiet too.
+
+How the map agrees (``ConsensusOptions.judge``): 'share', little target frontier is left in sight (under a share of
+the episode's most; where next to nothing is left, the episode stops before flying again); 'forecast', the new
+surface the map forecasts for the best next view is under the quiet run's own threshold. The forecast is that
+view's map gain times the new surface per unit of map gain the episode's captures realised: the map's count in the
+quantity it ranks views by, judged on the same yardstick as the captures (new surface against the points seen),
+so neither decays because views lie farther apart, and a sensor that resolves little of what it has in sight (a
+LiDAR's channels) is judged by what it does resolve."""
 
 from __future__ import annotations
 
@@ -30,8 +37,9 @@ class StopVerdict(NamedTuple):
 
 
 class Consensus:
-    """The map's say in the stop. ``saw(count)`` after each decision that scored the map; ``verdict`` after each
-    capture, with a function that scores the next candidates against the map (called only when needed)."""
+    """The map's say in the stop. ``saw(count)`` and ``promised(gain)`` after each decision that scored the map;
+    ``realised(surface)`` after each capture, then ``verdict`` ('share') or ``forecast`` ('forecast'), with a
+    function that scores the next candidates against the map (called only when needed)."""
 
     def __init__(self, options: ConsensusOptions):
         self.options = options
@@ -40,10 +48,50 @@ class Consensus:
     def reset(self) -> None:
         self.most: float | None = None  # the most target frontier any decision of the episode saw
         self._checked = False  # a check view was asked for in this quiet run
+        self._pooled: tuple[float, float] | None = None  # averages of the new surface and map gain captures had
+        self._promised = 0.0  # the map gain of the view just chosen
+
+    @property
+    def per_gain(self) -> float | None:
+        """The new surface per unit of map gain the episode's captures realised (None before any)."""
+        return None if self._pooled is None else self._pooled[0] / self._pooled[1]
+
+    def promised(self, gain: float) -> None:
+        """The view just chosen has map gain ``gain``."""
+        self._promised = gain
+
+    def realised(self, surface: int) -> None:
+        """Its capture added ``surface`` new surface: the averages behind :attr:`per_gain` take it in
+        (exponential, with ``memory``; a view of map gain 0 teaches nothing)."""
+        if self._promised > 0:
+            m, now = self.options.memory, (float(surface), self._promised)
+            self._pooled = now if self._pooled is None else tuple(m * a + (1 - m) * b
+                                                                  for a, b in zip(self._pooled, now, strict=True))
+        self._promised = 0.0
 
     def saw(self, count: float) -> None:
         """A decision scored the map: its candidates' best target frontier count."""
         self.most = count if self.most is None else max(self.most, count)
+
+    def forecast(self, quiet: QuietVerdict, next_best: Callable[[], float]) -> StopVerdict:
+        """``judge='forecast'``: whether the capture of ``quiet`` stops the episode; ``next_best()``: the next
+        candidates' best map gain. Only a quiet run long enough stops, and only where the forecast is quiet too;
+        where it is not, a check view tests the forecast on its own yardstick: its capture stops the episode only if
+        its new surface is under the quiet threshold."""
+        checking, self._checked = self._checked, False
+        if not quiet.enough or (checking and quiet.surface >= quiet.threshold):
+            return StopVerdict("")
+        if checking:
+            return StopVerdict(f"{quiet.reason}, and the check view added {quiet.surface} new surface points "
+                               f"(< {quiet.threshold:.0f})")
+        expected = None if self.per_gain is None else self.per_gain * next_best()
+        if expected is not None and expected < quiet.threshold:
+            return StopVerdict(f"{quiet.reason}, on {quiet.run} captures in a row, and the map forecasts "
+                               f"{expected:.0f} new surface points for the best next view (< {quiet.threshold:.0f})")
+        if expected is not None:
+            self._checked = True
+            return StopVerdict("", disagrees=True)
+        return StopVerdict(f"{quiet.reason}, on {quiet.run} captures in a row")
 
     def left(self, best: float) -> MapLeft:
         """The :class:`MapLeft` of next candidates whose best target frontier count is ``best``."""
