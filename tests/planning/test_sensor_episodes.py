@@ -88,3 +88,34 @@ def test_camera_episodes_are_unchanged(scene, name):
     record = run_episode(scene, _planner(name, scene), SensorConfig((96, 72)).build(), config)
     seen, distance = CAMERA_EPISODES[name]
     assert [s.points_seen for s in record.steps] == seen and record.distance == pytest.approx(distance, abs=1e-9)
+
+
+def test_the_default_map_gain_follows_the_sensor_and_the_stop_follows_the_gain():
+    from prednbv.planning.prednbv.options import ConsensusOptions, MapGainOptions
+    from prednbv.planning.prednbv.tour import TourOptions
+    from prednbv.sensors import Lidar
+
+    camera, lidar = DepthCamera(64, 48), Lidar()
+    assert (camera.sparse_rays, lidar.sparse_rays) == (False, True)
+    assert MapGainOptions().measure_for(camera) == "frontier" and MapGainOptions().measure_for(lidar) == "volume"
+    assert MapGainOptions(measure="frontier").measure_for(lidar) == "frontier"
+    assert MapGainOptions(measure="volume").measure_for(camera) == "volume"
+    judge = ConsensusOptions().judge_for
+    assert (judge("volume"), judge("frontier"), judge(None)) == ("forecast", "share", "share")
+    assert ConsensusOptions(judge="share").judge_for("volume") == "share"
+    tour = TourOptions()  # the tour keeps the frontier count and the share with every sensor (its tuning)
+    assert tour.map_gain.measure_for(lidar) == "frontier" and tour.consensus.judge_for("volume") == "share"
+
+
+def test_a_default_lidar_episode_is_the_volume_gain_and_forecast_stop_episode(large_box):
+    from prednbv.planning.prednbv.options import ConsensusOptions, MapGainOptions, PredNBVOptions
+
+    config = EpisodeConfig(max_steps=2, seed=1, surface_samples=2000)
+    explicit = PredNBVOptions(map_gain=MapGainOptions(measure="volume"), consensus=ConsensusOptions(judge="forecast"))
+    a, b = (run_episode(large_box, make_planner("oracle", scene=large_box, options=o), LIDAR.build(), config)
+            for o in (None, explicit))
+    assert np.array_equal(a.trajectory, b.trajectory) and [s.points_seen for s in a.steps] == \
+        [s.points_seen for s in b.steps]
+    frontier = PredNBVOptions(map_gain=MapGainOptions(measure="frontier"), consensus=ConsensusOptions(judge="share"))
+    c = run_episode(large_box, make_planner("oracle", scene=large_box, options=frontier), LIDAR.build(), config)
+    assert [s.points_seen for s in c.steps] != [s.points_seen for s in a.steps]  # the frontier count flies otherwise

@@ -139,6 +139,9 @@ class Sensor(ABC):
     min_range: float
     max_range: float
     noise: Noise
+    sparse_rays: bool = False
+    """Whether its rays lie far apart in some direction (a LiDAR's channels, degrees apart), so that a capture
+    leaves unknown gaps between them inside the volume it swept: the gaps' faces are frontier wherever it looked."""
 
     def __init__(self, min_range: float, max_range: float, noise: Noise | None = None):
         if not (np.isfinite(min_range) and np.isfinite(max_range) and 0 < min_range < max_range):

@@ -38,6 +38,8 @@ class Lidar(Sensor):
     tilt_deg : the mount's pitch, forward axis down, in degrees (0: the channels' fan is symmetric about level).
     """
 
+    sparse_rays = True
+
     def __init__(self, channels: int = 16, vertical_fov_deg: float = 30.0, azimuth_step_deg: float = 0.2,
                  min_range: float = 0.5, max_range: float = 100.0, noise: Noise | None = None,
                  optical_mount: bool = True, level: bool = False, tilt_deg: float = 0.0):

@@ -16,8 +16,8 @@ from prednbv.planning.views.candidates import RING_HEIGHTS
 from prednbv.planning.views.scorer import GAINS, HPR_RADII, HPR_SETS, VISIBILITIES, ViewScorer
 
 THRESHOLDS = ("paper", "release")
-MEASURES = ("volume", "frontier")
-JUDGES = ("share", "forecast")
+MEASURES = ("sensor", "volume", "frontier")
+JUDGES = ("measure", "share", "forecast")
 COSTS = ("path", "straight")
 
 
@@ -133,13 +133,14 @@ class MapGainOptions:
     """The map's gain of a view (what the map says a capture there would see of the target), weighted by
     1 − trust, and the map's say in the consensus stop."""
 
-    measure: str = "frontier"
+    measure: str = "sensor"
     """The gain, and what a check view ranks by: 'frontier', the frontier voxels in sight weighted toward the
     observed target as the frontier baseline counts them, a check view ranking by those next to the target (misses
     a side never seen, and counts the gaps a sparse sensor leaves between its own rays); 'volume', the unknown
     voxels of the target's box (the inspection box; without one, the frontier search box) in the sensor's sight,
-    where unseen target surface can be (RESULTS.md, issue 29: better with a LiDAR, not yet with the camera on
-    real-dev). The consensus stop weighs the frontier voxels next to the target either way."""
+    where unseen target surface can be; 'sensor' (the default), 'volume' for a sensor with ``sparse_rays`` (a
+    LiDAR, whose own gaps a frontier count would chase) and 'frontier' for the others (a camera: the volume
+    holds its coverage but flies it 1.3-1.5x farther; RESULTS.md, issue 29)."""
     visibility: str = "rays"
     """How a view sees a voxel: 'rays' (a line of sight through occupied voxels) or 'hpr'."""
     floor: str = "ground"
@@ -148,6 +149,12 @@ class MapGainOptions:
     """With ``visibility='hpr'``: points drawn per hull (None: every point)."""
     stale_after: int = 3
     """A frontier voxel still a frontier after this many chosen views had it in sight no longer counts (0: off)."""
+
+    def measure_for(self, sensor) -> str:
+        """'volume' or 'frontier': :attr:`measure`, with 'sensor' resolved for ``sensor``."""
+        if self.measure != "sensor":
+            return self.measure
+        return "volume" if getattr(sensor, "sparse_rays", False) else "frontier"
 
     def __post_init__(self):
         check_choice("MapGainOptions.measure", self.measure, MEASURES)
@@ -179,12 +186,14 @@ class ConsensusOptions:
     With ``judge='share'``, shares compare the best next view's count of frontier voxels next to the target with
     the most any decision of the episode saw."""
 
-    judge: str = "share"
+    judge: str = "measure"
     """How the map agrees: 'share', its target frontier's share of the episode's most (``remaining``,
     ``min_voxels``, ``exhausted``, ``empty``); 'forecast', the new surface it forecasts for the best next view (that
     view's map gain × the new surface per unit of map gain the episode's captures realised) under the quiet run's
     ``surface`` share of the points seen: a quiet run with a quiet forecast stops; one whose forecast is not quiet
-    takes a check view, which stops the episode if it adds less new surface than that (RESULTS.md, issue 29)."""
+    takes a check view, which stops the episode if it adds less new surface than that (RESULTS.md, issue 29);
+    'measure' (the default), as the map's gain measures: 'forecast' with the volume, 'share' with the frontier
+    count (whose views the shares were set with)."""
     memory: float = 0.5
     """With 'forecast': weight of the previous captures in the averages of new surface and map gain (exponential)."""
 
@@ -198,6 +207,13 @@ class ConsensusOptions:
     """Under this share, the episode stops before the next flight, quiet or not (0: off)."""
     check_tau: float = 0.8
     """Where the map disagrees, the check view is the nearest keeping this share of the best target count."""
+
+    def judge_for(self, measure: str | None) -> str:
+        """'share' or 'forecast': :attr:`judge`, with 'measure' resolved for the map gain's ``measure`` ('volume'
+        or 'frontier'; None: no map gain)."""
+        if self.judge != "measure":
+            return self.judge
+        return "forecast" if measure == "volume" else "share"
 
     def __post_init__(self):
         check_choice("ConsensusOptions.judge", self.judge, JUDGES)

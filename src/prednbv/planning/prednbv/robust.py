@@ -6,13 +6,13 @@ trusting a wrong prediction, each switched off by setting its options to None
   confirmed updates a trust in [0, 1]; a prediction that promises no candidate anything (a completer that found
   no structure gives back the observed cloud) is no prediction: that decision weighs it 0 and promises nothing;
 - ``map_gain`` (:class:`~.layers.map_gain.MapGain`): a view's gain is trust × its predicted gain + (1 − trust) ×
-  the map's gain (each over its best): the unknown voxels of the target's box in the sensor's sight, leaving
-  out stale ones;
+  the map's gain (each over its best): the target-weighted frontier voxels in the sensor's sight (a camera) or the
+  unknown voxels of the target's box in it (a LiDAR: ``MapGainOptions.measure``), leaving out stale ones;
 - ``quiet`` (:class:`~.layers.quiet.QuietRun`): the episode stops only after captures in a row that add under
   the ratio rule's share of points or little new surface;
 - ``consensus`` (:class:`~.layers.consensus.Consensus`): the map must agree with such a stop (its target
-  frontier's share of the episode's most, or with ``judge='forecast'`` the new surface it forecasts for the best
-  next view); where it does not, a check view (the nearest keeping ``check_tau`` of the best map gain) comes
+  frontier's share of the episode's most, or, with the volume gain (``judge='forecast'``), the new surface it
+  forecasts for the best next view); where it does not, a check view (the nearest keeping ``check_tau`` of the best map gain) comes
   first, or with ``frontier_finish`` the frontier baseline finishes the episode.
 """
 
@@ -173,7 +173,8 @@ class PredNBVPlanner(PaperPredNBV):
         if self.consensus is None:
             return f"{quiet.reason}, on {quiet.run} captures in a row" if quiet.reason and quiet.enough else ""
         self.consensus.realised(quiet.surface)
-        if self.options.consensus.judge == "forecast":
+        measure = None if self.map_gain is None else self.options.map_gain.measure_for(state.sensor)
+        if self.options.consensus.judge_for(measure) == "forecast":
             verdict = self.consensus.forecast(quiet, lambda: float(self.map_scores(state).gains.max(initial=0.0)))
         else:
             verdict = self.consensus.verdict(quiet, lambda: float(self.map_scores(state).target.max(initial=0.0)))

@@ -49,7 +49,7 @@ from prednbv.planning.baselines.offline import (
 )
 from prednbv.planning.mapping.paths import PathPlanner
 from prednbv.planning.prednbv.layers.map_gain import stale_keys
-from prednbv.planning.prednbv.options import PredNBVOptions
+from prednbv.planning.prednbv.options import ConsensusOptions, MapGainOptions, PredNBVOptions
 from prednbv.planning.prednbv.oracle import FixedCompleter
 from prednbv.planning.prednbv.robust import PredNBVPlanner
 from prednbv.planning.prednbv.tour_cover import (
@@ -131,6 +131,10 @@ class TourOptions(PredNBVOptions):
 
     cover: CoverOptions = CoverOptions()
     """The tour's targets, candidates and cover."""
+    map_gain: MapGainOptions | None = MapGainOptions(measure="frontier")
+    """The map's gain, the frontier count with every sensor (the tour's tuning; not measured with the volume)."""
+    consensus: ConsensusOptions | None = ConsensusOptions(judge="share")
+    """The consensus stop, judged by the target frontier's share (the tour's tuning)."""
 
     def __post_init__(self):
         super().__post_init__()

@@ -52,7 +52,7 @@ class MapGain:
         without one)."""
         centres, weights = self.frontier.frontiers(state)
         frontier = self.in_sight(state, poses, centres, weights, weights > 1)
-        if self.options.measure == "frontier":
+        if self.options.measure_for(state.sensor) == "frontier":
             return frontier
         box = state.inspection_box if state.inspection_box is not None else self.frontier.search_box(state)
         unknown = state.occupancy.unknown_voxels(box)
