@@ -139,8 +139,8 @@ class MapGainOptions:
     a side never seen, and counts the gaps a sparse sensor leaves between its own rays); 'volume', the unknown
     voxels of the target's box (the inspection box; without one, the frontier search box) in the sensor's sight,
     where unseen target surface can be; 'sensor' (the default), 'volume' for a sensor with ``sparse_rays`` (a
-    LiDAR, whose own gaps a frontier count would chase) and 'frontier' for the others (a camera: the volume
-    holds its coverage but flies it 1.3-1.5x farther; RESULTS.md, issue 29)."""
+    LiDAR, whose own gaps a frontier count would chase) and 'frontier' for the others (a camera, on which the
+    volume flies farther for the same coverage; RESULTS.md, issue 29)."""
     visibility: str = "rays"
     """How a view sees a voxel: 'rays' (a line of sight through occupied voxels) or 'hpr'."""
     floor: str = "ground"

@@ -12,8 +12,8 @@ trusting a wrong prediction, each switched off by setting its options to None
   the ratio rule's share of points or little new surface;
 - ``consensus`` (:class:`~.layers.consensus.Consensus`): the map must agree with such a stop (its target
   frontier's share of the episode's most, or, with the volume gain (``judge='forecast'``), the new surface it
-  forecasts for the best next view); where it does not, a check view (the nearest keeping ``check_tau`` of the best map gain) comes
-  first, or with ``frontier_finish`` the frontier baseline finishes the episode.
+  forecasts for the best next view); where it does not, a check view (the nearest keeping ``check_tau`` of the
+  best map gain) comes first, or with ``frontier_finish`` the frontier baseline finishes the episode.
 """
 
 from __future__ import annotations
