@@ -33,7 +33,7 @@ import numpy as np
 import torch
 
 from prednbv.completion.base import Completer
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 from prednbv.training import curriculum as cur
 from prednbv.training.data import CAMERA_DIR, LIDAR_DIR
 
@@ -207,7 +207,10 @@ def evaluate_checkpoints(paths: Sequence[str], labels: Sequence[str | None], fra
         return evaluate(models, root, split, sensors, max_per_class, seed, keep_predictions=keep_predictions)
     import multiprocessing as mp
 
-    load_models([], [], [], completers)  # an unknown name fails here, not in a worker
+    from prednbv.completion.registry import COMPLETERS
+
+    for name in completers:  # an unknown name fails here, not in a worker
+        check_choice("completer", name, tuple(COMPLETERS), ConfigError)
     jobs = [(list(paths), list(labels), list(frames), str(root), split, s, max_per_class, seed, keep_predictions,
              threads, list(completers)) for s in sensors]
     with mp.get_context("spawn").Pool(min(processes, len(sensors))) as pool:
