@@ -57,21 +57,28 @@ from prednbv.completion.symmetry_fit import (
     distinct_planes,
     fill_gaps,
     find_planes,
+    fit_axis,
     fit_vertical_axis,
+    frame_towards,
     linearity,
+    principal_directions,
     reflect,
     spread_sample,
     surface,
     turn_about_axis,
     verdict,
 )
-from prednbv.errors import ConfigError
+from prednbv.errors import ConfigError, check_choice
 
 __all__ = ["SymmetryCompleter"]
 
 #: A cloud whose neighbourhoods are this linear (:func:`~prednbv.completion.symmetry_fit.linearity`) is made of scan
 #: lines: on the real-dev views a camera's 0.17-0.32, a LiDAR's 0.45-1.00.
 LINES = 0.4
+
+#: Where the hypotheses come from: ``upright`` (gravity known, Z up: a vertical axis, vertical planes), ``free`` (no
+#: direction given: axes along, and mirror normals around, the cloud's own principal directions), ``both``.
+ORIENTATIONS = ("upright", "free", "both")
 
 
 # --------------------------------------------------------------------------------------------- completer
@@ -135,6 +142,12 @@ class SymmetryCompleter(Completer):
     line_fill_gap : float, optional
         ``fill_gap`` for a cloud made of scan lines (a LiDAR's: :func:`~prednbv.completion.symmetry_fit.linearity`
         above :data:`LINES`), whose lines lie farther apart than a camera's pixels; default ``fill_gap``.
+    orientation : {'upright', 'free', 'both'}
+        Where the hypotheses come from (:data:`ORIENTATIONS`): ``upright`` assumes gravity along Z (a UAV knows it);
+        ``free`` assumes no direction (Table I's perturbed objects, turned at random): axes are sought along the
+        cloud's principal directions and those of its normals and leaned until the slices share a centre
+        (:func:`~prednbv.completion.symmetry_fit.fit_axis`), mirror normals around their great circles and tilted
+        freely; ``both`` tries the upright hypotheses and the free ones, the best kept.
     seed : int
         Seed of the subsampling: one cloud and one seed give one completion.
 
@@ -152,7 +165,8 @@ class SymmetryCompleter(Completer):
                  min_plane_support: float = 0.2, min_plane_new: float = 0.05, max_against: float = 0.1,
                  witness: Completer | None = None, witness_score: float = 0.3, witness_radius: float = 0.01,
                  sample_points: int = 300, plane_offsets=(0.0,), fill_step: float = 0.01, fill_gap: float = 0.0,
-                 fill_neighbours: int = 32, line_fill_gap: float | None = None, seed: int = 0):
+                 fill_neighbours: int = 32, line_fill_gap: float | None = None, orientation: str = "upright",
+                 seed: int = 0):
         if isinstance(num_points, bool) or not isinstance(num_points, (int, np.integer)) or num_points < 1:
             raise ConfigError(f"num_points must be an integer >= 1, got {num_points!r}")
         if isinstance(turns, bool) or not isinstance(turns, (int, np.integer)) or turns < 2:
@@ -182,6 +196,7 @@ class SymmetryCompleter(Completer):
             raise ConfigError(f"fill_neighbours must be an integer >= 1, got {fill_neighbours!r}")
         self.fill_neighbours = int(fill_neighbours)
         self.line_fill_gap = self.fill_gap if line_fill_gap is None else _check_fraction("line_fill_gap", line_fill_gap)
+        self.orientation = check_choice("orientation", orientation, ORIENTATIONS, ConfigError)
 
     def complete(self, points: np.ndarray) -> np.ndarray:
         """(N, 3) float64 world -> (M, 3) float64 world, M <= num_points: observed points and symmetric copies."""
@@ -243,13 +258,15 @@ class SymmetryCompleter(Completer):
             return [], []
         source = points if source is None else source
         surf = surface(points)
-        axis = self.rotation(points, radius, surf, free_space)
+        poles = principal_directions(points, surf.normals) if self.orientation != "upright" else None
+        axis = self.rotation(points, radius, surf, free_space, poles)
         if axis is not None:
             near = cKDTree(points[axis.inliers]).query(source, distance_upper_bound=self.fill_step * radius)[0]
             inliers = source[np.isfinite(near)]
             turns = np.arange(1, self.turns) * 2 * np.pi / self.turns
-            return [np.concatenate([turn_about_axis(inliers, axis.centre, a) for a in turns])], [axis.score]
-        return self.mirrors(points, rng, surf, free_space, source)
+            return [np.concatenate([turn_about_axis(inliers, axis.centre, a, axis.frame) for a in turns])], \
+                [axis.score]
+        return self.mirrors(points, rng, surf, free_space, source, poles)
 
     def witnessed(self, points: np.ndarray, rng: np.random.Generator, accepted: list[np.ndarray],
                   free_space=None, source: np.ndarray | None = None) -> tuple[list[np.ndarray], list[float]]:
@@ -260,7 +277,7 @@ class SymmetryCompleter(Completer):
                                  min_span_deg=self.min_span_deg, min_plane_score=self.witness_score,
                                  min_plane_support=0.0, min_plane_new=self.min_plane_new,
                                  max_against=self.max_against, sample_points=self.sample_points,
-                                 plane_offsets=self.plane_offsets)
+                                 plane_offsets=self.plane_offsets, orientation=self.orientation)
         copies, scores = weak.copies(points, rng, free_space, source)
         seen = np.asarray(self.witness.complete(points), dtype=np.float64) if copies else np.zeros((0, 3))
         if free_space is not None:
@@ -278,34 +295,61 @@ class SymmetryCompleter(Completer):
         place within a voxel of the surface is where the map can tell it from the surface no finer."""
         return max(self.tolerance * radius, float(getattr(free_space, "resolution", 0.0)))
 
-    def rotation(self, points: np.ndarray, radius: float, surf=None, free_space=None) -> Axis | None:
-        """The vertical axis the cloud turns about, or None when it does not pass the thresholds (with
+    def rotation(self, points: np.ndarray, radius: float, surf=None, free_space=None,
+                 poles: np.ndarray | None = None) -> Axis | None:
+        """The axis the cloud turns about, the best scoring of the vertical one (``orientation`` upright or both)
+        and those along ``poles`` (K, 3) (free or both), or None when none passes the thresholds (with
         ``free_space``: also when more than ``max_against`` of the turned points are against the evidence)."""
         tolerance = self.metres(radius, free_space)
-        height = max(float(np.ptp(points[:, 2])) / 40, 2 * tolerance)
-        axis = fit_vertical_axis(points, tolerance, height)
+        found = []
+        if self.orientation != "free":
+            found.append(self.checked(points, fit_vertical_axis(points, tolerance, self.slice_height(points, tolerance)),
+                                      radius, surf, tolerance, free_space))
+        for pole in (() if poles is None else poles):
+            along = points @ frame_towards(pole).T
+            axis = fit_axis(points, pole, tolerance, self.slice_height(along, tolerance))
+            found.append(self.checked(points, axis, radius, surf, tolerance, free_space))
+        return max((a for a in found if a is not None), key=lambda a: a.score, default=None)
+
+    @staticmethod
+    def slice_height(points: np.ndarray, tolerance: float) -> float:
+        """Height of an axis fit's slices: a 40th of the cloud's height, at least twice the tolerance."""
+        return max(float(np.ptp(points[:, 2])) / 40, 2 * tolerance)
+
+    def checked(self, points: np.ndarray, axis: Axis | None, radius: float, surf, tolerance: float,
+                free_space=None) -> Axis | None:
+        """``axis`` if it passes the thresholds (score, span, radius and centre of the object's size; with
+        ``free_space`` at most ``max_against`` of its turned points against the evidence), else None."""
         if axis is None or axis.score < self.min_rotation_score or axis.span_deg < self.min_span_deg:
             return None
-        centroid_gap = np.linalg.norm(points[:, :2].mean(axis=0) - axis.centre)
+        local = points if axis.frame is None else points @ axis.frame.T
+        centroid_gap = np.linalg.norm(local[:, :2].mean(axis=0) - axis.centre)
         if not (axis.radius < 2 * radius and centroid_gap < 2 * radius):
             return None
         if free_space is None:
             return axis
         inliers = points[axis.inliers]
         sample = inliers[np.linspace(0, len(inliers) - 1, min(self.sample_points, len(inliers))).astype(int)]
-        turned = np.concatenate([turn_about_axis(sample, axis.centre, 2 * np.pi * k / self.turns)
+        turned = np.concatenate([turn_about_axis(sample, axis.centre, 2 * np.pi * k / self.turns, axis.frame)
                                  for k in range(1, self.turns)])
         against = verdict(turned, surf, tolerance, free_space).against.mean()
         return axis if against <= self.max_against else None
 
     def mirrors(self, points: np.ndarray, rng: np.random.Generator, surf=None, free_space=None,
-                source: np.ndarray | None = None) -> tuple[list[np.ndarray], list[float]]:
+                source: np.ndarray | None = None, poles: np.ndarray | None = None) \
+            -> tuple[list[np.ndarray], list[float]]:
         """Copies of ``source`` (default ``points``) mirrored in up to two distinct planes of ``points`` that pass
-        the thresholds, and in both together."""
+        the thresholds, and in both together: vertical planes (``orientation`` upright or both) and planes around
+        ``poles`` (K, 3) (free or both)."""
         surf = surface(points) if surf is None else surf
         sample = points[rng.choice(len(points), min(self.sample_points, len(points)), replace=False)]
-        planes = [p for p in distinct_planes(find_planes(surf, sample, self.metres(cloud_radius(points), free_space),
-                                                         offsets=self.plane_offsets, free_space=free_space))
+        tolerance = self.metres(cloud_radius(points), free_space)
+        found = [] if self.orientation == "free" else find_planes(surf, sample, tolerance, offsets=self.plane_offsets,
+                                                                  free_space=free_space)
+        if poles is not None:
+            found += find_planes(surf, sample, tolerance, offsets=self.plane_offsets, free_space=free_space,
+                                 poles=poles, keep=2 * len(poles))
+        planes = [p for p in distinct_planes(sorted(found, key=lambda p: -p.score))
                   if p.score >= self.min_plane_score and p.support >= self.min_plane_support
                   and p.new >= self.min_plane_new][:2]
         copies = [reflect(points if source is None else source, p.normal, p.offset) for p in planes]

@@ -1,5 +1,11 @@
-"""Finding symmetry in an observed cloud: a vertical rotation axis from circles fitted per horizontal slice, vertical
-mirror planes scored point to plane; the geometry SymmetryCompleter stands on."""
+"""Finding symmetry in an observed cloud: a rotation axis from circles fitted per slice across it, mirror planes
+scored point to plane; the geometry SymmetryCompleter stands on.
+
+With gravity known (Z up) the axis is vertical and the planes are vertical. Without it the hypotheses come from the
+cloud itself (:func:`principal_directions`: its principal axes and those of its normals): an axis is sought along
+each direction, in the frame that turns it to Z (:func:`frame_towards`), and tilted until the slices' circles share
+one centre (the centre moving with height is the axis leaning: :func:`fit_vertical_axis` with ``tilt``); mirror
+planes are sought with normals around each direction's great circle, and refined out of it."""
 
 from __future__ import annotations
 
@@ -22,6 +28,8 @@ class Axis(NamedTuple):
     score : float in [0, 1], the share of inliers
     span_deg : float, median angle the slices' arcs cover about the axis, degrees
     radius : float, median distance of the inliers to the axis, metres
+    tilt : (2,) float64, the centre's shift per metre of height (0 unless fitted with ``tilt``: the axis leans)
+    frame : (3, 3) float64 rotation, or None: the axis is vertical in ``points @ frame.T`` (None: in the world)
     """
 
     centre: np.ndarray
@@ -29,30 +37,28 @@ class Axis(NamedTuple):
     score: float
     span_deg: float
     radius: float
+    tilt: np.ndarray = np.zeros(2)
+    frame: np.ndarray | None = None
 
 
 class Plane(NamedTuple):
-    """A vertical plane ``{p : n · p = offset}`` with ``n = (cos θ, sin θ, 0)``, and how well the cloud mirrors in it.
+    """A plane ``{p : n · p = offset}`` (vertical with gravity known: ``n = (cos θ, sin θ, 0)``), and how well the
+    cloud mirrors in it.
 
     Attributes
     ----------
-    theta : float, radians in [0, π)
+    normal : (3,) float64 unit normal
     offset : float, metres
     score : float in [0, 1], the share of mirrored points near observed surface that lie on it
     support : float in [0, 1], the share of all mirrored points that lie on observed surface
     new : float in [0, 1], the share of mirrored points that land far from observed surface (the prediction)
     """
 
-    theta: float
+    normal: np.ndarray
     offset: float
     score: float
     support: float
     new: float
-
-    @property
-    def normal(self) -> np.ndarray:
-        """(3,) float64 unit normal, horizontal."""
-        return np.array([np.cos(self.theta), np.sin(self.theta), 0.0])
 
 
 class Surface(NamedTuple):
@@ -100,10 +106,35 @@ def reflect(points: np.ndarray, normal: np.ndarray, offset: float) -> np.ndarray
     return points - 2.0 * (points @ normal - offset)[:, None] * normal
 
 
-def turn_about_axis(points: np.ndarray, centre: np.ndarray, angle: float) -> np.ndarray:
-    """(N, 3) points turned by ``angle`` radians about the vertical axis through ``centre`` (2,)."""
+def turn_about_axis(points: np.ndarray, centre: np.ndarray, angle: float, frame: np.ndarray | None = None) -> np.ndarray:
+    """(N, 3) points turned by ``angle`` radians about the vertical axis through ``centre`` (2,) (vertical in
+    ``points @ frame.T`` when a (3, 3) rotation ``frame`` is given)."""
     origin = np.array([centre[0], centre[1], 0.0])
-    return (points - origin) @ rotation_about_z(angle).T + origin
+    if frame is None:
+        return (points - origin) @ rotation_about_z(angle).T + origin
+    return ((points @ frame.T - origin) @ rotation_about_z(angle).T + origin) @ frame
+
+
+def frame_towards(direction: np.ndarray) -> np.ndarray:
+    """(3, 3) rotation R turning the unit (3,) ``direction`` to +Z (``R @ direction = e_z``), the least turn."""
+    d = np.asarray(direction, dtype=np.float64) / np.linalg.norm(direction)
+    if d[2] < 0:
+        d = -d  # an axis or a great circle has no sign
+    v, c = np.cross(d, [0.0, 0.0, 1.0]), float(d[2])
+    K = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    return np.eye(3) + K + K @ K / (1.0 + c)
+
+
+def principal_directions(points: np.ndarray, normals: np.ndarray, min_angle_deg: float = 10.0) -> np.ndarray:
+    """(K, 3) unit directions a cloud offers as axes of symmetry or poles of mirror normals when gravity is not
+    known, K <= 6: the principal axes of the (N, 3) points, then those of their (N, 3) unit normals (a surface of
+    revolution's normals meet its axis: the least of them), each kept when ``min_angle_deg`` from every one before."""
+    out: list[np.ndarray] = []
+    for cloud in (points - points.mean(axis=0), normals):
+        for d in np.linalg.eigh(cloud.T @ cloud)[1].T[::-1]:
+            if all(abs(d @ e) < np.cos(np.radians(min_angle_deg)) for e in out):
+                out.append(d)
+    return np.array(out)
 
 
 # --------------------------------------------------------------------------------------------- rotation
@@ -112,16 +143,20 @@ def _slices(z: np.ndarray, height: float) -> np.ndarray:
     return np.floor((z - z.min()) / height).astype(np.int64)
 
 
-def _axis_lstsq(xy: np.ndarray, slices: np.ndarray, weights: np.ndarray) -> np.ndarray | None:
-    """Common centre (2,) of circles, one per slice: ``|xy|² = 2 c · xy + k_slice``, k eliminated by centring."""
+def _axis_lstsq(xy: np.ndarray, slices: np.ndarray, weights: np.ndarray, z: np.ndarray | None = None) \
+        -> np.ndarray | None:
+    """Common centre (2,) of circles, one per slice: ``|xy|² = 2 c · xy + k_slice``, k eliminated by centring; with
+    heights ``z`` (N,) the centre moves with height, ``c = c₀ + z t``, and (c₀, t) (4,) is returned (to first order
+    in t, a leaning axis's slices are circles about it)."""
     counts = np.bincount(slices, weights=weights)
     safe = np.where(counts > 0, counts, 1.0)
     q = (xy**2).sum(axis=1)
-    mean_xy = np.stack([np.bincount(slices, weights * xy[:, i]) for i in range(2)], axis=1) / safe[:, None]
+    columns = xy if z is None else np.concatenate([xy, z[:, None] * xy], axis=1)
+    means = np.stack([np.bincount(slices, weights * col) for col in columns.T], axis=1) / safe[:, None]
     mean_q = np.bincount(slices, weights * q) / safe
-    A = 2.0 * (xy - mean_xy[slices]) * np.sqrt(weights)[:, None]
+    A = 2.0 * (columns - means[slices]) * np.sqrt(weights)[:, None]
     b = (q - mean_q[slices]) * np.sqrt(weights)
-    if np.linalg.matrix_rank(A) < 2:
+    if np.linalg.matrix_rank(A) < A.shape[1]:
         return None
     return np.linalg.lstsq(A, b, rcond=None)[0]
 
@@ -149,7 +184,8 @@ def _arc_span(angles: np.ndarray, slices: np.ndarray) -> float:
     return float(np.degrees(np.median(2 * np.pi - np.maximum(largest, wrap))))
 
 
-def fit_vertical_axis(points: np.ndarray, tolerance: float, slice_height: float, iterations: int = 3) -> Axis | None:
+def fit_vertical_axis(points: np.ndarray, tolerance: float, slice_height: float, iterations: int = 3,
+                      tilt: bool = False) -> Axis | None:
     """Fit a vertical axis of rotational symmetry (see the module notes).
 
     Parameters
@@ -161,19 +197,22 @@ def fit_vertical_axis(points: np.ndarray, tolerance: float, slice_height: float,
         Height of the horizontal slices, metres, > 0.
     iterations : int
         Fit-trim rounds.
+    tilt : bool
+        Let the centre move with height (``Axis.tilt``, metres per metre about the mean height): the axis may lean.
 
     Returns
     -------
     Axis, or None when the slices cannot pin a centre down (fewer than two distinct directions).
     """
     xy, slices = points[:, :2], _slices(points[:, 2], slice_height)
+    z = points[:, 2] - points[:, 2].mean() if tilt else None
     weights = np.ones(len(points))
-    centre = None
+    fit = centre = None
     for _ in range(iterations):
-        fit = _axis_lstsq(xy, slices, weights)
+        fit = _axis_lstsq(xy, slices, weights, z)
         if fit is None:
             return None
-        centre = fit
+        centre = fit if z is None else fit[:2] + z[:, None] * fit[2:]
         rho = np.linalg.norm(xy - centre, axis=1)
         residual = np.abs(rho - _slice_medians(rho, slices, weights)[slices])
         weights = (residual < 3 * tolerance).astype(np.float64)
@@ -182,9 +221,25 @@ def fit_vertical_axis(points: np.ndarray, tolerance: float, slice_height: float,
     inliers = residual < tolerance
     if inliers.sum() < 3:
         return None
-    angles = np.arctan2(*(xy[inliers] - centre).T[::-1])
-    return Axis(centre, inliers, float(inliers.mean()), _arc_span(angles, slices[inliers]),
-                float(np.median(rho[inliers])))
+    angles = np.arctan2(*((xy - centre)[inliers]).T[::-1])
+    return Axis(fit[:2], inliers, float(inliers.mean()), _arc_span(angles, slices[inliers]),
+                float(np.median(rho[inliers])), np.zeros(2) if z is None else fit[2:])
+
+
+def fit_axis(points: np.ndarray, direction: np.ndarray, tolerance: float, slice_height: float, leans: int = 3) \
+        -> Axis | None:
+    """An axis of rotational symmetry near the (3,) ``direction`` (no gravity known): in the frame turning the
+    direction to Z, the lean :func:`fit_vertical_axis` finds with ``tilt`` is turned out ``leans`` times, then the
+    vertical axis of the last frame is fitted (``Axis.frame``; ``slice_height`` in metres). None as
+    :func:`fit_vertical_axis`."""
+    frame = frame_towards(direction)
+    for _ in range(leans):
+        axis = fit_vertical_axis(points @ frame.T, tolerance, slice_height, tilt=True)
+        if axis is None:
+            return None
+        frame = frame_towards(frame.T @ np.array([*np.clip(axis.tilt, -0.5, 0.5), 1.0]))
+    axis = fit_vertical_axis(points @ frame.T, tolerance, slice_height)
+    return None if axis is None else axis._replace(frame=frame)
 
 
 # --------------------------------------------------------------------------------------------- reflection
@@ -223,38 +278,65 @@ def _plane_scores(sample: np.ndarray, surf: Surface, normals: np.ndarray, offset
     return on / np.maximum(on + against, 1), on / len(sample), new / len(sample)
 
 
-def _plane_residuals(points: np.ndarray, surf: Surface, params: np.ndarray, tolerance: float) -> np.ndarray:
+def _normal_of(params: np.ndarray, base: np.ndarray | None) -> np.ndarray:
+    """The unit normal of a plane's parameters: ``(θ, offset)`` of a vertical plane, ``n = (cos θ, sin θ, 0)``
+    (``base`` None); else ``(a, b, offset)``, the exponential map about ``base`` (3, 3) (rows: the first normal and
+    two directions across it), ``n = cos|w| n₀ + sin|w| ŵ``, ``w = a u + b v``."""
+    if base is None:
+        return np.array([np.cos(params[0]), np.sin(params[0]), 0.0])
+    w = params[0] * base[1] + params[1] * base[2]
+    size = float(np.linalg.norm(w))
+    return base[0] if size == 0 else np.cos(size) * base[0] + np.sin(size) / size * w
+
+
+def _plane_residuals(points: np.ndarray, surf: Surface, params: np.ndarray, tolerance: float,
+                     base: np.ndarray | None = None) -> np.ndarray:
     """(N,) signed distance of each mirrored point to the tangent plane of its nearest observed point; 0 where
     the mirrored point is not near observed surface or lies more than 3 ``tolerance`` off it (robust)."""
-    n = np.array([np.cos(params[0]), np.sin(params[0]), 0.0])
-    mirrored = reflect(points, n, params[1])
+    mirrored = reflect(points, _normal_of(params, base), params[-1])
     dist, idx = surf.tree.query(mirrored, distance_upper_bound=surf.near)
     idx = np.where(np.isfinite(dist), idx, 0)
     off = np.einsum("ij,ij->i", mirrored - surf.points[idx], surf.normals[idx])
     return np.where(np.isfinite(dist) & (np.abs(off) < 3 * tolerance), off, 0.0)
 
 
-def _refine(points: np.ndarray, surf: Surface, theta: float, offset: float, tolerance: float,
-            iterations: int = 4) -> tuple[float, float]:
-    """(theta, offset) refined by Gauss-Newton on the point-to-plane distances of the mirrored points (symmetric
-    point-to-plane ICP: the correspondences are re-found every iteration, the Jacobian by finite differences)."""
-    params = np.array([theta, offset], dtype=np.float64)
-    steps = np.array([1e-4, 1e-4 * max(surf.near, 1e-9)])
+def _refine(points: np.ndarray, surf: Surface, normal: np.ndarray, offset: float, tolerance: float,
+            tilt: bool = False, iterations: int = 4) -> tuple[np.ndarray, float]:
+    """(normal, offset) refined by Gauss-Newton on the point-to-plane distances of the mirrored points (symmetric
+    point-to-plane ICP: the correspondences are re-found every iteration, the Jacobian by finite differences); a
+    vertical plane stays vertical unless ``tilt``."""
+    if tilt:
+        across = np.linalg.svd(normal[None])[2][1:]  # two unit directions across the normal
+        base, params = np.vstack([normal, across]), np.array([0.0, 0.0, offset])
+    else:
+        base, params = None, np.array([np.arctan2(normal[1], normal[0]), offset], dtype=np.float64)
+    steps = np.array([*[1e-4] * (len(params) - 1), 1e-4 * max(surf.near, 1e-9)])
+    bounds = np.array([*[0.05] * (len(params) - 1), surf.near])
     for _ in range(iterations):
-        r = _plane_residuals(points, surf, params, tolerance)
+        r = _plane_residuals(points, surf, params, tolerance, base)
         active = r != 0
         if active.sum() < 10:
             break
-        J = np.stack([(_plane_residuals(points, surf, params + np.eye(2)[i] * steps[i], tolerance) - r) / steps[i]
-                      for i in range(2)], axis=1)
+        J = np.stack([(_plane_residuals(points, surf, params + np.eye(len(params))[i] * steps[i], tolerance, base)
+                       - r) / steps[i] for i in range(len(params))], axis=1)
         delta = np.linalg.lstsq(J[active], -r[active], rcond=None)[0]
-        params += np.clip(delta, [-0.05, -surf.near], [0.05, surf.near])
-    return float(params[0] % np.pi), float(params[1] if params[0] % (2 * np.pi) < np.pi else -params[1])
+        params += np.clip(delta, -bounds, bounds)
+    return _normal_of(params, base), float(params[-1])
+
+
+def great_circles(poles: np.ndarray, angles: int) -> np.ndarray:
+    """(K · angles, 3) unit normals every ``180 / angles`` degrees around the great circle of each (K, 3) unit pole
+    (for the pole +Z: ``(cos θ, sin θ, 0)``, the vertical planes)."""
+    theta = np.arange(angles) * np.pi / angles
+    flat = np.stack([np.cos(theta), np.sin(theta), np.zeros(angles)], axis=1)
+    return np.concatenate([flat if np.allclose(pole, [0.0, 0.0, 1.0]) else flat @ frame_towards(pole)
+                           for pole in np.atleast_2d(poles)])
 
 
 def find_planes(surf: Surface, sample: np.ndarray, tolerance: float, angles: int = 36,
-                offsets: tuple[float, ...] = (0.0,), keep: int = 4, free_space=None) -> list[Plane]:
-    """Vertical symmetry planes of a cloud, best first (see the module notes).
+                offsets: tuple[float, ...] = (0.0,), keep: int = 4, free_space=None,
+                poles: np.ndarray | None = None) -> list[Plane]:
+    """Symmetry planes of a cloud, best first (see the module notes): vertical ones, or around given poles.
 
     Parameters
     ----------
@@ -263,7 +345,7 @@ def find_planes(surf: Surface, sample: np.ndarray, tolerance: float, angles: int
     tolerance : float
         A mirrored point lies on observed surface within this distance of its tangent plane (metres).
     angles : int
-        Normal directions tried over 180 degrees (the refinement then leaves the grid).
+        Normal directions tried over 180 degrees around each great circle (the refinement then leaves the grid).
     offsets : sequence of float
         Plane offsets tried, as fractions of the extent along the normal about its middle (default: the middle;
         without ``free_space`` a face's own plane also mirrors it onto itself, so offsets away from the middle find
@@ -272,6 +354,9 @@ def find_planes(surf: Surface, sample: np.ndarray, tolerance: float, angles: int
         Hypotheses refined and returned.
     free_space : object with ``is_free((Q, 3)) -> (Q,) bool``, optional
         Space a sensor saw empty: a mirrored point there is evidence against the plane (:func:`verdict`).
+    poles : (K, 3) float64, optional
+        Gravity unknown: the normals tried run around each pole's great circle (:func:`great_circles`; the poles
+        :func:`principal_directions` gives), and the refinement tilts them freely. Default: vertical planes only.
 
     Returns
     -------
@@ -279,8 +364,7 @@ def find_planes(surf: Surface, sample: np.ndarray, tolerance: float, angles: int
     ranked for refinement by their net evidence, the share of mirrored points on observed surface less the share
     against it (``support · (2 - 1 / score)``), which is ``score · support`` where nothing is against.
     """
-    theta = np.arange(angles) * np.pi / angles
-    normals = np.stack([np.cos(theta), np.sin(theta), np.zeros(angles)], axis=1)
+    normals = great_circles(np.array([0.0, 0.0, 1.0]) if poles is None else poles, angles)
     low, high = np.percentile(surf.points @ normals.T, [1, 99], axis=0)
     grid = (((low + high) / 2)[:, None] + np.outer(high - low, np.asarray(offsets))).ravel()
     score, support, _ = _plane_scores(sample, surf, np.repeat(normals, len(offsets), axis=0), grid, tolerance,
@@ -288,10 +372,9 @@ def find_planes(surf: Surface, sample: np.ndarray, tolerance: float, angles: int
     rank = score * support if free_space is None else support * (2 - 1 / np.maximum(score, 1e-9))
     planes = []
     for h in np.argsort(-rank, kind="stable")[:keep]:
-        t, d = _refine(sample, surf, theta[h // len(offsets)], grid[h], tolerance)
-        n = np.array([[np.cos(t), np.sin(t), 0.0]])
-        s, u, new = (float(v[0]) for v in _plane_scores(sample, surf, n, np.array([d]), tolerance, free_space))
-        planes.append(Plane(t, d, s, u, new))
+        n, d = _refine(sample, surf, normals[h // len(offsets)], grid[h], tolerance, tilt=poles is not None)
+        s, u, new = (float(v[0]) for v in _plane_scores(sample, surf, n[None], np.array([d]), tolerance, free_space))
+        planes.append(Plane(n, d, s, u, new))
     return sorted(planes, key=lambda p: -p.score)
 
 
@@ -299,8 +382,7 @@ def distinct_planes(planes: list[Plane], min_angle_deg: float = 20.0) -> list[Pl
     """Planes whose normals differ by at least ``min_angle_deg`` from every better one."""
     out: list[Plane] = []
     for plane in planes:
-        gaps = [abs((plane.theta - p.theta + np.pi / 2) % np.pi - np.pi / 2) for p in out]
-        if all(g >= np.radians(min_angle_deg) for g in gaps):
+        if all(abs(plane.normal @ p.normal) <= np.cos(np.radians(min_angle_deg)) for p in out):
             out.append(plane)
     return out
 
