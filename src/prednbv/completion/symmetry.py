@@ -166,7 +166,7 @@ class SymmetryCompleter(Completer):
                  witness: Completer | None = None, witness_score: float = 0.3, witness_radius: float = 0.01,
                  sample_points: int = 300, plane_offsets=(0.0,), fill_step: float = 0.01, fill_gap: float = 0.0,
                  fill_neighbours: int = 32, line_fill_gap: float | None = None, orientation: str = "upright",
-                 seed: int = 0):
+                 fit_filled: bool = False, pole_angles: int = 18, lean_points: int = 1024, seed: int = 0):
         if isinstance(num_points, bool) or not isinstance(num_points, (int, np.integer)) or num_points < 1:
             raise ConfigError(f"num_points must be an integer >= 1, got {num_points!r}")
         if isinstance(turns, bool) or not isinstance(turns, (int, np.integer)) or turns < 2:
@@ -197,6 +197,8 @@ class SymmetryCompleter(Completer):
         self.fill_neighbours = int(fill_neighbours)
         self.line_fill_gap = self.fill_gap if line_fill_gap is None else _check_fraction("line_fill_gap", line_fill_gap)
         self.orientation = check_choice("orientation", orientation, ORIENTATIONS, ConfigError)
+        self.fit_filled = bool(fit_filled)
+        self.pole_angles, self.lean_points = int(pole_angles), int(lean_points)
 
     def complete(self, points: np.ndarray) -> np.ndarray:
         """(N, 3) float64 world -> (M, 3) float64 world, M <= num_points: observed points and symmetric copies."""
@@ -212,7 +214,7 @@ class SymmetryCompleter(Completer):
         source = np.concatenate([pts, filled])
         if len(source) > self.num_points:
             source = source[spread_sample(source, self.num_points, rng)]
-        copies, scores = self.copies(pts, rng, free_space, source)
+        copies, scores = self.copies(source if self.fit_filled else pts, rng, free_space, source)
         if self.witness is not None:
             more, more_scores = self.witnessed(pts, rng, copies, free_space, source)
             copies, scores = copies + more, scores + more_scores
@@ -307,7 +309,7 @@ class SymmetryCompleter(Completer):
                                       radius, surf, tolerance, free_space))
         for pole in (() if poles is None else poles):
             along = points @ frame_towards(pole).T
-            axis = fit_axis(points, pole, tolerance, self.slice_height(along, tolerance))
+            axis = fit_axis(points, pole, tolerance, self.slice_height(along, tolerance), self.lean_points)
             found.append(self.checked(points, axis, radius, surf, tolerance, free_space))
         return max((a for a in found if a is not None), key=lambda a: a.score, default=None)
 
@@ -347,8 +349,8 @@ class SymmetryCompleter(Completer):
         found = [] if self.orientation == "free" else find_planes(surf, sample, tolerance, offsets=self.plane_offsets,
                                                                   free_space=free_space)
         if poles is not None:
-            found += find_planes(surf, sample, tolerance, offsets=self.plane_offsets, free_space=free_space,
-                                 poles=poles, keep=2 * len(poles))
+            found += find_planes(surf, sample, tolerance, angles=self.pole_angles, offsets=self.plane_offsets,
+                                 free_space=free_space, poles=poles)
         planes = [p for p in distinct_planes(sorted(found, key=lambda p: -p.score))
                   if p.score >= self.min_plane_score and p.support >= self.min_plane_support
                   and p.new >= self.min_plane_new][:2]

@@ -226,15 +226,15 @@ def fit_vertical_axis(points: np.ndarray, tolerance: float, slice_height: float,
                 float(np.median(rho[inliers])), np.zeros(2) if z is None else fit[2:])
 
 
-def fit_axis(points: np.ndarray, direction: np.ndarray, tolerance: float, slice_height: float, leans: int = 3) \
-        -> Axis | None:
+def fit_axis(points: np.ndarray, direction: np.ndarray, tolerance: float, slice_height: float,
+             lean_points: int = 1024, leans: int = 3) -> Axis | None:
     """An axis of rotational symmetry near the (3,) ``direction`` (no gravity known): in the frame turning the
-    direction to Z, the lean :func:`fit_vertical_axis` finds with ``tilt`` is turned out ``leans`` times, then the
-    vertical axis of the last frame is fitted (``Axis.frame``; ``slice_height`` in metres). None as
-    :func:`fit_vertical_axis`."""
-    frame = frame_towards(direction)
+    direction to Z, the lean :func:`fit_vertical_axis` finds with ``tilt`` (on every k-th point, at most
+    ``lean_points``) is turned out ``leans`` times, then the vertical axis of the last frame is fitted on all points
+    (``Axis.frame``; ``slice_height`` in metres). None as :func:`fit_vertical_axis`."""
+    frame, few = frame_towards(direction), points[::max(1, -(-len(points) // lean_points))]
     for _ in range(leans):
-        axis = fit_vertical_axis(points @ frame.T, tolerance, slice_height, tilt=True)
+        axis = fit_vertical_axis(few @ frame.T, tolerance, slice_height, tilt=True)
         if axis is None:
             return None
         frame = frame_towards(frame.T @ np.array([*np.clip(axis.tilt, -0.5, 0.5), 1.0]))
