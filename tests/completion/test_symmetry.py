@@ -225,3 +225,111 @@ def test_linearity_tells_scan_lines_from_a_grid_of_pixels():
     gx, gy = np.meshgrid(np.arange(20.0), np.arange(20.0))
     grid = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
     assert linearity(grid, neighbours=5) == pytest.approx(0.0, abs=1e-9)  # itself and its 4 neighbours: a cross
+
+
+# --------------------------------------------------------------------------------------------- gravity not known
+def _turn(degrees: float, axis) -> np.ndarray:
+    """(3, 3) rotation by ``degrees`` about the unit ``axis`` (Rodrigues)."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_rotvec(np.radians(degrees) * np.asarray(axis) / np.linalg.norm(axis)).as_matrix()
+
+
+def test_frame_towards_turns_a_direction_to_z_and_leaves_z_alone():
+    from prednbv.completion.symmetry_fit import frame_towards
+
+    d = np.array([1.0, 2.0, -2.0]) / 3.0
+    R = frame_towards(d)
+    np.testing.assert_allclose(R @ -d, [0, 0, 1], atol=1e-12)  # an axis has no sign: -d is the one above
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R) == pytest.approx(1.0)
+    np.testing.assert_allclose(frame_towards(np.array([0.0, 0, 1])), np.eye(3))
+
+
+def test_a_leaning_axis_is_found_from_a_direction_15_degrees_off():
+    """Half circles of radius 1 + 0.2 z (a cone's front) about an axis turned 50° about (1, 1, 0) through
+    (0.3, -0.2, 0.5): from a guess 15° off, the fitted axis is the known one."""
+    from prednbv.completion.symmetry_fit import fit_axis
+
+    angle = np.tile(np.linspace(0, np.pi, 60), 21)
+    z = np.repeat(np.linspace(0.0, 2.0, 21), 60)
+    r = 1.0 + 0.2 * z
+    local = np.stack([r * np.cos(angle), r * np.sin(angle), z], axis=1)
+    R, through = _turn(50, (1, 1, 0)), np.array([0.3, -0.2, 0.5])
+    points = local @ R.T + through
+    axis_true = R[:, 2]
+    guess = _turn(15, np.cross(axis_true, [1.0, 0, 0])) @ axis_true
+    axis = fit_axis(points, guess, tolerance=1e-3, slice_height=0.05)
+    found = axis.frame.T @ [0.0, 0, 1]
+    assert abs(found @ axis_true) > np.cos(np.radians(0.1))
+    centre = axis.frame.T @ [*axis.centre, 0.0]  # a point of the found axis, in the world
+    off = (centre - through) - ((centre - through) @ axis_true) * axis_true
+    assert np.linalg.norm(off) < 1e-3 and axis.score > 0.99
+
+
+def _box_faces(size, step=0.02) -> np.ndarray:
+    """Points every ``step`` on the +x, +y and +z faces of a box of ``size`` centred on the origin (what a corner
+    view sees)."""
+    half = np.asarray(size) / 2
+    faces = []
+    for axis in range(3):
+        u, v = [a for a in range(3) if a != axis]
+        gu, gv = np.meshgrid(np.arange(-half[u], half[u] + 1e-9, step), np.arange(-half[v], half[v] + 1e-9, step))
+        face = np.zeros((gu.size, 3))
+        face[:, axis], face[:, u], face[:, v] = half[axis], gu.ravel(), gv.ravel()
+        faces.append(face)
+    return np.concatenate(faces)
+
+
+def test_a_turned_box_mirrors_in_its_own_planes_without_gravity():
+    """Three faces of a 1 x 0.6 x 1.5 box (+x, +y, +z, as a corner view sees it) turned 35° about (1, -2, 0.5) and
+    moved to (2, -1, 0.5): the planes found that predict (score > 0.8, support > 0.2, new > 5 %) are the box's own,
+    normals R eᵢ to 1°, through its centre to 3 % of the radius (the offset comes from the extent along the normal:
+    a face mirrored onto itself slides along itself, whatever the offset); the upright search finds none."""
+    from prednbv.completion.symmetry_fit import find_planes, principal_directions, surface
+
+    R, centre = _turn(35, (1, -2, 0.5)), np.array([2.0, -1.0, 0.5])
+    points = _box_faces((1.0, 0.6, 1.5)) @ R.T + centre
+    surf, radius = surface(points), np.linalg.norm(points - points.mean(axis=0), axis=1).max()
+    sample = points[np.random.default_rng(0).choice(len(points), 300, replace=False)]
+    planes = [p for p in find_planes(surf, sample, 0.005 * radius, poles=principal_directions(points, surf.normals))
+              if p.score > 0.8 and p.support > 0.2 and p.new > 0.05]
+    assert len(planes) >= 2
+    for p in planes:
+        face = np.abs(R.T @ p.normal)
+        assert face.max() > np.cos(np.radians(1.0))  # a face normal of the box
+        assert abs(p.normal @ centre - p.offset) < 0.03 * radius  # through the box's centre
+    copies, _ = SymmetryCompleter().copies(points, np.random.default_rng(0))
+    assert not copies  # gravity assumed, none of the tilted planes is vertical
+
+
+@pytest.mark.parametrize("orientation", ["free", "both"])
+def test_a_turned_box_seen_from_a_corner_is_completed_without_gravity(orientation):
+    """The rendered view of the same box turned (it sees the +x and +y faces): its mirrored copies land on its
+    surface, on the hidden -y face."""
+    R = _turn(35, (1, -2, 0.5))
+    box = trimesh.creation.box((1.0, 0.6, 1.5))
+    box.apply_transform(np.block([[R, np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]))
+    points, true_surface, radius = _view(box)
+    copies = SymmetryCompleter(orientation=orientation).copies(points, np.random.default_rng(0))[0]
+    new = np.concatenate(copies)
+    assert _near_surface(new, true_surface, 0.02 * radius).mean() > 0.8
+    hidden = (new @ R[:, 1] < -0.28) & _near_surface(new, true_surface, 0.02 * radius)
+    assert hidden.sum() > 400  # the view sees +x and +y (1309 and 540 points): the y plane mirrors +y onto -y
+
+
+def test_a_lying_cylinder_is_completed_by_its_axis_without_gravity():
+    """A cylinder turned 90° (lying, its axis along x), seen from one side: no vertical axis, the free one."""
+    mesh = trimesh.creation.cylinder(radius=0.5, height=2.0, sections=128)
+    mesh.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
+    points, surface, radius = _view(mesh, direction=(0.4, 2.0, 1.0))
+    assert SymmetryCompleter().rotation(points, radius) is None
+    cloud = SymmetryCompleter(orientation="free").complete(points)
+    new = cloud[~_near_surface(cloud, points, 1e-9)]
+    assert len(new) > 2000 and _near_surface(new, surface, 0.01 * radius).mean() > 0.95
+    assert (new[:, 1] < -0.2).mean() > 0.2  # the far side, out of sight
+
+
+def test_an_unknown_orientation_is_refused():
+    with pytest.raises(ConfigError, match="orientation must be one of upright, free, both"):
+        SymmetryCompleter(orientation="sideways")

@@ -335,7 +335,7 @@ def great_circles(poles: np.ndarray, angles: int) -> np.ndarray:
 
 def find_planes(surf: Surface, sample: np.ndarray, tolerance: float, angles: int = 36,
                 offsets: tuple[float, ...] = (0.0,), keep: int = 4, free_space=None,
-                poles: np.ndarray | None = None) -> list[Plane]:
+                poles: np.ndarray | None = None, min_angle_deg: float = 20.0, coarse: float = 4.0) -> list[Plane]:
     """Symmetry planes of a cloud, best first (see the module notes): vertical ones, or around given poles.
 
     Parameters
@@ -355,8 +355,12 @@ def find_planes(surf: Surface, sample: np.ndarray, tolerance: float, angles: int
     free_space : object with ``is_free((Q, 3)) -> (Q,) bool``, optional
         Space a sensor saw empty: a mirrored point there is evidence against the plane (:func:`verdict`).
     poles : (K, 3) float64, optional
-        Gravity unknown: the normals tried run around each pole's great circle (:func:`great_circles`; the poles
-        :func:`principal_directions` gives), and the refinement tilts them freely. Default: vertical planes only.
+        Gravity unknown: the normals tried are the poles (:func:`principal_directions`: a box's face normals are
+        among them) and those around each pole's great circle (:func:`great_circles`), and the refinement tilts
+        them freely; the hypotheses refined are the
+        best ``keep`` whose normals lie ``min_angle_deg`` apart, ranked with ``coarse`` times the tolerance (a
+        normal a few degrees off its plane mirrors far points farther off than the tolerance). Default: vertical
+        planes only (the best ``keep``, ranked at the tolerance).
 
     Returns
     -------
@@ -364,27 +368,37 @@ def find_planes(surf: Surface, sample: np.ndarray, tolerance: float, angles: int
     ranked for refinement by their net evidence, the share of mirrored points on observed surface less the share
     against it (``support · (2 - 1 / score)``), which is ``score · support`` where nothing is against.
     """
-    normals = great_circles(np.array([0.0, 0.0, 1.0]) if poles is None else poles, angles)
+    normals = great_circles(np.array([0.0, 0.0, 1.0]), angles) if poles is None \
+        else np.concatenate([poles, great_circles(poles, angles)])  # a face's normal is a pole, exactly
     low, high = np.percentile(surf.points @ normals.T, [1, 99], axis=0)
     grid = (((low + high) / 2)[:, None] + np.outer(high - low, np.asarray(offsets))).ravel()
-    score, support, _ = _plane_scores(sample, surf, np.repeat(normals, len(offsets), axis=0), grid, tolerance,
+    rough = tolerance if poles is None else coarse * tolerance  # a grid of tilted normals 10° apart scores rough
+    score, support, _ = _plane_scores(sample, surf, np.repeat(normals, len(offsets), axis=0), grid, rough,
                                       free_space)
     rank = score * support if free_space is None else support * (2 - 1 / np.maximum(score, 1e-9))
+    order = np.argsort(-rank, kind="stable")
+    if poles is not None:  # the circles cross: refine distinct normals, not one plane found from several poles
+        order = order[_distinct(normals[order // len(offsets)], min_angle_deg)]
     planes = []
-    for h in np.argsort(-rank, kind="stable")[:keep]:
+    for h in order[:keep]:
         n, d = _refine(sample, surf, normals[h // len(offsets)], grid[h], tolerance, tilt=poles is not None)
         s, u, new = (float(v[0]) for v in _plane_scores(sample, surf, n[None], np.array([d]), tolerance, free_space))
         planes.append(Plane(n, d, s, u, new))
     return sorted(planes, key=lambda p: -p.score)
 
 
+def _distinct(normals: np.ndarray, min_angle_deg: float) -> np.ndarray:
+    """Indices of the (H, 3) unit normals, best first, that lie at least ``min_angle_deg`` from every one before."""
+    out: list[int] = []
+    for i, n in enumerate(normals):
+        if all(abs(n @ normals[j]) <= np.cos(np.radians(min_angle_deg)) for j in out):
+            out.append(i)
+    return np.array(out, dtype=np.int64)
+
+
 def distinct_planes(planes: list[Plane], min_angle_deg: float = 20.0) -> list[Plane]:
     """Planes whose normals differ by at least ``min_angle_deg`` from every better one."""
-    out: list[Plane] = []
-    for plane in planes:
-        if all(abs(plane.normal @ p.normal) <= np.cos(np.radians(min_angle_deg)) for p in out):
-            out.append(plane)
-    return out
+    return [planes[i] for i in _distinct(np.array([p.normal for p in planes]).reshape(-1, 3), min_angle_deg)]
 
 
 # --------------------------------------------------------------------------------------------- sampling
