@@ -303,28 +303,29 @@ def test_a_turned_box_mirrors_in_its_own_planes_without_gravity():
     assert not copies  # gravity assumed, none of the tilted planes is vertical
 
 
-@pytest.mark.parametrize("orientation", ["free", "both"])
-def test_a_turned_box_seen_from_a_corner_is_completed_without_gravity(orientation):
+def test_a_turned_box_seen_from_a_corner_is_completed_without_gravity():
     """The rendered view of the same box turned (it sees the +x and +y faces): its mirrored copies land on its
     surface, on the hidden -y face."""
     R = _turn(35, (1, -2, 0.5))
     box = trimesh.creation.box((1.0, 0.6, 1.5))
     box.apply_transform(np.block([[R, np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]))
     points, true_surface, radius = _view(box)
-    copies = SymmetryCompleter(orientation=orientation).copies(points, np.random.default_rng(0))[0]
+    copies = SymmetryCompleter(orientation="free").copies(points, np.random.default_rng(0))[0]
     new = np.concatenate(copies)
     assert _near_surface(new, true_surface, 0.02 * radius).mean() > 0.8
     hidden = (new @ R[:, 1] < -0.28) & _near_surface(new, true_surface, 0.02 * radius)
     assert hidden.sum() > 400  # the view sees +x and +y (1309 and 540 points): the y plane mirrors +y onto -y
 
 
-def test_a_lying_cylinder_is_completed_by_its_axis_without_gravity():
-    """A cylinder turned 90° (lying, its axis along x), seen from one side: no vertical axis, the free one."""
+@pytest.mark.parametrize("orientation", ["free", "both"])
+def test_a_lying_cylinder_is_completed_by_its_axis_without_gravity(orientation):
+    """A cylinder turned 90° (lying, its axis along x), seen from one side: no vertical axis; the free one (with
+    ``both`` too: gravity first, and no vertical axis passes)."""
     mesh = trimesh.creation.cylinder(radius=0.5, height=2.0, sections=128)
     mesh.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
     points, surface, radius = _view(mesh, direction=(0.4, 2.0, 1.0))
     assert SymmetryCompleter().rotation(points, radius) is None
-    cloud = SymmetryCompleter(orientation="free").complete(points)
+    cloud = SymmetryCompleter(orientation=orientation).complete(points)
     new = cloud[~_near_surface(cloud, points, 1e-9)]
     assert len(new) > 2000 and _near_surface(new, surface, 0.01 * radius).mean() > 0.95
     assert (new[:, 1] < -0.2).mean() > 0.2  # the far side, out of sight

@@ -1,11 +1,12 @@
 """Completers by name, one registry for the extension point (as timm's ``register_model``).
 
-``make_completer("symmetry")`` is what ``prednbv complete --completer symmetry`` and
-``benchmarks/bench_real_partial.py --completer symmetry`` build. ``pointr_c`` is the shipped PoinTr-C (or any
-``checkpoint``), ``symmetry`` the training-free :class:`~prednbv.completion.symmetry.SymmetryCompleter`,
-``symmetry_fill`` the same with the observed cloud's gaps filled (chords up to 12 % of the radius, 16 % in a cloud of
-scan lines) and PoinTr-C's 6144 output points, ``symmetry_pointr`` the symmetry completer with PoinTr-C (or
-``checkpoint``) as the witness of its weaker hypotheses, ``identity`` the observed cloud itself (no prediction).
+``make_completer("symmetry")`` is what ``prednbv complete --completer symmetry`` and ``benchmarks/bench_real_partial.py
+--completer symmetry`` build. ``pointr_c`` is the shipped PoinTr-C (or any ``checkpoint``), ``symmetry`` the training-
+free :class:`~prednbv.completion.symmetry.SymmetryCompleter`, ``symmetry_fill`` the same with the observed cloud's gaps
+filled (chords up to 12 % of the radius, 16 % in a cloud of scan lines) and PoinTr-C's 6144 output points,
+``symmetry_free`` the same without gravity (axes and mirror planes in any orientation, from the cloud's principal
+directions: Table I's perturbed objects), ``symmetry_pointr`` the symmetry completer with PoinTr-C (or ``checkpoint``)
+as the witness of its weaker hypotheses, ``identity`` the observed cloud itself (no prediction).
 """
 
 from __future__ import annotations
@@ -49,6 +50,16 @@ def _symmetry_fill(checkpoint=None, device: str = "cpu") -> CompleterChoice:
     _no_checkpoint("symmetry_fill", checkpoint)
     return CompleterChoice(SymmetryCompleter(num_points=6144, fill_gap=0.12, line_fill_gap=0.16),
                            "symmetry of the observed cloud with its gaps filled, 6144 points (no training)")
+
+
+@register_completer("symmetry_free")
+def _symmetry_free(checkpoint=None, device: str = "cpu") -> CompleterChoice:
+    from prednbv.completion.symmetry import SymmetryCompleter
+
+    _no_checkpoint("symmetry_free", checkpoint)
+    return CompleterChoice(SymmetryCompleter(num_points=6144, fill_gap=0.12, line_fill_gap=0.16, orientation="free"),
+                           "symmetry of the observed cloud in any orientation (gravity not assumed), gaps filled, "
+                           "6144 points (no training)")
 
 
 @register_completer("symmetry_pointr")

@@ -147,7 +147,8 @@ class SymmetryCompleter(Completer):
         ``free`` assumes no direction (Table I's perturbed objects, turned at random): axes are sought along the
         cloud's principal directions and those of its normals and leaned until the slices share a centre
         (:func:`~prednbv.completion.symmetry_fit.fit_axis`), mirror normals around their great circles and tilted
-        freely; ``both`` tries the upright hypotheses and the free ones, the best kept.
+        freely; ``both`` keeps the upright hypotheses first (gravity known) and adds the free ones: a free axis
+        where no vertical one passes, free planes after the vertical ones that pass.
     seed : int
         Seed of the subsampling: one cloud and one seed give one completion.
 
@@ -299,14 +300,16 @@ class SymmetryCompleter(Completer):
 
     def rotation(self, points: np.ndarray, radius: float, surf=None, free_space=None,
                  poles: np.ndarray | None = None) -> Axis | None:
-        """The axis the cloud turns about, the best scoring of the vertical one (``orientation`` upright or both)
-        and those along ``poles`` (K, 3) (free or both), or None when none passes the thresholds (with
+        """The axis the cloud turns about: the vertical one (``orientation`` upright or both), else the best scoring
+        of those along ``poles`` (K, 3) (free or both), or None when none passes the thresholds (with
         ``free_space``: also when more than ``max_against`` of the turned points are against the evidence)."""
         tolerance = self.metres(radius, free_space)
-        found = []
         if self.orientation != "free":
-            found.append(self.checked(points, fit_vertical_axis(points, tolerance, self.slice_height(points, tolerance)),
-                                      radius, surf, tolerance, free_space))
+            axis = fit_vertical_axis(points, tolerance, self.slice_height(points, tolerance))
+            axis = self.checked(points, axis, radius, surf, tolerance, free_space)
+            if axis is not None or poles is None:  # gravity first
+                return axis
+        found = []
         for pole in (() if poles is None else poles):
             along = points @ frame_towards(pole).T
             axis = fit_axis(points, pole, tolerance, self.slice_height(along, tolerance), self.lean_points)
@@ -337,23 +340,27 @@ class SymmetryCompleter(Completer):
         against = verdict(turned, surf, tolerance, free_space).against.mean()
         return axis if against <= self.max_against else None
 
+    def passing(self, planes: list) -> list:
+        """The distinct ``planes`` (best first) that pass the thresholds (score, support and new)."""
+        return [p for p in distinct_planes(planes) if p.score >= self.min_plane_score
+                and p.support >= self.min_plane_support and p.new >= self.min_plane_new]
+
     def mirrors(self, points: np.ndarray, rng: np.random.Generator, surf=None, free_space=None,
                 source: np.ndarray | None = None, poles: np.ndarray | None = None) \
             -> tuple[list[np.ndarray], list[float]]:
         """Copies of ``source`` (default ``points``) mirrored in up to two distinct planes of ``points`` that pass
-        the thresholds, and in both together: vertical planes (``orientation`` upright or both) and planes around
-        ``poles`` (K, 3) (free or both)."""
+        the thresholds, and in both together: vertical planes (``orientation`` upright or both), then planes
+        around ``poles`` (K, 3) (free or both)."""
         surf = surface(points) if surf is None else surf
         sample = points[rng.choice(len(points), min(self.sample_points, len(points)), replace=False)]
         tolerance = self.metres(cloud_radius(points), free_space)
-        found = [] if self.orientation == "free" else find_planes(surf, sample, tolerance, offsets=self.plane_offsets,
-                                                                  free_space=free_space)
-        if poles is not None:
-            found += find_planes(surf, sample, tolerance, angles=self.pole_angles, offsets=self.plane_offsets,
-                                 free_space=free_space, poles=poles)
-        planes = [p for p in distinct_planes(sorted(found, key=lambda p: -p.score))
-                  if p.score >= self.min_plane_score and p.support >= self.min_plane_support
-                  and p.new >= self.min_plane_new][:2]
+        planes = [] if self.orientation == "free" else self.passing(
+            find_planes(surf, sample, tolerance, offsets=self.plane_offsets, free_space=free_space))
+        if poles is not None:  # gravity first: free planes after the vertical ones, none within 20° of one
+            planes = distinct_planes(planes + self.passing(
+                find_planes(surf, sample, tolerance, angles=self.pole_angles, offsets=self.plane_offsets,
+                            free_space=free_space, poles=poles)))
+        planes = planes[:2]
         copies = [reflect(points if source is None else source, p.normal, p.offset) for p in planes]
         scores = [p.score for p in planes]
         if len(planes) == 2:

@@ -106,7 +106,8 @@ def reflect(points: np.ndarray, normal: np.ndarray, offset: float) -> np.ndarray
     return points - 2.0 * (points @ normal - offset)[:, None] * normal
 
 
-def turn_about_axis(points: np.ndarray, centre: np.ndarray, angle: float, frame: np.ndarray | None = None) -> np.ndarray:
+def turn_about_axis(points: np.ndarray, centre: np.ndarray, angle: float,
+                    frame: np.ndarray | None = None) -> np.ndarray:
     """(N, 3) points turned by ``angle`` radians about the vertical axis through ``centre`` (2,) (vertical in
     ``points @ frame.T`` when a (3, 3) rotation ``frame`` is given)."""
     origin = np.array([centre[0], centre[1], 0.0])
