@@ -149,6 +149,13 @@ class SymmetryCompleter(Completer):
         (:func:`~prednbv.completion.symmetry_fit.fit_axis`), mirror normals around their great circles and tilted
         freely; ``both`` keeps the upright hypotheses first (gravity known) and adds the free ones: a free axis
         where no vertical one passes, free planes after the vertical ones that pass.
+    pole_angles : int
+        Mirror normals tried around each pole's great circle (``orientation`` free or both), >= 1.
+    lean_points : int
+        Points (every k-th) on which each pole's axis is leaned and screened; the best is fitted on all, >= 8.
+    fit_filled : bool
+        Find the symmetries in the cloud with its gaps filled, not in the observed points alone (measured on Table I,
+        not kept: ``benchmarks/RESULTS.md``, issue 25).
     seed : int
         Seed of the subsampling: one cloud and one seed give one completion.
 
@@ -199,6 +206,9 @@ class SymmetryCompleter(Completer):
         self.line_fill_gap = self.fill_gap if line_fill_gap is None else _check_fraction("line_fill_gap", line_fill_gap)
         self.orientation = check_choice("orientation", orientation, ORIENTATIONS, ConfigError)
         self.fit_filled = bool(fit_filled)
+        for name, value, least in (("pole_angles", pole_angles, 1), ("lean_points", lean_points, 8)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+                raise ConfigError(f"{name} must be an integer >= {least}, got {value!r}")
         self.pole_angles, self.lean_points = int(pole_angles), int(lean_points)
 
     def complete(self, points: np.ndarray) -> np.ndarray:
@@ -300,8 +310,9 @@ class SymmetryCompleter(Completer):
 
     def rotation(self, points: np.ndarray, radius: float, surf=None, free_space=None,
                  poles: np.ndarray | None = None) -> Axis | None:
-        """The axis the cloud turns about: the vertical one (``orientation`` upright or both), else the best scoring
-        of those along ``poles`` (K, 3) (free or both), or None when none passes the thresholds (with
+        """The axis the cloud turns about: the vertical one (``orientation`` upright or both), else the one along
+        ``poles`` (K, 3) (free or both) that scores best on at most ``lean_points`` of the points, fitted on all of
+        them; None when it does not pass the thresholds (with
         ``free_space``: also when more than ``max_against`` of the turned points are against the evidence)."""
         tolerance = self.metres(radius, free_space)
         if self.orientation != "free":
@@ -309,12 +320,16 @@ class SymmetryCompleter(Completer):
             axis = self.checked(points, axis, radius, surf, tolerance, free_space)
             if axis is not None or poles is None:  # gravity first
                 return axis
-        found = []
-        for pole in (() if poles is None else poles):
-            along = points @ frame_towards(pole).T
-            axis = fit_axis(points, pole, tolerance, self.slice_height(along, tolerance), self.lean_points)
-            found.append(self.checked(points, axis, radius, surf, tolerance, free_space))
-        return max((a for a in found if a is not None), key=lambda a: a.score, default=None)
+        few = points[::max(1, -(-len(points) // self.lean_points))]  # each pole screened on every k-th point
+        screened = [fit_axis(few, pole, tolerance, self.slice_height(few @ frame_towards(pole).T, tolerance))
+                    for pole in (() if poles is None else poles)]
+        best = max((a for a in screened if a is not None), key=lambda a: a.score, default=None)
+        if best is None:
+            return None
+        local = points @ best.frame.T  # the best screened axis, fitted on all points
+        axis = fit_vertical_axis(local, tolerance, self.slice_height(local, tolerance))
+        return self.checked(points, None if axis is None else axis._replace(frame=best.frame), radius, surf,
+                            tolerance, free_space)
 
     @staticmethod
     def slice_height(points: np.ndarray, tolerance: float) -> float:

@@ -157,9 +157,8 @@ def _axis_lstsq(xy: np.ndarray, slices: np.ndarray, weights: np.ndarray, z: np.n
     mean_q = np.bincount(slices, weights * q) / safe
     A = 2.0 * (columns - means[slices]) * np.sqrt(weights)[:, None]
     b = (q - mean_q[slices]) * np.sqrt(weights)
-    if np.linalg.matrix_rank(A) < A.shape[1]:
-        return None
-    return np.linalg.lstsq(A, b, rcond=None)[0]
+    solution, _, rank, _ = np.linalg.lstsq(A, b, rcond=None)
+    return None if rank < A.shape[1] else solution
 
 
 def _slice_medians(values: np.ndarray, slices: np.ndarray, weights: np.ndarray) -> np.ndarray:
@@ -227,15 +226,15 @@ def fit_vertical_axis(points: np.ndarray, tolerance: float, slice_height: float,
                 float(np.median(rho[inliers])), np.zeros(2) if z is None else fit[2:])
 
 
-def fit_axis(points: np.ndarray, direction: np.ndarray, tolerance: float, slice_height: float,
-             lean_points: int = 1024, leans: int = 3) -> Axis | None:
+def fit_axis(points: np.ndarray, direction: np.ndarray, tolerance: float, slice_height: float, leans: int = 3) \
+        -> Axis | None:
     """An axis of rotational symmetry near the (3,) ``direction`` (no gravity known): in the frame turning the
-    direction to Z, the lean :func:`fit_vertical_axis` finds with ``tilt`` (on every k-th point, at most
-    ``lean_points``) is turned out ``leans`` times, then the vertical axis of the last frame is fitted on all points
-    (``Axis.frame``; ``slice_height`` in metres). None as :func:`fit_vertical_axis`."""
-    frame, few = frame_towards(direction), points[::max(1, -(-len(points) // lean_points))]
+    direction to Z, the lean :func:`fit_vertical_axis` finds with ``tilt`` is turned out ``leans`` times, then the
+    vertical axis of the last frame is fitted (``Axis.frame``; ``slice_height`` in metres). None as
+    :func:`fit_vertical_axis`."""
+    frame = frame_towards(direction)
     for _ in range(leans):
-        axis = fit_vertical_axis(few @ frame.T, tolerance, slice_height, tilt=True)
+        axis = fit_vertical_axis(points @ frame.T, tolerance, slice_height, tilt=True)
         if axis is None:
             return None
         frame = frame_towards(frame.T @ np.array([*np.clip(axis.tilt, -0.5, 0.5), 1.0]))
