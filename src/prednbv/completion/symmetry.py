@@ -37,6 +37,13 @@ meets observed surface, keep what agrees, refine, and copy into the rest.
    d² / 8ρ of a smooth surface; the judge drops the chords across silhouettes. The symmetries are found in the
    observed cloud and copy the filled one.
 
+6. Gravity not known (``orientation='free'``, registered as ``symmetry_free``; ``'both'``: gravity first, then
+   these): the hypotheses come from the cloud itself, its principal axes and those of its normals
+   (:func:`~prednbv.completion.symmetry_fit.principal_directions`). An axis is sought along each, leaned until the
+   slices' circles share one centre (:func:`~prednbv.completion.symmetry_fit.fit_axis`); mirror normals are the
+   directions themselves and those around their great circles, refined with a free tilt. Table I's perturbation (a
+   rotation about a random axis by a random angle) takes Z up away; a UAV's planner knows it.
+
 The output is spread over the space the cloud and its copies cover
 (:func:`~prednbv.completion.symmetry_fit.spread_sample`), not drawn at random: a copy made of a dense region does not
 crowd a sparse one out of the ``num_points``. Observed points are returned unchanged (the same float64 values), so a
@@ -290,7 +297,8 @@ class SymmetryCompleter(Completer):
                                  min_span_deg=self.min_span_deg, min_plane_score=self.witness_score,
                                  min_plane_support=0.0, min_plane_new=self.min_plane_new,
                                  max_against=self.max_against, sample_points=self.sample_points,
-                                 plane_offsets=self.plane_offsets, orientation=self.orientation)
+                                 plane_offsets=self.plane_offsets, orientation=self.orientation,
+                                 pole_angles=self.pole_angles, lean_points=self.lean_points)
         copies, scores = weak.copies(points, rng, free_space, source)
         seen = np.asarray(self.witness.complete(points), dtype=np.float64) if copies else np.zeros((0, 3))
         if free_space is not None:
@@ -311,8 +319,8 @@ class SymmetryCompleter(Completer):
     def rotation(self, points: np.ndarray, radius: float, surf=None, free_space=None,
                  poles: np.ndarray | None = None) -> Axis | None:
         """The axis the cloud turns about: the vertical one (``orientation`` upright or both), else the one along
-        ``poles`` (K, 3) (free or both) that scores best on at most ``lean_points`` of the points, fitted on all of
-        them; None when it does not pass the thresholds (with
+        ``poles`` (K, 3) (free or both) of the two that score best on at most ``lean_points`` of the points, the
+        first that passes when fitted on all of them; None when neither passes the thresholds (with
         ``free_space``: also when more than ``max_against`` of the turned points are against the evidence)."""
         tolerance = self.metres(radius, free_space)
         if self.orientation != "free":
@@ -323,13 +331,14 @@ class SymmetryCompleter(Completer):
         few = points[::max(1, -(-len(points) // self.lean_points))]  # each pole screened on every k-th point
         screened = [fit_axis(few, pole, tolerance, self.slice_height(few @ frame_towards(pole).T, tolerance))
                     for pole in (() if poles is None else poles)]
-        best = max((a for a in screened if a is not None), key=lambda a: a.score, default=None)
-        if best is None:
-            return None
-        local = points @ best.frame.T  # the best screened axis, fitted on all points
-        axis = fit_vertical_axis(local, tolerance, self.slice_height(local, tolerance))
-        return self.checked(points, None if axis is None else axis._replace(frame=best.frame), radius, surf,
-                            tolerance, free_space)
+        for best in sorted((a for a in screened if a is not None), key=lambda a: -a.score)[:2]:
+            local = points @ best.frame.T  # the two best screened axes, fitted on all points
+            axis = fit_vertical_axis(local, tolerance, self.slice_height(local, tolerance))
+            axis = self.checked(points, None if axis is None else axis._replace(frame=best.frame), radius, surf,
+                                tolerance, free_space)
+            if axis is not None:
+                return axis
+        return None
 
     @staticmethod
     def slice_height(points: np.ndarray, tolerance: float) -> float:
