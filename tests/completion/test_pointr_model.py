@@ -41,9 +41,9 @@ def reference_keys() -> dict[str, list[tuple[str, list[int]]]]:
 @pytest.fixture(scope="module")
 def tiny():
     """A tiny PoinTr (same classes; C=24, M=16, fold_step 3) with non-trivial BN statistics, in eval mode."""
-    model = PoinTr(trans_dim=24, num_query=16, num_pred=144, knn_layer=1)
     with torch.random.fork_rng():
-        torch.manual_seed(0)
+        torch.manual_seed(0)  # the weights too: the same model whatever ran before
+        model = PoinTr(trans_dim=24, num_query=16, num_pred=144, knn_layer=1)
         for m in model.modules():  # non-trivial BN affine and statistics
             if isinstance(m, torch.nn.BatchNorm1d):
                 m.weight.data.uniform_(0.5, 1.5)
