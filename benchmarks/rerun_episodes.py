@@ -2,7 +2,8 @@
 another folder with the same layout; `compare_runs.py` then compares the two record by record.
 
 Run: OMP_NUM_THREADS=1 .venv/bin/python benchmarks/rerun_episodes.py runs/before runs/after [--planners frontier ...]
-     [--seeds 0 ...] [--objects airplane-0 ...]
+     [--seeds 0 ...] [--objects airplane-0 ...] [--episode look_ahead=true ...]
+(``--episode``: EpisodeConfig fields set on every rerun episode, a JSON value each)
 """
 
 import argparse
@@ -22,7 +23,10 @@ def main() -> None:
     parser.add_argument("--planners", nargs="*", help="only these planners' episodes (default: all)")
     parser.add_argument("--seeds", nargs="*", type=int, help="only these seeds (default: all)")
     parser.add_argument("--objects", nargs="*", help="only these objects (default: all)")
+    parser.add_argument("--episode", nargs="*", default=[], metavar="FIELD=JSON",
+                        help="EpisodeConfig fields to set on every episode, e.g. look_ahead=true")
     args = parser.parse_args()
+    changes = {key: json.loads(value) for key, value in (item.split("=", 1) for item in args.episode)}
     root = args.source / "episodes"
     files = [p for p in sorted(root.rglob("*.json"))
              if (not args.planners or p.stem.rsplit("-s", 1)[0] in args.planners)
@@ -32,7 +36,7 @@ def main() -> None:
         target = args.out / "episodes" / path.relative_to(root)
         if target.exists():
             continue
-        experiment = Experiment.from_json(json.loads(path.read_text())["experiment"])
+        experiment = Experiment.from_json(json.loads(path.read_text())["experiment"]).with_episode(**changes)
         record = run_experiment(experiment)
         target.parent.mkdir(parents=True, exist_ok=True)
         record.save(target)

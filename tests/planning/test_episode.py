@@ -2,12 +2,15 @@ import json
 
 import numpy as np
 import pytest
+import trimesh
 
 from prednbv.errors import ConfigError, PlanningError
 from prednbv.geometry import look_at
 from prednbv.planning import make_planner
 from prednbv.planning.episode import EpisodeConfig, EpisodeRunner, run_episode
+from prednbv.planning.episode.loop import decision_to, split_route
 from prednbv.planning.prednbv import PredNBVOptions, PredNBVPlanner
+from prednbv.scene.scene import Scene
 from prednbv.sensors import DepthCamera
 
 CAMERA = DepthCamera(96, 72)
@@ -111,3 +114,43 @@ def test_the_episode_loop_refuses_what_is_not_a_scene_sensor_or_config(scene, wh
     parts = dict(scene=scene, planner=RandomPlanner(), sensor=CAMERA, config=None) | {which: value}
     with pytest.raises(ConfigError, match=message):
         EpisodeRunner(**parts)
+
+
+def pole_scene():
+    """A 10 m cube on the ground at the origin, and a 1 x 1 x 12 m pole at (12, -14) outside its inspection box."""
+    cube = trimesh.creation.box((10.0, 10.0, 10.0))
+    cube.apply_translation([0, 0, 5])
+    pole = trimesh.creation.box((1.0, 1.0, 12.0))
+    pole.apply_translation([12, -14, 6])
+    return Scene(cube, (pole,), name="cube and pole")
+
+
+@pytest.mark.parametrize("look_ahead", [False, True])
+def test_a_leg_through_unseen_space_is_watched_before_it_is_flown(look_ahead):
+    # From (0, -20, 5), looking at the cube (+y, 90° camera), the pole is 63° off the axis: unseen, unknown in the
+    # map. The leg to (24, -8, 5) runs straight through it (its midpoint is the pole's axis), outside the cube's
+    # inspection box, where unknown space is flown: blind, it collides; watched, the look along the leg sees the
+    # pole 13.4 m ahead, marks it occupied, and the leg is re-planned around it. A piece is at most 0.2 m (the map
+    # voxel, 10 m / 50) × 48 pixels per radian (a 96-pixel 90° image) = 9.6 m: nearer than max_free_range, 26 m.
+    config = EpisodeConfig(seed=0, surface_samples=2000, look_ahead=look_ahead,
+                           start_pose=look_at([0.0, -20.0, 5.0], [0.0, 0.0, 5.0]))
+    runner = EpisodeRunner(pole_scene(), make_planner("random"), CAMERA, config)
+    state = runner.reset()
+    assert np.all(state.occupancy.is_unknown([[12.0, -14.0 - 0.6, z] for z in range(1, 11)]))  # the pole's face
+    goal = look_at([24.0, -8.0, 5.0], [0.0, 0.0, 5.0])
+    decision = decision_to(state, goal[None], 0)
+    assert len(decision.path.waypoints) == 2  # planned straight, through the unseen pole
+    step = runner.step(decision)
+    assert runner.look_ahead_range() == pytest.approx(9.6)
+    assert step.collisions == (0 if look_ahead else 1)
+    np.testing.assert_allclose(step.waypoints[[0, -1]], [[0, -20, 5], [24, -8, 5]])
+    assert (len(step.waypoints) > 2) == look_ahead and (step.path_length > np.hypot(24, 12)) == look_ahead
+
+
+def test_a_route_is_cut_at_its_reach():
+    route = np.array([[0.0, 0, 0], [3, 0, 0], [3, 4, 0]])
+    piece, rest = split_route(route, 5.0)
+    np.testing.assert_allclose(piece, [[0, 0, 0], [3, 0, 0], [3, 2, 0]])
+    np.testing.assert_allclose(rest, [[3, 2, 0], [3, 4, 0]])
+    piece, rest = split_route(route, 7.0)
+    assert piece is route and np.array_equal(rest, [[3, 4, 0]])

@@ -182,6 +182,12 @@ class Sensor(ABC):
     def ray_spacing(self) -> float:
         """Radians between neighbouring rays at the centre of the pattern (along its dense direction)."""
 
+    @property
+    def widest_ray_gap(self) -> float:
+        """Radians between neighbouring rays along the pattern's sparse direction (a LiDAR's channels; a camera's
+        pixels are as far apart both ways): beyond ``voxel / widest_ray_gap`` metres a capture can miss a voxel."""
+        return self.ray_spacing
+
     def rays(self, T_world_sensor: np.ndarray) -> np.ndarray:
         """(R, 6) float32 world-frame rays [origin, direction] for a sensor at ``T_world_sensor``.
 

@@ -143,6 +143,11 @@ class Lidar(Sensor):
         """The azimuth step (the channels' gaps are :meth:`in_view`'s)."""
         return float(np.radians(self.azimuth_step_deg))
 
+    @property
+    def widest_ray_gap(self) -> float:
+        """The gap between neighbouring channels, or the azimuth step if wider."""
+        return max(2 * self._half_gap, self.ray_spacing)
+
     def pixels(self, points_sensor: np.ndarray) -> np.ndarray:
         """(N, 2) int64 [column, row] of (N, 3) points in the range image: the azimuth step and the nearest
         channel."""

@@ -56,6 +56,13 @@ class EpisodeConfig:
     """Give planners the target's bounding box as the inspection volume (an operator draws one around the object;
     the flight box is grown from it too): inside it, grown by the safety radius, paths fly only space observed
     free. False: unknown space is flown everywhere, and a path may cut through an unseen part of the target."""
+    look_ahead: bool = False
+    """Watch the path while flying it: before each piece of a leg the sensor, turned along the direction of
+    flight, captures into the map (not into the observed cloud), and the rest of the path is checked again and
+    re-planned where the capture showed it blocked (a leg nobody can finish ends where the robot is, and the view is
+    taken there). A piece is at most the range at which the sensor's rays lie one map voxel apart
+    (``map_resolution / Sensor.widest_ray_gap``) and at most ``max_free_range``. False: a leg is flown blind, as
+    planned in the map of the views (space never observed, outside the inspection box, is flown on trust)."""
     max_free_range: float | None = None
     """Rays that hit nothing clear free space up to this range; None: 3 × the target's bounding radius."""
     plan_time: float = 0.6
@@ -115,6 +122,8 @@ class EpisodeConfig:
         check_choice("start", self.start, START_POLICIES)
         if not (self.start_distance > 1.0 and self.plan_time > 0 and self.surface_samples > 0):
             raise ConfigError("need start_distance > 1 (× bounding radius), plan_time > 0 and surface_samples > 0")
+        if not isinstance(self.look_ahead, bool):
+            raise ConfigError(f"look_ahead must be True or False, got {self.look_ahead!r}")
         if self.start_pose is not None and np.shape(self.start_pose) != (4, 4):
             raise ConfigError(f"start_pose must be a (4, 4) transform, got shape {np.shape(self.start_pose)}")
         self._check_team()
@@ -136,6 +145,8 @@ class EpisodeConfig:
         if self.start_poses is not None and np.shape(self.start_poses) != (self.agents, 4, 4):
             raise ConfigError(f"start_poses must be ({self.agents}, 4, 4), one start per agent, got shape "
                               f"{np.shape(self.start_poses)}")
+        if self.agents > 1 and self.look_ahead:
+            raise ConfigError("look_ahead watches a single agent's legs; a team flies its legs blind")
         if self.agents > 1 and self.start_pose is not None:
             raise ConfigError("a team starts from start_poses (one per agent), not start_pose")
 
@@ -157,6 +168,8 @@ class EpisodeConfig:
         d = asdict(self)
         for key in ("start_pose", "start_poses"):
             d[key] = None if getattr(self, key) is None else np.asarray(getattr(self, key)).tolist()
+        if not self.look_ahead:  # records before the option existed flew blind
+            del d["look_ahead"]
         return d if self.agents > 1 else {k: v for k, v in d.items() if k not in TEAM_FIELDS}
 
     @classmethod

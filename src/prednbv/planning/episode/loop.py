@@ -8,11 +8,16 @@ With a :class:`~prednbv.sensors.PoseError`, each capture is taken from the comma
 for it and registered as if taken from the commanded pose: the map and the observed cloud see the error, the
 collision check (the path flown) does not. A capture that sees no target point after the start view adds nothing
 and the episode goes on (the stop rule decides).
+
+With ``EpisodeConfig.look_ahead`` a leg is not flown blind: before each piece of it the sensor, turned along the
+direction of flight, captures into the map, and the rest of the leg is checked and re-planned in it
+(:meth:`EpisodeRunner.watched_leg`).
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -100,7 +105,55 @@ class EpisodeRunner:
         if decision.index is None:
             self._stop(decision.reason or "no reachable candidate")
             return None
-        return self._capture_and_record(decision.pose, decision.path.waypoints, decision, dict(decision.timings))
+        if not self.config.look_ahead:
+            return self._capture_and_record(decision.pose, decision.path.waypoints, decision, dict(decision.timings))
+        t0 = time.perf_counter()
+        waypoints, pose = self.watched_leg(decision)
+        return self._capture_and_record(pose, waypoints, decision,
+                                        {**decision.timings, "look_ahead": time.perf_counter() - t0})
+
+    def look_ahead_range(self) -> float:
+        """Metres of a leg flown after one look along it: where the sensor's rays lie one map voxel apart
+        (``map_resolution / Sensor.widest_ray_gap``), at most ``max_free_range`` (what a miss clears)."""
+        c = self.config
+        return float(min(c.max_free_range, c.map_resolution / self.sensor.widest_ray_gap))
+
+    def watched_leg(self, decision: ViewDecision) -> tuple[np.ndarray, np.ndarray]:
+        """((W, 3) waypoints flown, (4, 4) pose of the view) for ``decision``'s leg flown in pieces of at most
+        :meth:`look_ahead_range` metres, each looked along first (:meth:`_checked_route`). A leg cut short ends
+        where the robot is, the view taken there with the decision's orientation."""
+        state = self.state
+        obstacles = state.observed.points if decision.prediction is None else np.concatenate(
+            [state.observed.points, np.asarray(decision.prediction, np.float64).reshape(-1, 3)])
+        route, flown, reach = decision.path.waypoints, [decision.path.waypoints[:1]], self.look_ahead_range()
+        while route is not None and len(route) > 1:
+            route = self._checked_route(route, obstacles)
+            if route is not None:
+                piece, route = split_route(route, reach)
+                flown.append(piece[1:])
+        pose = np.array(decision.pose, dtype=np.float64)
+        waypoints = np.concatenate(flown)
+        pose[:3, 3] = waypoints[-1]
+        return np.concatenate([waypoints, waypoints[-1:]]) if len(waypoints) == 1 else waypoints, pose
+
+    def _checked_route(self, route: np.ndarray, obstacles: np.ndarray, tries: int = 3) -> np.ndarray | None:
+        """(W, 3) ``route`` (from the robot's position to the goal), or the route re-planned to the goal, once the
+        sensor has looked along its first segment (into the map only) and found it clear; None if no route is
+        clear after ``tries`` looks."""
+        for _ in range(tries):
+            route = route[np.r_[True, np.linalg.norm(np.diff(route, axis=0), axis=1) > 1e-9]]
+            if len(route) == 1:
+                return route
+            here = look_at(route[0], route[1])
+            self.session.state.occupancy.insert(self._capture(here))
+            planner = replace(self.state, pose=here).path_planner(obstacles)
+            if planner.segments_valid(route[:-1], route[1:]).all():
+                return route
+            path = planner.plan(route[0], route[-1], time_limit=self.state.plan_time)
+            if path is None:
+                return None
+            route = path.waypoints
+        return None
 
     def record(self) -> EpisodeRecord:
         """The :class:`EpisodeRecord` so far."""
@@ -221,6 +274,18 @@ def decision_to(state: PlannerState, poses: np.ndarray, index: int) -> ViewDecis
         return ViewDecision(None, None, None, None, poses, np.zeros(len(poses)), reachable,
                             reason=f"candidate {index} is unreachable", timings=timings)
     return ViewDecision(index, poses[index], None, path, poses, np.zeros(len(poses)), reachable, timings=timings)
+
+
+def split_route(route: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """(the first ``reach`` metres of the (W, 3) polyline ``route``, the rest from there): both polylines, the cut
+    point ending the first and starting the second (the rest is the last point alone when ``route`` is shorter)."""
+    lengths = np.linalg.norm(np.diff(route, axis=0), axis=1)
+    ends = np.cumsum(lengths)
+    if ends[-1] <= reach:
+        return route, route[-1:]
+    k = int(np.searchsorted(ends, reach))
+    cut = route[k] + (reach - (ends[k] - lengths[k])) / lengths[k] * (route[k + 1] - route[k])
+    return np.vstack([route[:k + 1], cut]), np.vstack([cut, route[k + 1:]])
 
 
 def episode_seeds(seed: int) -> tuple[np.random.SeedSequence, np.random.SeedSequence, np.random.SeedSequence]:
