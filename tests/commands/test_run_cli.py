@@ -51,6 +51,15 @@ def test_planner_options_reach_the_planner():
     assert release.planner.options.cost == "straight" and release.planner.options.threshold == "release"
 
 
+def test_look_ahead_reaches_the_episode_and_its_record_only_when_asked(tmp_path):
+    argv = ["run", "--object", "rocket", "--planner", "random", *TINY, "--max-steps", "1", "--seed", "1"]
+    for flags, field in (([], None), (["--look-ahead"], True)):
+        out = tmp_path / str(len(flags))
+        assert cli.main([*argv, *flags, "--out", str(out)]) == 0
+        result = json.loads((out / "result.json").read_text())
+        assert result["experiment"]["episode"].get("look_ahead") == field  # records before it stay as they were
+
+
 def test_run_on_a_mesh_file_with_the_observed_fallback(tmp_path, capsys):
     mesh = tmp_path / "box.obj"
     trimesh.creation.box(extents=(2, 3, 4)).export(mesh)

@@ -62,7 +62,7 @@ def run(args) -> int:
                                      camera=None if args.camera is None else arguments.parse_camera(args.camera),
                                      max_steps=args.max_steps, scene_changes=scene_changes,
                                      sensor=arguments.sensor_from_args(args, chosen.sensor),
-                                     team=arguments.team_changes(args))
+                                     team=arguments.episode_changes(args))
     args.jobs = check_jobs(args.jobs)
     if any(planner_spec(e.planner.name).needs == "completer" for e in experiments):
         from prednbv.completion.shipped import default_completer

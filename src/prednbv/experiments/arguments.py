@@ -55,6 +55,9 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
     parser.add_argument("--team-judge", choices=TEAM_JUDGES, default="round",
                         help="what a team's stop rule judges: 'round' (every N captures, the default) or "
                              "'capture' (every capture as it lands; needs --team-schedule events)")
+    parser.add_argument("--look-ahead", action="store_true",
+                        help="watch each leg while flying it: the sensor looks along it before each piece and the "
+                             "rest is re-planned where that shows it blocked (default: legs flown as planned)")
     parser.add_argument("--release", action="store_true",
                         help="start every planner that has one from its 'release' preset: the authors' released "
                              "code (prednbv, prednbv-paper, oracle, observed, basic_nbv)")
@@ -130,7 +133,13 @@ def experiment_from_args(args) -> Experiment:
     planner = PlannerConfig(args.planner, parse_planner_options(args.option, args.release),
                             None if args.checkpoint is None else str(args.checkpoint))
     return Experiment(scene, planner, sensor_from_args(args, SensorConfig(parse_camera(args.camera))),
-                      EpisodeConfig(max_steps=args.max_steps, seed=args.seed, **team_changes(args)))
+                      EpisodeConfig(max_steps=args.max_steps, seed=args.seed, **episode_changes(args)))
+
+
+def episode_changes(args) -> dict:
+    """The :class:`EpisodeConfig` fields of the team's flags (:func:`team_changes`) and ``--look-ahead`` (none of
+    them at their defaults)."""
+    return team_changes(args) | ({"look_ahead": True} if args.look_ahead else {})
 
 
 def team_changes(args) -> dict:

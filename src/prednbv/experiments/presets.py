@@ -46,7 +46,8 @@ class Suite:
         ``prednbv run`` would give it them; one no chosen planner takes is a ConfigError. ``scene_changes`` (e.g.
         ``{"obstacles": 0}``) go to every scene. ``sensor``: a :class:`SensorConfig` instead of the suite's (its
         ``camera`` still set by ``camera``). ``team``: the :class:`~prednbv.planning.episode.EpisodeConfig` team
-        fields of every episode (``{"agents": 2, "selection": "independent"}``; None: a single agent)."""
+        fields (and ``look_ahead``) of every episode (``{"agents": 2, "selection": "independent"}``; None: a single
+        agent)."""
         from prednbv.planning import planner_spec
 
         sensor = self.sensor if sensor is None else sensor
