@@ -145,6 +145,9 @@ def test_a_leg_through_unseen_space_is_watched_before_it_is_flown(look_ahead):
     assert step.collisions == (0 if look_ahead else 1)
     np.testing.assert_allclose(step.waypoints[[0, -1]], [[0, -20, 5], [24, -8, 5]])
     assert (len(step.waypoints) > 2) == look_ahead and (step.path_length > np.hypot(24, 12)) == look_ahead
+    if look_ahead:  # the first look found the straight leg blocked
+        watch = step.diagnostics["look_ahead"]
+        assert watch["replans"] >= 1 and watch["looks"] >= 3 and not watch["cut_short"]
 
 
 def test_a_route_is_cut_at_its_reach():

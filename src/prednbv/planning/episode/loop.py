@@ -109,6 +109,8 @@ class EpisodeRunner:
             return self._capture_and_record(decision.pose, decision.path.waypoints, decision, dict(decision.timings))
         t0 = time.perf_counter()
         waypoints, pose = self.watched_leg(decision)
+        self.watch["cut_short"] = bool(np.any(waypoints[-1] != decision.path.waypoints[-1]))
+        decision = decision._replace(diagnostics={**decision.diagnostics, "look_ahead": self.watch})
         return self._capture_and_record(pose, waypoints, decision,
                                         {**decision.timings, "look_ahead": time.perf_counter() - t0})
 
@@ -121,8 +123,9 @@ class EpisodeRunner:
     def watched_leg(self, decision: ViewDecision) -> tuple[np.ndarray, np.ndarray]:
         """((W, 3) waypoints flown, (4, 4) pose of the view) for ``decision``'s leg flown in pieces of at most
         :meth:`look_ahead_range` metres, each looked along first (:meth:`_checked_route`). A leg cut short ends
-        where the robot is, the view taken there with the decision's orientation."""
-        state = self.state
+        where the robot is, the view taken there with the decision's orientation. :attr:`watch` counts the looks
+        and re-plans (recorded in the step's diagnostics as ``look_ahead``, with ``cut_short``)."""
+        state, self.watch = self.state, {"looks": 0, "replans": 0}
         obstacles = state.observed.points if decision.prediction is None else np.concatenate(
             [state.observed.points, np.asarray(decision.prediction, np.float64).reshape(-1, 3)])
         route, flown, reach = decision.path.waypoints, [decision.path.waypoints[:1]], self.look_ahead_range()
@@ -147,8 +150,10 @@ class EpisodeRunner:
             here = look_at(route[0], route[1])
             self.session.state.occupancy.insert(self._capture(here))
             planner = replace(self.state, pose=here).path_planner(obstacles)
+            self.watch["looks"] += 1
             if planner.segments_valid(route[:-1], route[1:]).all():
                 return route
+            self.watch["replans"] += 1
             path = planner.plan(route[0], route[-1], time_limit=self.state.plan_time)
             if path is None:
                 return None
