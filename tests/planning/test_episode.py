@@ -157,3 +157,17 @@ def test_a_route_is_cut_at_its_reach():
     np.testing.assert_allclose(rest, [[3, 2, 0], [3, 4, 0]])
     piece, rest = split_route(route, 7.0)
     assert piece is route and np.array_equal(rest, [[3, 4, 0]])
+
+
+def test_a_leg_to_a_view_beside_an_unseen_pole_is_cut_short_and_not_judged():
+    # The view at (12, -14.9, 5) is 0.4 m from the pole's face (y = -14.5): within the safety radius (0.5 m, 2.5 map
+    # voxels of 0.2 m) once the pole is seen, so the look along the leg leaves no route to it: the robot stays at the
+    # start (0 m flown), takes the view there, and the stop rule does not judge it (the episode goes on).
+    config = EpisodeConfig(seed=0, surface_samples=2000, look_ahead=True,
+                           start_pose=look_at([0.0, -20.0, 5.0], [0.0, 0.0, 5.0]))
+    runner = EpisodeRunner(pole_scene(), make_planner("random"), CAMERA, config)
+    state = runner.reset()
+    step = runner.step(decision_to(state, look_at([12.0, -14.9, 5.0], [0.0, 0.0, 5.0])[None], 0))
+    assert step.diagnostics["look_ahead"] == {"looks": 1, "replans": 1, "cut_short": True}
+    assert step.path_length == 0 and step.collisions == 0 and not runner.done
+    np.testing.assert_allclose(step.pose[:3, 3], [0, -20, 5])

@@ -59,10 +59,11 @@ class EpisodeConfig:
     look_ahead: bool = False
     """Watch the path while flying it: before each piece of a leg the sensor, turned along the direction of
     flight, captures into the map (not into the observed cloud), and the rest of the path is checked again and
-    re-planned where the capture showed it blocked (a leg nobody can finish ends where the robot is, and the view is
-    taken there). A piece is at most the range at which the sensor's rays lie one map voxel apart
-    (``map_resolution / Sensor.widest_ray_gap``) and at most ``max_free_range``. False: a leg is flown blind, as
-    planned in the map of the views (space never observed, outside the inspection box, is flown on trust)."""
+    re-planned where the capture showed it blocked. A leg nobody can finish ends where the robot is, and the view
+    is taken there, not judged by the stop rule. A piece is at most the range at which the sensor's rays lie one
+    map voxel apart (``map_resolution / Sensor.widest_ray_gap``) and at most ``max_free_range``. False: a leg is
+    flown blind, as planned in the map of the views (space never observed, outside the inspection box, is flown on
+    trust)."""
     max_free_range: float | None = None
     """Rays that hit nothing clear free space up to this range; None: 3 × the target's bounding radius."""
     plan_time: float = 0.6

@@ -111,8 +111,11 @@ class EpisodeRunner:
         waypoints, pose = self.watched_leg(decision)
         self.watch["cut_short"] = bool(np.any(waypoints[-1] != decision.path.waypoints[-1]))
         decision = decision._replace(diagnostics={**decision.diagnostics, "look_ahead": self.watch})
-        return self._capture_and_record(pose, waypoints, decision,
-                                        {**decision.timings, "look_ahead": time.perf_counter() - t0})
+        record = self._capture_and_record(pose, waypoints, decision, {**decision.timings,
+                                          "look_ahead": time.perf_counter() - t0}, judge=not self.watch["cut_short"])
+        if self.watch["cut_short"] and self.state.step >= self.config.max_steps:
+            self._stop(f"max_steps ({self.config.max_steps}) reached")
+        return record
 
     def look_ahead_range(self) -> float:
         """Metres of a leg flown after one look along it: where the sensor's rays lie one map voxel apart
@@ -123,7 +126,8 @@ class EpisodeRunner:
     def watched_leg(self, decision: ViewDecision) -> tuple[np.ndarray, np.ndarray]:
         """((W, 3) waypoints flown, (4, 4) pose of the view) for ``decision``'s leg flown in pieces of at most
         :meth:`look_ahead_range` metres, each looked along first (:meth:`_checked_route`). A leg cut short ends
-        where the robot is, the view taken there with the decision's orientation. :attr:`watch` counts the looks
+        where the robot is, the view taken there with the decision's orientation (the stop rule does not judge it:
+        it is not the view the planner chose). :attr:`watch` counts the looks
         and re-plans (recorded in the step's diagnostics as ``look_ahead``, with ``cut_short``)."""
         state, self.watch = self.state, {"looks": 0, "replans": 0}
         obstacles = state.observed.points if decision.prediction is None else np.concatenate(
