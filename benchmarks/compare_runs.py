@@ -3,6 +3,9 @@
 
 Run: .venv/bin/python benchmarks/compare_runs.py runs/before runs/after [--ignore accuracy completeness]
 (``--ignore``: record fields left out too, e.g. ones the newer code adds)
+     .venv/bin/python benchmarks/compare_runs.py runs/before runs/after --figures
+(``--figures``: where the episodes are meant to differ, each shared episode's coverage, views, metres and
+collisions in both, the means and totals, and the legs ``look_ahead`` re-planned or cut short)
 Prints one line per differing episode and a summary; exits 1 if any episode differs or none is shared.
 """
 
@@ -47,10 +50,13 @@ def main() -> int:
     parser.add_argument("before", type=Path)
     parser.add_argument("after", type=Path)
     parser.add_argument("--ignore", nargs="*", default=[], metavar="FIELD", help="record fields left out too")
+    parser.add_argument("--figures", action="store_true", help="print the figures side by side instead")
     args = parser.parse_args()
     ignored = IGNORED | set(args.ignore)
     before, after = episodes(args.before), episodes(args.after)
     shared = sorted(before.keys() & after.keys())
+    if args.figures:
+        return figures([(name, EpisodeRecord.load(before[name]), EpisodeRecord.load(after[name])) for name in shared])
     differing = 0
     for name in shared:
         a, b = (EpisodeRecord.load(p[name]).to_json(arrays=True) for p in (before, after))
@@ -60,6 +66,27 @@ def main() -> int:
     only = len(before.keys() ^ after.keys())
     print(f"{len(shared)} episodes in both folders, {differing} differ; {only} in one folder only")
     return 1 if differing or not shared else 0
+
+
+def figures(pairs) -> int:
+    """Print each (name, before, after) record pair's figures and the totals; 0."""
+    table = np.array([[a.coverage, b.coverage, a.views, b.views, a.distance, b.distance, a.collisions, b.collisions]
+                      for _, a, b in pairs], dtype=float).reshape(-1, 8)
+    for (name, _, _), row in zip(pairs, table, strict=True):
+        print(f"{name:34s} coverage {row[0]:.4f} -> {row[1]:.4f} ({row[1] - row[0]:+.4f})  views {row[2]:.0f} -> "
+              f"{row[3]:.0f}  {row[4]:.1f} -> {row[5]:.1f} m  collisions {row[6]:.0f} -> {row[7]:.0f}")
+    watched = [s.diagnostics["look_ahead"] for _, _, b in pairs for s in b.steps if "look_ahead" in s.diagnostics]
+    change = table[:, 1] - table[:, 0]
+    print(f"{len(table)} episodes: mean coverage {table[:, 0].mean():.4f} -> {table[:, 1].mean():.4f} "
+          f"({change.mean():+.4f}; worst {change.min():+.4f}, {pairs[int(np.argmin(change))][0]}), views "
+          f"{table[:, 2].mean():.2f} -> {table[:, 3].mean():.2f}, {table[:, 4].sum():.0f} -> {table[:, 5].sum():.0f} m "
+          f"({table[:, 5].sum() / table[:, 4].sum():.2f}x), collisions {table[:, 6].sum():.0f} -> "
+          f"{table[:, 7].sum():.0f}")
+    if watched:
+        print(f"look_ahead: {len(watched)} legs, {sum(w['looks'] for w in watched)} looks, "
+              f"{sum(w['replans'] > 0 for w in watched)} legs re-planned, {sum(w['cut_short'] for w in watched)} "
+              "cut short")
+    return 0
 
 
 if __name__ == "__main__":
