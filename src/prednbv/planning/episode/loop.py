@@ -155,7 +155,9 @@ class EpisodeRunner:
             self.session.state.occupancy.insert(self._capture(here))
             planner = replace(self.state, pose=here).path_planner(obstacles)
             self.watch["looks"] += 1
-            if planner.segments_valid(route[:-1], route[1:]).all():
+            # each segment checked from its far end: a sample's start is exact, so the view is checked where it
+            # is (a view on the flight box's floor sampled as cut + 1.0 × (view − cut) can fall a float below it)
+            if planner.segments_valid(route[:0:-1], route[-2::-1]).all():
                 return route
             self.watch["replans"] += 1
             path = planner.plan(route[0], route[-1], time_limit=self.state.plan_time)
