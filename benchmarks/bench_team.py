@@ -1,7 +1,7 @@
-"""Teams of UAVs (issue 27): N = 1, 2, 4 agents on a few objects, joint and independent selection; Table II for
-teams, each team against the single agent (time and total distance to the single agent's final coverage), joint
-against independent at equal time, Pred-NBV's team against frontier's at equal total distance, and coverage
-against time for N = 1, 2, 4.
+"""Teams of UAVs (issue 27): N = 1, 2, 4 agents on a few objects, rate (the default), joint, greedy and independent
+selection; Table II for teams, each team against the single agent (time and total distance to the single agent's
+final coverage), each selection against independent (and joint) at equal time, Pred-NBV's team against
+frontier's at equal total distance, and coverage against time for N = 1, 2, 4.
 
 Each (N, selection) runs as a resumable benchmark of its own (``OUT/<suite>/n<N>-<selection>``, as
 ``prednbv benchmark --agents N --team-selection S`` would); the team tables and the figure go to ``OUT``.
@@ -28,7 +28,8 @@ def main():
                         help="scene labels to keep (each from whichever suite has it)")
     parser.add_argument("--planners", nargs="+", default=["prednbv", "frontier"])
     parser.add_argument("--agents", nargs="+", type=int, default=[1, 2, 4])
-    parser.add_argument("--selections", nargs="+", default=["joint", "independent"])
+    parser.add_argument("--selections", nargs="+", default=["rate", "independent"],
+                        choices=["rate", "joint", "independent", "greedy"])
     parser.add_argument("--starts", nargs="+", default=["spread"], choices=["spread", "together"],
                         help="where teams start (EpisodeConfig.team_start); 'together' runs go to n<N>-<selection>-"
                              "together")

@@ -51,19 +51,21 @@ def test_mean_coverage_is_the_area_under_the_step_curve():
     assert mean_coverage(single, 20) == pytest.approx((0.5 * 10 + 0.7 * 10) / 20)
 
 
-def test_greedy_against_independent_and_joint():
+def test_greedy_and_rate_against_independent_and_joint():
     from dataclasses import replace
 
     single, team = _records()
     greedy = replace(team, config={"selection": "greedy"}, steps=[replace(s) for s in team.steps])
     greedy.steps[3].coverage = 0.85  # 0.05 more than the others from clock 8 to 12: 0.05 x 4 / 12 on average
     independent = replace(team, config={"selection": "independent"})
-    text = must_holds([single, team, greedy, independent])
+    rate = replace(team, config={"selection": "rate"})  # the same steps as the joint team's
+    text = must_holds([single, team, greedy, independent, rate])
     same = "| `frontier` | 2 | spread | 1 | +0.000, +0.000 | +0.000, +0.000 | +0.000, +0.000 / +0.000, +0.000 |"
     more = "| `frontier` | 2 | spread | 1 | +0.000, +0.000 | +0.017, +0.017 | +0.000, +0.000 / +0.000, +0.000 |"
     sections = {line.split("coverage ")[1].split(" at")[0]: text.split(line)[1].split("\n")[2]
                 for line in text.splitlines() if " at equal time (mean, min)" in line}
-    assert sections == {"joint − independent": same, "greedy − independent": more, "greedy − joint": more}
+    assert sections == {"joint − independent": same, "greedy − independent": more, "greedy − joint": more,
+                        "rate − independent": same, "rate − joint": same}
 
 
 def test_the_distance_before_and_after_the_coverage_saturates():

@@ -270,20 +270,38 @@ def test_run_episode_is_one_agent(scene):
         run_episode(scene, make_planner("random"), CAMERA, replace(CONFIG, agents=2))
 
 
-def test_team_effort_ranks_a_teammate_by_gain_per_metre(scene):
-    """With ``team_effort`` a decision with claims ranks by the hybrid gain left over (straight distance + revisit
-    radius); without claims it ranks as the default."""
-    from prednbv.planning.prednbv.options import PredNBVOptions
+@pytest.mark.parametrize("name", ["oracle", "prednbv-paper"])
+def test_rate_ranks_a_teammate_by_gain_per_metre(scene, name):
+    """With ``selection='rate'`` a decision with claims ranks by the gain left over (straight distance + revisit
+    radius), keeping τ of the best rate; with nothing claimed, and with 'joint', it ranks as the planner alone."""
+    from prednbv.planning.prednbv.oracle import FixedCompleter
+    from prednbv.planning.team.assign import team_state
 
-    planner = make_planner("oracle", scene=scene, options=PredNBVOptions(team_effort=True))
-    plain = make_planner("oracle", scene=scene)
+    planner = make_planner(name, scene=scene) if name == "oracle" else make_planner(
+        name, completer=FixedCompleter(scene.surface_samples(4000, seed=1)))
     state = EpisodeRunner(scene, planner, CAMERA, CONFIG).reset()
-    np.testing.assert_array_equal(planner.rank(state).gains, plain.rank(state).gains)
+    alone = team_state(state, state.pose, 0, [], "rate", 1.0)
+    assert alone.rate and not team_state(state, state.pose, 0, [], "joint", 1.0).rate
+    np.testing.assert_array_equal(planner.rank(alone).gains, planner.rank(state).gains)
     first = planner.select(state)
-    claimed = replace(state, claimed=first.pose[None], agent=1)
-    poses = planner.candidates(claimed)
-    metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + planner.revisit_radius(claimed)
-    np.testing.assert_allclose(planner.rank(claimed).gains, plain.rank(claimed).gains / metres)
+    rate, joint = (team_state(state, state.pose, 1, [first.pose], s, 1.0) for s in ("rate", "joint"))
+    poses = planner.candidates(rate)
+    metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + planner.revisit_radius(rate)
+    np.testing.assert_allclose(planner.rank(rate).gains, planner.rank(joint).gains / metres)
+    assert planner.rank(rate).fraction == planner.rank(joint).fraction == planner.options.fraction
+
+
+def test_a_team_picks_by_rate_by_default_and_an_old_record_keeps_its_selection():
+    import argparse
+
+    from prednbv.experiments.arguments import add_episode_arguments
+
+    parser = argparse.ArgumentParser()
+    add_episode_arguments(parser)
+    assert EpisodeConfig(agents=2).selection == "rate" == parser.parse_args([]).team_selection
+    old = {**EpisodeConfig(agents=2).to_json(), "selection": "joint"}  # a team saved before 'rate' existed
+    assert EpisodeConfig.from_json(old).selection == "joint"
+    assert "selection" not in EpisodeConfig().to_json()  # a single agent's record has no team fields
 
 
 def test_a_team_stepped_by_index_flies_an_event_or_a_round(scene):

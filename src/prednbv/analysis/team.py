@@ -17,8 +17,8 @@ from prednbv.io import pyplot, save_figure
 
 
 def team_of(record) -> tuple[str, int, str]:
-    """(planner, agents, selection) of a record: 'joint', 'greedy' or 'independent', '/together' added for a team
-    that started side by side, '/events' for the asynchronous schedule, '/capture' for a stop judged on every
+    """(planner, agents, selection) of a record: 'rate', 'joint', 'greedy' or 'independent', '/together' added for
+    a team that started side by side, '/events' for the asynchronous schedule, '/capture' for a stop judged on every
     capture and '/effort=W' for a greedy team's effort other than 1 ('joint' for a single agent, whose views
     nobody shares)."""
     if record.agents == 1:
@@ -34,7 +34,7 @@ def team_of(record) -> tuple[str, int, str]:
 
 def alone(planner: str) -> str:
     """The planner a label flies as a single agent and as independent agents: NAME of NAME[KEY=VALUE] (the team
-    options, e.g. ``team_effort``, act on claimed views only)."""
+    options of a label act on claimed views only, as ``team_effort`` did before it became the selection 'rate')."""
     return planner.partition("[")[0]
 
 
@@ -170,9 +170,11 @@ def against_single(records, slack: float = 0.0) -> str:
 
 
 def _joint_vs_independent(records, by) -> str:
-    """Joint and greedy teams against independent ones, and greedy against joint ones (:func:`_at_equal_time`)."""
+    """Rate, joint and greedy teams against independent ones, and rate and greedy against joint ones
+    (:func:`_at_equal_time`)."""
     return "\n\n".join(_at_equal_time(records, by, mine, theirs) for mine, theirs in
-                        (("joint", "independent"), ("greedy", "independent"), ("greedy", "joint")))
+                        (("rate", "independent"), ("joint", "independent"), ("greedy", "independent"),
+                         ("rate", "joint"), ("greedy", "joint")))
 
 
 def _counterpart(by, r, planner: str, agents: int, selection: str, theirs: str):
@@ -222,7 +224,8 @@ def _prednbv_vs_frontier(records, by) -> str:
     for planner, agents, selection in sorted({team_of(r) for r in records if alone(r.planner) == "prednbv"}):
         gaps = []
         for r in records:
-            other = by.get((r.scene, r.seed, "frontier", agents, selection))
+            other = by.get((r.scene, r.seed, "frontier", agents, selection)) or by.get(
+                (r.scene, r.seed, "frontier", agents, selection.replace("rate", "joint", 1)))  # its rate is joint
             if team_of(r) == (planner, agents, selection) and other is not None:
                 d = min(r.distance, other.distance)
                 gaps.append(coverage_at(r, d, "distance") - coverage_at(other, d, "distance"))
@@ -248,7 +251,7 @@ def plot_coverage_vs_time(path, records, planners) -> None:
                 if single is not None and single.distance > 0:
                     curves.append([coverage_at(r, g * single.distance) for g in grid])
             if curves:
-                ax.plot(grid, np.mean(curves, axis=0), ls="-" if key[2].startswith("joint") else "--",
+                ax.plot(grid, np.mean(curves, axis=0), ls="-" if key[2].startswith(("rate", "joint")) else "--",
                         label=f"N={key[1]}" + ("" if key[1] == 1 else f" {key[2]}"))
         ax.set(title=planner, xlabel="time / single agent's makespan", ylabel="coverage", ylim=(0, 1.02))
         ax.grid(alpha=0.3)

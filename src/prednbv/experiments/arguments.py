@@ -42,10 +42,11 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
         add_sensor_arguments(parser)
     parser.add_argument("--agents", type=int, default=1, metavar="N",
                         help="UAVs flying at once on one shared map and prediction (default 1)")
-    parser.add_argument("--team-selection", choices=TEAM_SELECTIONS, default="joint",
+    parser.add_argument("--team-selection", choices=TEAM_SELECTIONS, default=TEAM_SELECTIONS[0],
                         help="how a team picks views: 'joint' (each agent leaves its teammates' views out of its "
-                             "targets, the default), 'independent' (each runs the single-agent planner) or "
-                             "'greedy' (MAP-NBV's gain less effort, over (agent, view) pairs)")
+                             "targets), 'rate' (as joint, views ranked by gain per metre: the default), "
+                             "'independent' (each runs the single-agent planner) or 'greedy' (MAP-NBV's gain less "
+                             "effort, over (agent, view) pairs)")
     parser.add_argument("--team-start", choices=TEAM_STARTS, default="spread",
                         help="where a team starts: 'spread' evenly around the object (default) or 'together' "
                              "side by side from one launch point")

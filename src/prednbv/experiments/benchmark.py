@@ -68,7 +68,7 @@ def is_done(out: Path, experiment: Experiment, warn=None) -> bool:
     except RecordError as exc:
         (warn or _stderr)(f"warning: {exc}: running that episode again")
         return False
-    wanted, saved_json = experiment.to_json(), _with_sensor_defaults(saved.experiment)
+    wanted, saved_json = experiment.to_json(), _without_team_effort(_with_sensor_defaults(saved.experiment), path)
     if not json_equal(saved_json, wanted):
         raise ConfigError(f"{path} was run with other settings ({_difference(saved_json, wanted)}); "
                           "use another --out for other settings")
@@ -84,6 +84,20 @@ def _with_sensor_defaults(saved: dict) -> dict:
         return {**saved, "sensor": SensorConfig.from_json(saved["sensor"]).to_json()}
     except PredNBVError:
         return saved
+
+
+def _without_team_effort(saved: dict, path: Path) -> dict:
+    """A saved experiment without ``PredNBVOptions.team_effort``, the option every episode saved while it existed
+    resolved (False: it never acted, so the episode resumes as the planner without it; True: a ConfigError, the
+    rule is the team's ``selection='rate'`` now)."""
+    planner = saved.get("planner") if isinstance(saved, dict) else None
+    resolved = planner.get("resolved") if isinstance(planner, dict) else None
+    if not isinstance(resolved, dict) or "team_effort" not in resolved:
+        return saved
+    if resolved["team_effort"] is not False:
+        raise ConfigError(f"{path} was run with prednbv's option team_effort, now the team selection 'rate' "
+                          "(--team-selection rate); use another --out for it")
+    return {**saved, "planner": {**planner, "resolved": {k: v for k, v in resolved.items() if k != "team_effort"}}}
 
 
 def _difference(saved: dict, wanted: dict, prefix: str = "") -> str:

@@ -47,6 +47,9 @@ class PlannerState:
         scores its views (the Pred-NBV family) takes the view of the most gain share (of its best gain with
         nothing claimed) less ``effort`` × its straight distance over the farthest candidate's (MAP-NBV's gain and
         effort); None (a single agent, any other selection): the planner's own rule.
+    rate : in a team's ``selection='rate'``, a decision with claims ranks its views by gain per metre (the
+        Pred-NBV family: the gain left over the straight distance plus the revisit radius, keeping τ of the best
+        rate); False (a single agent, any other selection): the planner's own rule.
     """
 
     observed: ObservedCloud
@@ -64,6 +67,7 @@ class PlannerState:
     claimed: np.ndarray = field(default_factory=lambda: np.zeros((0, 4, 4)))
     agent: int = 0
     effort: float | None = None
+    rate: bool = False
 
     @property
     def position(self) -> np.ndarray:

@@ -186,12 +186,13 @@ class PlanningSession:
         self.stop_reason = self.planner.stop_reason(self.state, before, self.settings.stop_ratio)
         return self.stop_reason
 
-    def next_views(self, poses, separation: float | None = None, selection: str = "joint") -> list[NextView]:
+    def next_views(self, poses, separation: float | None = None, selection: str = "rate") -> list[NextView]:
         """The next view of each agent of a team at (A, 4, 4) T_world_sensor ``poses`` on this session's shared
-        map and prediction (:func:`~prednbv.planning.team.assign.assign_views`: ``selection`` 'joint' or
-        'independent'; legs kept ``separation`` metres apart, None: 2 × the safety radius). An agent without a
-        view stays where it is (its ``pose`` None, ``reason`` why); ``stop`` is set when no agent has one. Feed a
-        round's captures with ``add(capture, pose, judge=False)``, then ``judge(before)`` once."""
+        map and prediction (:func:`~prednbv.planning.team.assign.assign_views`: ``selection`` as
+        :attr:`~prednbv.planning.episode.config.EpisodeConfig.selection`; legs kept ``separation`` metres apart,
+        None: 2 × the safety radius). An agent without a view stays where it is (its ``pose`` None, ``reason``
+        why); ``stop`` is set when no agent has one. Feed a round's captures with ``add(capture, pose,
+        judge=False)``, then ``judge(before)`` once."""
         from prednbv.errors import check_choice
         from prednbv.planning.episode.config import TEAM_SELECTIONS
         from prednbv.planning.team.assign import assign_views
@@ -211,13 +212,14 @@ class PlanningSession:
                 if d is None else NextView(d.pose, d.path.waypoints, d.gain, False, "", d)
                 for d in views.decisions]
 
-    def next_view_of(self, agent: int, pose, claimed=(), selection: str = "joint", effort: float = 1.0) -> NextView:
+    def next_view_of(self, agent: int, pose, claimed=(), selection: str = "rate", effort: float = 1.0) -> NextView:
         """One agent's event-driven decision (a team's ``schedule='events'``): the next view of ``agent`` at
         (4, 4) T_world_sensor ``pose`` on the shared map, its teammates' targets in flight ``claimed`` ((C, 4, 4)
-        or a list) left out of its targets (``selection`` 'joint', or 'greedy' with ``effort``: MAP-NBV's gain
-        less effort; 'independent': nothing claimed). Feed each capture as it lands with ``add`` (``judge=False``
-        and ``judge(before)`` for a stop judged per round). Keeping the leg apart from the teammates' motions is
-        the caller's (:class:`~prednbv.planning.team.airspace.Airspace` does it in the team episode)."""
+        or a list) left out of its targets (``selection`` 'rate': ranked by gain per metre, 'joint', or 'greedy'
+        with ``effort``: MAP-NBV's gain less effort; 'independent': nothing claimed). Feed each capture as it
+        lands with ``add`` (``judge=False`` and ``judge(before)`` for a stop judged per round). Keeping the leg
+        apart from the teammates' motions is the caller's (:class:`~prednbv.planning.team.airspace.Airspace` does
+        it in the team episode)."""
         from prednbv.errors import check_choice
         from prednbv.planning.episode.config import TEAM_SELECTIONS
         from prednbv.planning.team.assign import team_state

@@ -12,8 +12,8 @@ from prednbv.planning.episode.record import known_fields
 from prednbv.scene.scene import Scene
 
 START_POLICIES = ("random", "fixed")
-TEAM_SELECTIONS = ("joint", "independent", "greedy")
-"""How a team picks its views (``selection``)."""
+TEAM_SELECTIONS = ("rate", "joint", "independent", "greedy")
+"""How a team picks its views (``selection``; the first is the default)."""
 TEAM_STARTS = ("spread", "together")
 """Where a team starts (``team_start``)."""
 TEAM_SCHEDULES = ("rounds", "events")
@@ -72,13 +72,17 @@ class EpisodeConfig:
     """UAVs flying at once on one shared map and prediction (:mod:`prednbv.planning.team`); with more than one,
     ``max_steps`` counts views per agent (agents × max_steps in all; with ``schedule='rounds'``: rounds) and the
     stop rule judges every ``agents`` captures (with rounds: a round; ``team_judge``)."""
-    selection: str = "joint"
-    """How a team picks its views: 'joint' (sequential greedy: each agent in turn takes its planner's view with
+    selection: str = "rate"
+    """How a team picks its views: 'rate' (the default: as 'joint', and a decision with claims ranks its views by
+    the gain left per metre, the straight distance to the view plus the revisit radius, keeping τ of the best
+    rate: MAP-NBV's gain and control effort in the planner's own rule; the Pred-NBV family only, the baselines
+    decide as with 'joint'), 'joint' (sequential greedy: each agent in turn takes its planner's view with
     what its teammates' views (of the round, or in flight) will see removed from its targets), 'independent'
     (each agent runs the single-agent planner on the shared map) or 'greedy' (MAP-NBV's gain and effort, a greedy
     over (agent, view) pairs: of the agents without a view, the one whose best view is worth most goes first, a
     view worth its gain share (of the best with nothing claimed) less ``effort`` × its distance over the farthest
-    candidate's; the assigned views are claimed as with 'joint'; :mod:`prednbv.planning.team`)."""
+    candidate's; the assigned views are claimed as with 'joint'; :mod:`prednbv.planning.team`). A team record
+    keeps the selection it flew ('rate' was ``PredNBVOptions.team_effort`` with 'joint' before it moved here)."""
     effort: float = 1.0
     """With ``selection='greedy'``, the weight of control effort: a view across the candidates (the farthest
     from the agent) must promise this share of the best view's gain more than one where the agent is."""

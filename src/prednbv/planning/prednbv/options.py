@@ -251,11 +251,6 @@ class PredNBVOptions(PaperOptions):
     veto: bool = False
     """The map vetoes predicted points in space observed free, and the rest count by their confidence (off until
     the suites are rerun with it: RESULTS.md, issue 25)."""
-    team_effort: bool = False
-    """In a team's joint decision (teammates' views claimed), rank views by gain per metre, MAP-NBV's gain and
-    control effort: the hybrid gain left after the claims over the straight distance to the view plus the revisit
-    radius, keeping τ of the best rate (the nearest such wins); a single agent, and any decision with nothing
-    claimed, ranks as without it."""
 
     def __post_init__(self):
         super().__post_init__()

@@ -154,13 +154,22 @@ class PaperPredNBV(Planner):
         return decision._replace(diagnostics=self.diagnostics(state, decision, scores, len(prediction)))
 
     def rank(self, state: PlannerState) -> Ranking:
-        """The paper ranks views by their predicted gain, keeping τ of the best; in a team's joint greedy
-        (``state.effort``) by :meth:`net_rank`."""
+        """The paper ranks views by their predicted gain, keeping τ of the best (by :meth:`per_metre` in a team's
+        ``selection='rate'``); in a team's joint greedy (``state.effort``) by :meth:`net_rank`."""
         if state.effort is not None:
             gains = self.scores(state).gains
             return self.net_rank(state, gains / max(float(self.scores(unclaimed(state)).gains.max(initial=0.0)),
                                                     1e-12))
-        return Ranking(self.scores(state).gains, self.options.fraction)
+        return self.per_metre(state, Ranking(self.scores(state).gains, self.options.fraction))
+
+    def per_metre(self, state: PlannerState, ranking: Ranking) -> Ranking:
+        """In a team's ``selection='rate'`` (``state.rate``) with teammates' views claimed, ``ranking``'s gains
+        over the straight distance to each view plus the revisit radius (MAP-NBV's gain and control effort,
+        keeping τ of the best rate); else ``ranking``."""
+        if not (state.rate and len(state.claimed)):
+            return ranking
+        metres = np.linalg.norm(self.candidates(state)[:, :3, 3] - state.position, axis=1) + self.revisit_radius(state)
+        return ranking._replace(gains=ranking.gains / metres)
 
     def net_rank(self, state: PlannerState, shares: np.ndarray) -> Ranking:
         """MAP-NBV's gain and effort: each view's gain ``shares`` (K,) (of the best view's gain with nothing

@@ -110,17 +110,12 @@ class PredNBVPlanner(PaperPredNBV):
         return super().select(state)
 
     def rank(self, state: PlannerState) -> Ranking:
-        """:meth:`hybrid_rank`; with ``team_effort`` and teammates' views claimed, its gains per metre (the
-        straight distance to each view plus the revisit radius); in a team's joint greedy (``state.effort``) its
-        gains, each part over its best with nothing claimed, by :meth:`net_rank` (a check view ranks as ever)."""
+        """:meth:`hybrid_rank` (by :meth:`per_metre` in a team's ``selection='rate'``); in a team's joint greedy
+        (``state.effort``) its gains, each part over its best with nothing claimed, by :meth:`net_rank` (a check
+        view ranks as ever)."""
         if state.effort is not None and not self.check_view:
             return self.net_rank(state, self.hybrid_rank(state, unclaimed(state)).gains)
-        ranking = self.hybrid_rank(state)
-        if not (self.options.team_effort and len(state.claimed)):
-            return ranking
-        poses = self.candidates(state)
-        metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + self.revisit_radius(state)
-        return ranking._replace(gains=ranking.gains / metres)
+        return self.per_metre(state, self.hybrid_rank(state))
 
     def hybrid_rank(self, state: PlannerState, reference: PlannerState | None = None) -> Ranking:
         """w × predicted + (1 − w) × the map's gain, each over its best in ``reference``'s (None: ``state``'s)

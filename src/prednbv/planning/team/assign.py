@@ -33,10 +33,11 @@ class TeamViews(NamedTuple):
 
 
 def assign_views(planner: Planner, state: PlannerState, poses: np.ndarray, separation: float,
-                 selection: str = "joint", effort: float = 1.0) -> TeamViews:
+                 selection: str = "rate", effort: float = 1.0) -> TeamViews:
     """Each agent's view for one round from its (A, 4, 4) T_world_sensor ``poses`` on the shared ``state``, in
-    the order :func:`next_agent` gives: with ``selection`` 'joint' or 'greedy' each agent's state claims the views
-    of the agents before it that fly (:attr:`PlannerState.claimed`; 'greedy' weighs ``effort``); a leg that would
+    the order :func:`next_agent` gives: with ``selection`` 'rate', 'joint' or 'greedy' each agent's state claims the
+    views of the agents before it that fly (:attr:`PlannerState.claimed`; 'greedy' weighs ``effort``, 'rate' ranks
+    by gain per metre); a leg that would
     come nearer than ``separation`` metres to a teammate's leg (those before it) or place (those after it) is not
     flown."""
     legs = [np.asarray(pose, np.float64)[None, :3, 3].copy() for pose in poses]
@@ -62,10 +63,11 @@ def assign_views(planner: Planner, state: PlannerState, poses: np.ndarray, separ
 def team_state(state: PlannerState, pose: np.ndarray, agent: int, claimed, selection: str,
                effort: float) -> PlannerState:
     """The shared ``state`` as ``agent`` at ``pose`` (4, 4) decides: the ``claimed`` views (a list or (C, 4, 4))
-    unless ``selection='independent'``, the ``effort`` weight with ``selection='greedy'``."""
+    unless ``selection='independent'``, the ``effort`` weight with ``selection='greedy'``, the gain per metre
+    with ``selection='rate'``."""
     claimed = np.stack(claimed) if len(claimed) and selection != "independent" else np.zeros((0, 4, 4))
     return replace(state, pose=np.array(pose, np.float64), claimed=claimed, agent=int(agent),
-                   effort=effort if selection == "greedy" else None)
+                   effort=effort if selection == "greedy" else None, rate=selection == "rate")
 
 
 def next_agent(planner: Planner, states: dict, selection: str) -> int:

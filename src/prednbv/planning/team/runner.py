@@ -16,6 +16,9 @@ Selection:
   out of its targets what they will see (Pred-NBV's predicted points, the frontier voxels of ``frontier`` and of
   Pred-NBV's map gain, ``basic_nbv``'s unknown voxels near the target), so an agent does not fly to what a
   teammate will see;
+- ``selection='rate'`` (the default): claims as with 'joint', and a decision with claims ranks its views by the
+  gain left per metre, the straight distance to the view plus the revisit radius, keeping τ of the best rate
+  (:attr:`~prednbv.planning.base.PlannerState.rate`; the Pred-NBV family; the baselines decide as with 'joint');
 - ``selection='greedy'`` (MAP-NBV's joint gain and control effort, a greedy over (agent, view) pairs): claims as
   with 'joint', but the agents still to decide (a round's, or with events those without a leg) go in the order
   of their bids, the agent whose best view is worth most first, and the Pred-NBV family takes the view of the
