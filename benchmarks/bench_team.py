@@ -36,12 +36,15 @@ def main():
     parser.add_argument("--schedules", nargs="+", default=["events"], choices=["rounds", "events"],
                         help="when teams plan (EpisodeConfig.schedule); 'events' runs go to n<N>-<selection>[-<start>]"
                              "-events")
-    parser.add_argument("--team-judge", default="round", choices=["round", "capture"],
+    parser.add_argument("--team-judge", default="round", choices=["round", "capture", "counted"],
                         help="what the stop rule judges (EpisodeConfig.team_judge); 'capture' runs go to "
                              "n<N>-...-capture")
     parser.add_argument("--effort", type=float, default=1.0,
                         help="the weight of control effort with --selections greedy (EpisodeConfig.effort); other "
                              "weights' runs go to n<N>-...-effort=W")
+    parser.add_argument("--hold", type=float, default=0.0,
+                        help="EpisodeConfig.hold: an agent whose best view promises under this share of the best "
+                             "with nothing claimed does not fly; runs with a hold go to n<N>-...-hold=H")
     parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
                         help="a planner option (as prednbv run's) for the planners that take it; they are labelled "
                              "NAME[KEY=VALUE] and their runs go to n<N>-...-KEY=VALUE")
@@ -70,10 +73,11 @@ def run(args) -> list:
             folder = (f"{args.out}/{name}/n{agents}-{selection}" + ("" if start == "spread" else f"-{start}")
                       + ("" if schedule == "rounds" else f"-{schedule}") + "".join(f"-{o}" for o in args.option)
                       + ("" if args.team_judge == "round" else f"-{args.team_judge}")
-                      + ("" if args.effort == 1.0 or selection != "greedy" else f"-effort={args.effort:g}"))
+                      + ("" if args.effort == 1.0 or selection != "greedy" else f"-effort={args.effort:g}")
+                      + ("" if args.hold == 0 else f"-hold={args.hold:g}"))
             team = {} if agents == 1 else {"agents": agents, "selection": selection, "team_start": start,
                                            "schedule": schedule, "team_judge": args.team_judge,
-                                           "effort": args.effort}
+                                           "effort": args.effort, "hold": args.hold}
             experiments = [replace(e, planner=replace(e.planner, label=_label(e.planner)))
                            for e in chosen.experiments(args.planners, args.seeds, options=options, team=team)]
             outcome = run_experiments(experiments, folder, title=f"prednbv benchmark: {name}, {args.seeds} seed(s)")

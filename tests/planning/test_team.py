@@ -413,3 +413,45 @@ def test_a_team_flies_events_by_default_and_an_old_record_rounds():
     old = EpisodeConfig(agents=2).to_json()
     del old["schedule"]  # written before the schedule existed
     assert EpisodeConfig.from_json(old).schedule == "rounds"
+
+
+# ----------------------------------------------------------------------------- the hold, the stop counted in captures
+def test_share_left_is_the_best_gain_left_over_the_best_unclaimed(scene):
+    """``share_left``: 1 with nothing claimed (the best open view is the best), 0 from the agent's own best view
+    claimed by a teammate at the same place (it leaves it nothing); planners that do not score views say 1."""
+    from prednbv.planning.prednbv.options import PredNBVOptions
+    from prednbv.planning.team.assign import holds, team_state
+
+    planner = make_planner("oracle", scene=scene, options=PredNBVOptions.paper())
+    state = EpisodeRunner(scene, planner, CAMERA, CONFIG).reset()
+    open_ = planner.not_revisited(state, planner.candidates(state))
+    gains = planner.scores(state).gains
+    assert planner.share_left(state) == pytest.approx(gains[open_].max() / gains.max())
+    every = team_state(state, state.pose, 1, list(planner.candidates(state)), "rate", 1.0)  # all claimed
+    assert planner.share_left(every) == 0.0 and holds(planner, every, 0.1) and not holds(planner, every, 0.0)
+    assert not holds(planner, team_state(state, state.pose, 0, [], "rate", 1.0), 1.0)  # nothing claimed: flies
+    assert make_planner("frontier").share_left(every) == 1.0
+    with pytest.raises(ConfigError, match="hold"):
+        EpisodeConfig(agents=2, hold=1.5)
+
+
+@pytest.mark.parametrize("schedule", ["rounds", "events"])
+def test_a_team_that_holds_flies_fewer_legs_and_keeps_apart(scene, schedule):
+    free, held = (_team(scene, schedule=schedule, max_steps=3, hold=h) for h in (0.0, 1.0))
+    assert held.collisions == 0 and held.separation_violations == 0 and held.to_json()["config"]["hold"] == 1.0
+    assert free.agent_distances[1] > 0 and held.agent_distances[1] == 0  # hold 1: agent 1 always has a claim
+
+
+def test_a_quiet_judgement_counts_its_captures():
+    """With ``captures`` the quiet run grows by that many: two quiet captures in a row on one judgement."""
+    from prednbv.observation import ObservedCloud
+    from prednbv.planning.prednbv.layers.quiet import QuietRun
+    from prednbv.planning.prednbv.options import QuietOptions
+
+    observed = ObservedCloud(0.1)
+    observed.add(np.random.default_rng(0).uniform(0, 1, (500, 3)))
+    run = QuietRun(QuietOptions(captures=2))
+    assert run.verdict(observed, len(observed), "quiet", 0.1).enough is False  # one capture: not yet
+    run.reset()
+    assert run.verdict(observed, len(observed), "quiet", 0.1, captures=2).enough
+    assert run.verdict(observed, len(observed), "", 0.1, captures=3).run == 5  # no new surface: quiet too

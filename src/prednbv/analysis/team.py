@@ -19,17 +19,18 @@ from prednbv.io import pyplot, save_figure
 def team_of(record) -> tuple[str, int, str]:
     """(planner, agents, selection) of a record: 'rate', 'joint', 'greedy' or 'independent', '/together' added for
     a team that started side by side, '/events' for the asynchronous schedule, '/capture' for a stop judged on every
-    capture and '/effort=W' for a greedy team's effort other than 1 ('joint' for a single agent, whose views
-    nobody shares)."""
+    capture ('/counted': its quiet run counted in captures), '/effort=W' for a greedy team's effort other than 1
+    and '/hold=H' for a team that holds ('joint' for a single agent, whose views nobody shares)."""
     if record.agents == 1:
         return record.planner, 1, "joint"
     c = record.config
     start, schedule, judge = c.get("team_start", "spread"), c.get("schedule", "rounds"), c.get("team_judge", "round")
-    effort = c.get("effort", 1.0) if c["selection"] == "greedy" else 1.0
+    effort, hold = c.get("effort", 1.0) if c["selection"] == "greedy" else 1.0, c.get("hold", 0.0)
     return record.planner, record.agents, (c["selection"] + ("" if start == "spread" else f"/{start}")
                                            + ("" if schedule == "rounds" else f"/{schedule}")
                                            + ("" if judge == "round" else f"/{judge}")
-                                           + ("" if effort == 1.0 else f"/effort={effort:g}"))
+                                           + ("" if effort == 1.0 else f"/effort={effort:g}")
+                                           + ("" if hold == 0 else f"/hold={hold:g}"))
 
 
 def alone(planner: str) -> str:
@@ -180,8 +181,8 @@ def _joint_vs_independent(records, by) -> str:
 def _counterpart(by, r, planner: str, agents: int, selection: str, theirs: str):
     """The team of selection ``theirs`` with ``r``'s object, seed, start and schedule (planner: ``planner``),
     judged as ``r`` or, failing that, per round; None if none was run."""
-    parts = [p for p in selection.split("/")[1:] if not p.startswith("effort=")]
-    for tail in dict.fromkeys(["/".join(parts), "/".join(p for p in parts if p != "capture")]):
+    parts = [p for p in selection.split("/")[1:] if not p.startswith(("effort=", "hold="))]
+    for tail in dict.fromkeys(["/".join(parts), "/".join(p for p in parts if p not in ("capture", "counted"))]):
         other = by.get((r.scene, r.seed, planner, agents, f"{theirs}/{tail}" if tail else theirs))
         if other is not None:
             return other

@@ -54,8 +54,12 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
                         help="when a team plans: 'events' (an agent plans as soon as its leg ends; the default) or "
                              "'rounds' (every agent a view, the legs flown at once)")
     parser.add_argument("--team-judge", choices=TEAM_JUDGES, default="round",
-                        help="what a team's stop rule judges: 'round' (every N captures, the default) or "
-                             "'capture' (every capture as it lands; needs --team-schedule events)")
+                        help="what a team's stop rule judges: 'round' (every N captures, the default), "
+                             "'capture' (every capture as it lands; needs --team-schedule events) or 'counted' (as "
+                             "round, a quiet judgement counting its N captures in the quiet run)")
+    parser.add_argument("--team-hold", type=float, default=0.0, metavar="SHARE",
+                        help="an agent whose best view promises under this share of the best with nothing claimed "
+                             "does not fly while teammates do (default 0: always flies)")
     parser.add_argument("--release", action="store_true",
                         help="start every planner that has one from its 'release' preset: the authors' released "
                              "code (prednbv, prednbv-paper, oracle, observed, basic_nbv)")
@@ -136,12 +140,13 @@ def experiment_from_args(args) -> Experiment:
 
 def team_changes(args) -> dict:
     """The :class:`EpisodeConfig` fields of ``--agents``, ``--team-selection``, ``--team-start``,
-    ``--team-schedule`` and ``--team-judge`` (none for a single agent)."""
+    ``--team-schedule``, ``--team-judge`` and ``--team-hold`` (none for a single agent)."""
     from prednbv.limits import check_count
 
     agents = check_count("--agents", args.agents, MAX_AGENTS, why="UAVs in a team")
     return {} if agents == 1 else {"agents": agents, "selection": args.team_selection, "team_start": args.team_start,
-                                   "schedule": args.team_schedule, "team_judge": args.team_judge}
+                                   "schedule": args.team_schedule, "team_judge": args.team_judge,
+                                   "hold": args.team_hold}
 
 
 def check_whole(flag: str, value, low: int = 0) -> int:

@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 from prednbv.errors import ConfigError, PredNBVError, RecordError, check_choice
 from prednbv.experiments.config import Experiment, SensorConfig, json_equal
-from prednbv.planning.episode import EpisodeRecord
+from prednbv.planning.episode import EpisodeConfig, EpisodeRecord
 from prednbv.planning.episode.record import ImpossibleRecord
 
 EXECUTORS = ("processes", "ray")
@@ -68,7 +68,8 @@ def is_done(out: Path, experiment: Experiment, warn=None) -> bool:
     except RecordError as exc:
         (warn or _stderr)(f"warning: {exc}: running that episode again")
         return False
-    wanted, saved_json = experiment.to_json(), _without_team_effort(_with_sensor_defaults(saved.experiment), path)
+    wanted = experiment.to_json()
+    saved_json = _without_team_effort(_with_team_defaults(_with_sensor_defaults(saved.experiment)), path)
     if not json_equal(saved_json, wanted):
         raise ConfigError(f"{path} was run with other settings ({_difference(saved_json, wanted)}); "
                           "use another --out for other settings")
@@ -82,6 +83,18 @@ def _with_sensor_defaults(saved: dict) -> dict:
         return saved
     try:
         return {**saved, "sensor": SensorConfig.from_json(saved["sensor"]).to_json()}
+    except PredNBVError:
+        return saved
+
+
+def _with_team_defaults(saved: dict) -> dict:
+    """A saved team experiment with the team fields added since completed as :meth:`EpisodeConfig.from_json`
+    loads them (their defaults are what ran before them; a team without a schedule flew rounds)."""
+    episode = saved.get("episode") if isinstance(saved, dict) else None
+    if not isinstance(episode, dict) or episode.get("agents", 1) == 1:
+        return saved
+    try:
+        return {**saved, "episode": EpisodeConfig.from_json(episode).to_json()}
     except PredNBVError:
         return saved
 

@@ -47,6 +47,8 @@ class PlannerState:
         scores its views (the Pred-NBV family) takes the view of the most gain share (of its best gain with
         nothing claimed) less ``effort`` × its straight distance over the farthest candidate's (MAP-NBV's gain and
         effort); None (a single agent, any other selection): the planner's own rule.
+    captures_judged : captures the next stop judgement covers (1; a team's with ``team_judge='counted'``: the
+        captures of the round or of the ``agents`` events it judges), so a quiet run counts captures.
     rate : in a team's ``selection='rate'``, a decision with claims ranks its views by gain per metre (the
         Pred-NBV family: the gain left over the straight distance plus the revisit radius, keeping τ of the best
         rate); False (a single agent, any other selection): the planner's own rule.
@@ -68,6 +70,7 @@ class PlannerState:
     agent: int = 0
     effort: float | None = None
     rate: bool = False
+    captures_judged: int = 1
 
     @property
     def position(self) -> np.ndarray:
@@ -149,6 +152,12 @@ class Planner(ABC):
         agent of the highest bid takes its view first. Without side effects; a planner that does not score its
         views bids 0 (its agents go in order)."""
         return 0.0
+
+    def share_left(self, state: PlannerState) -> float:
+        """What the best open view of ``state``'s agent still promises after the teammates' claims, as a share of
+        the best view's gain with nothing claimed (a team's ``hold``). Without side effects; a planner that does
+        not score its views says 1 (its agents always fly)."""
+        return 1.0
 
     def stop_reason(self, state: PlannerState, before: int, ratio: float) -> str:
         """Why the episode should stop after the capture just taken ('' to go on); ``before``: points seen

@@ -18,9 +18,10 @@ TEAM_STARTS = ("spread", "together")
 """Where a team starts (``team_start``)."""
 TEAM_SCHEDULES = ("rounds", "events")
 """When a team's agents plan (``schedule``)."""
-TEAM_JUDGES = ("round", "capture")
+TEAM_JUDGES = ("round", "capture", "counted")
 """What a team's stop rule judges (``team_judge``)."""
-TEAM_FIELDS = ("agents", "selection", "separation", "team_start", "start_poses", "schedule", "effort", "team_judge")
+TEAM_FIELDS = ("agents", "selection", "separation", "team_start", "start_poses", "schedule", "effort", "team_judge",
+               "hold")
 """The fields of a team (written only when ``agents`` > 1)."""
 
 
@@ -102,7 +103,14 @@ class EpisodeConfig:
     team_judge: str = "round"
     """What a team's stop rule judges: 'round' (the captures of a round; with events every ``agents`` captures)
     or 'capture' (with events: every capture as it lands, as a single agent's, the quiet run counted in
-    captures; the team stops once the rule held at every agent's latest capture)."""
+    captures; the team stops once the rule held at every agent's latest capture) or 'counted' (as 'round', and a
+    quiet judgement counts the captures it judged in the quiet run: a planner asking two quiet captures in a row
+    stops a team of two or more on one quiet judgement)."""
+    hold: float = 0.0
+    """An agent whose best open view promises under this share of the best view's gain with nothing claimed (its
+    teammates' claimed views take the rest; :meth:`~prednbv.planning.base.Planner.share_left`) does not fly:
+    with events it waits for the next capture, with rounds it stays this round. 0: it always flies; an agent
+    with nothing claimed always does (so the team never holds all at once)."""
 
     def __post_init__(self):
         for name in ("max_steps", "seed"):
@@ -135,6 +143,8 @@ class EpisodeConfig:
         if isinstance(self.effort, bool) or not isinstance(self.effort, numbers.Real) or not (
                 np.isfinite(self.effort) and self.effort >= 0):
             raise ConfigError(f"effort must be a weight >= 0, got {self.effort}")
+        if isinstance(self.hold, bool) or not isinstance(self.hold, numbers.Real) or not 0 <= self.hold <= 1:
+            raise ConfigError(f"hold must be a share from 0 to 1, got {self.hold}")
         if self.separation is not None and not (np.isfinite(self.separation) and self.separation > 0):
             raise ConfigError(f"separation must be positive metres or None, got {self.separation}")
         if self.start_poses is not None and np.shape(self.start_poses) != (self.agents, 4, 4):

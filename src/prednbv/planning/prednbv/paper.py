@@ -162,6 +162,12 @@ class PaperPredNBV(Planner):
                                                     1e-12))
         return self.per_metre(state, Ranking(self.scores(state).gains, self.options.fraction))
 
+    def share_left(self, state: PlannerState) -> float:
+        """The best predicted gain left among the open views over the best with nothing claimed."""
+        open_ = self.not_revisited(state, self.candidates(state))
+        top = float(self.scores(unclaimed(state)).gains.max(initial=0.0))
+        return float(self.scores(state).gains[open_].max(initial=0.0)) / top if top > 0 else 0.0
+
     def per_metre(self, state: PlannerState, ranking: Ranking) -> Ranking:
         """In a team's ``selection='rate'`` (``state.rate``) with teammates' views claimed, ``ranking``'s gains
         over the straight distance to each view plus the revisit radius (MAP-NBV's gain and control effort,

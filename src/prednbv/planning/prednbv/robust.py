@@ -117,6 +117,14 @@ class PredNBVPlanner(PaperPredNBV):
             return self.net_rank(state, self.hybrid_rank(state, unclaimed(state)).gains)
         return self.per_metre(state, self.hybrid_rank(state))
 
+    def share_left(self, state: PlannerState) -> float:
+        """The best hybrid gain left among the open views, each part over its best with nothing claimed (1 while a
+        check view or the frontier finish is due: they always fly)."""
+        if self.check_view or self.finishing:
+            return 1.0
+        open_ = self.not_revisited(state, self.candidates(state))
+        return float(self.hybrid_rank(state, unclaimed(state)).gains[open_].max(initial=0.0))
+
     def hybrid_rank(self, state: PlannerState, reference: PlannerState | None = None) -> Ranking:
         """w × predicted + (1 − w) × the map's gain, each over its best in ``reference``'s (None: ``state``'s)
         (w: :meth:`weight`); a check view ranks by the map's ``check`` count (where any view sees one: its gain,
@@ -169,7 +177,8 @@ class PredNBVPlanner(PaperPredNBV):
         reason = super().stop_reason(state, before, ratio)
         if self.quiet is None or self.finishing:
             return reason
-        quiet = self.quiet.verdict(state.observed, before, reason, self.unobserved_radius(state))
+        quiet = self.quiet.verdict(state.observed, before, reason, self.unobserved_radius(state),
+                                   state.captures_judged)
         if self.consensus is None:
             return f"{quiet.reason}, on {quiet.run} captures in a row" if quiet.reason and quiet.enough else ""
         self.consensus.realised(quiet.surface)

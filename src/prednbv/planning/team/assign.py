@@ -33,13 +33,13 @@ class TeamViews(NamedTuple):
 
 
 def assign_views(planner: Planner, state: PlannerState, poses: np.ndarray, separation: float,
-                 selection: str = "rate", effort: float = 1.0) -> TeamViews:
+                 selection: str = "rate", effort: float = 1.0, hold: float = 0.0) -> TeamViews:
     """Each agent's view for one round from its (A, 4, 4) T_world_sensor ``poses`` on the shared ``state``, in
     the order :func:`next_agent` gives: with ``selection`` 'rate', 'joint' or 'greedy' each agent's state claims the
     views of the agents before it that fly (:attr:`PlannerState.claimed`; 'greedy' weighs ``effort``, 'rate' ranks
     by gain per metre); a leg that would
     come nearer than ``separation`` metres to a teammate's leg (those before it) or place (those after it) is not
-    flown."""
+    flown, nor is a view of an agent that :func:`holds`."""
     legs = [np.asarray(pose, np.float64)[None, :3, 3].copy() for pose in poses]
     decisions, reasons, waits = [None] * len(poses), [], 0
     waiting = list(range(len(poses)))
@@ -48,6 +48,9 @@ def assign_views(planner: Planner, state: PlannerState, poses: np.ndarray, separ
         states = {a: team_state(state, poses[a], a, claimed, selection, effort) for a in waiting}
         agent = next_agent(planner, states, selection)
         waiting.remove(agent)
+        if holds(planner, states[agent], hold):
+            reasons.append("its teammates' views claim what is left")
+            continue
         decision = planner.select(states[agent])
         if decision.index is None:
             reasons.append(decision.reason or "no reachable candidate")
@@ -58,6 +61,13 @@ def assign_views(planner: Planner, state: PlannerState, poses: np.ndarray, separ
             continue
         legs[agent], decisions[agent] = trial[agent], decision
     return TeamViews(decisions, legs, waits, reasons)
+
+
+def holds(planner: Planner, state: PlannerState, hold: float) -> bool:
+    """Whether the agent deciding in ``state`` stays: teammates' views are claimed and its best open view
+    promises under ``hold`` of the best with nothing claimed (:meth:`~prednbv.planning.base.Planner.share_left`;
+    ``EpisodeConfig.hold``, 0: never)."""
+    return hold > 0 and len(state.claimed) > 0 and planner.share_left(state) < hold
 
 
 def team_state(state: PlannerState, pose: np.ndarray, agent: int, claimed, selection: str,

@@ -27,6 +27,10 @@ Selection:
   bid 0 and keep their rule (their greedy team is a joint one);
 - ``selection='independent'``: each agent runs the single-agent planner on the shared map, nothing claimed.
 
+With ``hold`` > 0, an agent with teammates' views claimed whose best open view promises under that share of the
+best with nothing claimed (:meth:`~prednbv.planning.base.Planner.share_left`) does not fly: with events it waits
+for the next capture, with rounds it stays the round.
+
 The planners that score targets honour claims: the Pred-NBV family (``prednbv``, ``prednbv-paper``, ``oracle``,
 ``observed``: their scores, and the default's map gain), ``frontier`` and ``basic_nbv`` (with its default
 ``region='target'``; with ``region='all'`` claims are not removed). The others (``random``, ``offline``, the tours)
@@ -44,7 +48,8 @@ in which no agent moves (with events: no agent in flight after every one has pla
 The shared map takes every capture, in the order they land (a round's in agent order). The stop rule judges a
 round (points seen before it / after it), with events every ``agents`` captures (``team_judge='capture'``: every
 capture, as a single agent's: a quiet run counts captures, not rounds, and the team stops once the rule held at
-every agent's latest capture, so that no agent stops a teammate still flying to what it has not seen);
+every agent's latest capture, so that no agent stops a teammate still flying to what it has not seen;
+``'counted'``: as per round, a quiet judgement counting the captures it judged in the quiet run);
 ``max_steps`` counts rounds, with events views (``agents`` × ``max_steps`` in all). With events a leg still in
 the air when the episode stops is not counted (the record holds the captures taken). The planner's per-episode
 layers learn from every decision (Pred-NBV's trust judges an agent's last promise at its next decision). A team of
@@ -62,7 +67,7 @@ from prednbv.planning.episode.loop import EpisodeRunner, decision_to
 from prednbv.planning.episode.record import EpisodeRecord, StepRecord
 from prednbv.planning.mapping.paths import path_length
 from prednbv.planning.team.airspace import Airspace, count_track_breaches
-from prednbv.planning.team.assign import assign_views, next_agent, team_state
+from prednbv.planning.team.assign import assign_views, holds, next_agent, team_state
 from prednbv.planning.team.separation import count_breaches
 
 
@@ -127,7 +132,8 @@ class TeamRunner(EpisodeRunner):
         ``planner``: who picks the round's views (None: the episode's planner)."""
         c = self.config
         before = len(self.state.observed)
-        views = assign_views(planner or self.planner, self.state, self.poses, c.separation, c.selection, c.effort)
+        views = assign_views(planner or self.planner, self.state, self.poses, c.separation, c.selection, c.effort,
+                             c.hold)
         self.record_.waits += views.waits
         plans = views.flying
         if not plans:
@@ -141,6 +147,7 @@ class TeamRunner(EpisodeRunner):
         records = [self._take(agent, d.pose, d.path.waypoints, d) for agent, d in plans]
         self._decision = plans[-1][1]
         self._totals()
+        self.state.captures_judged = len(plans) if c.team_judge == "counted" else 1
         reason = self.session.judge(before)
         if reason:
             self._stop(reason)
@@ -187,6 +194,8 @@ class TeamRunner(EpisodeRunner):
             agent = next_agent(planner, states, c.selection)
             idle.remove(agent)
             self.asked[agent] = True
+            if holds(planner, states[agent], c.hold):
+                continue  # until the next capture
             decision = planner.select(states[agent])
             if decision.index is None:
                 self._idle_reason = self._idle_reason or decision.reason or "no reachable candidate"
@@ -203,10 +212,11 @@ class TeamRunner(EpisodeRunner):
         c = self.config
         self._unjudged += 1
         if self._unjudged == (1 if c.team_judge == "capture" else c.agents):
+            self.state.captures_judged = c.agents if c.team_judge == "counted" else 1
             reason, self._judged, self._unjudged = self.session.judge(self._judged), len(self.state.observed), 0
             self._quiet[agent] = bool(reason)
-            if reason and (c.team_judge == "round" or self._quiet.all()):
-                return self._stop(reason + ("" if c.team_judge == "round" else ", at every agent's latest capture"))
+            if reason and (c.team_judge != "capture" or self._quiet.all()):
+                return self._stop(reason + ("" if c.team_judge != "capture" else ", at every agent's latest capture"))
         if len(self.record_.steps) - c.agents >= c.agents * c.max_steps:
             self._stop(f"max_steps ({c.max_steps} views per agent, {c.agents * c.max_steps} in all) reached")
 

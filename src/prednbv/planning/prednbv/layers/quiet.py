@@ -34,12 +34,13 @@ class QuietRun:
     def reset(self) -> None:
         self.run = 0
 
-    def verdict(self, observed, before: int, ratio_reason: str, radius: float) -> QuietVerdict:
-        """The verdict on a capture that left ``observed`` (``before`` points seen before it); ``ratio_reason``:
-        the paper's ratio rule's reason ('' if it holds no stop); ``radius``: the unobserved radius."""
+    def verdict(self, observed, before: int, ratio_reason: str, radius: float, captures: int = 1) -> QuietVerdict:
+        """The verdict on the ``captures`` captures (1: the one just taken) that left ``observed`` (``before``
+        points seen before them); ``ratio_reason``: the paper's ratio rule's reason ('' if it holds no stop);
+        ``radius``: the unobserved radius. Quiet, they all count in the run."""
         surface, threshold = new_surface(observed, before, radius), self.options.surface * len(observed)
         reason = ratio_reason or self.little_surface(surface, threshold, len(observed))
-        self.run = self.run + 1 if reason else 0
+        self.run = self.run + captures if reason else 0
         return QuietVerdict(reason, self.run, self.run >= self.options.captures, surface, threshold)
 
     def little_surface(self, surface: int, threshold: float, seen: int) -> str:
