@@ -99,7 +99,8 @@ def test_a_check_view_ranks_by_the_target_frontier_at_check_tau_once(scene, chec
 def test_the_consensus_stop_turns_a_disagreement_into_a_check_view():
     planner = PredNBVPlanner(IdentityCompleter(), PredNBVOptions(consensus=ConsensusOptions(remaining=0.0)))
     planner.reset(np.random.default_rng(0))
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3, sensor=None)
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3, sensor=None,
+                            captures_judged=1)
     assert planner.stop_reason(state, 99, 0.95) == ""  # one quiet capture
     assert planner.stop_reason(state, 99, 0.95) == "" and planner.check_view  # two: the map disagrees
     assert "3 captures in a row" in planner.stop_reason(state, 99, 0.95)  # the check view's capture is quiet too
@@ -127,7 +128,8 @@ def test_the_frontier_finish_takes_over_and_stops_on_its_own_ratio(scene):
     options = PredNBVOptions(consensus=ConsensusOptions(remaining=0.0), frontier_finish=True)
     planner = PredNBVPlanner(IdentityCompleter(), options)
     planner.reset(np.random.default_rng(0))
-    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3, sensor=None)
+    state = SimpleNamespace(observed=observed(np.arange(300.0).reshape(100, 3)), step=3, sensor=None,
+                            captures_judged=1)
     assert planner.stop_reason(state, 99, 0.95) == "" and planner.stop_reason(state, 99, 0.95) == ""
     assert planner.finishing and not planner.check_view
     assert planner.stop_reason(state, 94, 0.95) == ""  # the ratio rule alone: 94 / 100 < 0.95, go on
