@@ -45,6 +45,9 @@ def main():
     parser.add_argument("--hold", type=float, default=0.0,
                         help="EpisodeConfig.hold: an agent whose best view promises under this share of the best "
                              "with nothing claimed does not fly; runs with a hold go to n<N>-...-hold=H")
+    parser.add_argument("--land-legs", action="store_true",
+                        help="EpisodeConfig.land_legs: the legs in the air when the team stops land and capture; "
+                             "such runs go to n<N>-...-land")
     parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
                         help="a planner option (as prednbv run's) for the planners that take it; they are labelled "
                              "NAME[KEY=VALUE] and their runs go to n<N>-...-KEY=VALUE")
@@ -74,10 +77,10 @@ def run(args) -> list:
                       + ("" if schedule == "rounds" else f"-{schedule}") + "".join(f"-{o}" for o in args.option)
                       + ("" if args.team_judge == "round" else f"-{args.team_judge}")
                       + ("" if args.effort == 1.0 or selection != "greedy" else f"-effort={args.effort:g}")
-                      + ("" if args.hold == 0 else f"-hold={args.hold:g}"))
+                      + ("" if args.hold == 0 else f"-hold={args.hold:g}") + ("-land" if args.land_legs else ""))
             team = {} if agents == 1 else {"agents": agents, "selection": selection, "team_start": start,
                                            "schedule": schedule, "team_judge": args.team_judge,
-                                           "effort": args.effort, "hold": args.hold}
+                                           "effort": args.effort, "hold": args.hold, "land_legs": args.land_legs}
             experiments = [replace(e, planner=replace(e.planner, label=_label(e.planner)))
                            for e in chosen.experiments(args.planners, args.seeds, options=options, team=team)]
             outcome = run_experiments(experiments, folder, title=f"prednbv benchmark: {name}, {args.seeds} seed(s)")

@@ -455,3 +455,20 @@ def test_a_quiet_judgement_counts_its_captures():
     run.reset()
     assert run.verdict(observed, len(observed), "quiet", 0.1, captures=2).enough
     assert run.verdict(observed, len(observed), "", 0.1, captures=3).run == 5  # no new surface: quiet too
+
+
+def test_a_team_that_lands_its_legs_takes_their_captures(scene):
+    """With ``land_legs`` the legs in the air when the stop rule fires land: the same episode until the stop,
+    then one capture per leg in the air, each counted in its agent's distance, the clock at the last landing."""
+    from prednbv.planning.prednbv.options import PredNBVOptions
+
+    config = replace(CONFIG, agents=2, schedule="events", max_steps=10, stop_ratio=0.9)
+    free, land = (run_team_episode(scene, make_planner("oracle", scene=scene, options=PredNBVOptions.paper()),
+                                   CAMERA, replace(config, land_legs=flag)) for flag in (False, True))
+    assert free.stop_reason.startswith("converged") and land.stop_reason == free.stop_reason
+    n = len(free.steps)
+    assert [(s.agent, s.index) for s in land.steps[:n]] == [(s.agent, s.index) for s in free.steps]
+    assert len(land.steps) == n + 1 and land.steps[-1].agent != free.steps[-1].agent  # the teammate in the air
+    assert land.steps[-1].time >= free.steps[-1].time and land.separation_violations == 0
+    assert sum(land.agent_distances) == pytest.approx(land.distance) == pytest.approx(
+        free.distance + land.steps[-1].path_length)

@@ -19,8 +19,9 @@ from prednbv.io import pyplot, save_figure
 def team_of(record) -> tuple[str, int, str]:
     """(planner, agents, selection) of a record: 'rate', 'joint', 'greedy' or 'independent', '/together' added for
     a team that started side by side, '/events' for the asynchronous schedule, '/capture' for a stop judged on every
-    capture ('/counted': its quiet run counted in captures), '/effort=W' for a greedy team's effort other than 1
-    and '/hold=H' for a team that holds ('joint' for a single agent, whose views nobody shares)."""
+    capture ('/counted': its quiet run counted in captures), '/effort=W' for a greedy team's effort other than 1,
+    '/hold=H' for a team that holds and '/land' for one that lands its legs in the air at the stop ('joint' for a
+    single agent, whose views nobody shares)."""
     if record.agents == 1:
         return record.planner, 1, "joint"
     c = record.config
@@ -30,7 +31,8 @@ def team_of(record) -> tuple[str, int, str]:
                                            + ("" if schedule == "rounds" else f"/{schedule}")
                                            + ("" if judge == "round" else f"/{judge}")
                                            + ("" if effort == 1.0 else f"/effort={effort:g}")
-                                           + ("" if hold == 0 else f"/hold={hold:g}"))
+                                           + ("" if hold == 0 else f"/hold={hold:g}")
+                                           + ("/land" if c.get("land_legs") else ""))
 
 
 def alone(planner: str) -> str:
@@ -181,7 +183,7 @@ def _joint_vs_independent(records, by) -> str:
 def _counterpart(by, r, planner: str, agents: int, selection: str, theirs: str):
     """The team of selection ``theirs`` with ``r``'s object, seed, start and schedule (planner: ``planner``),
     judged as ``r`` or, failing that, per round; None if none was run."""
-    parts = [p for p in selection.split("/")[1:] if not p.startswith(("effort=", "hold="))]
+    parts = [p for p in selection.split("/")[1:] if not p.startswith(("effort=", "hold=")) and p != "land"]
     for tail in dict.fromkeys(["/".join(parts), "/".join(p for p in parts if p not in ("capture", "counted"))]):
         other = by.get((r.scene, r.seed, planner, agents, f"{theirs}/{tail}" if tail else theirs))
         if other is not None:

@@ -60,6 +60,9 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
     parser.add_argument("--team-hold", type=float, default=0.0, metavar="SHARE",
                         help="an agent whose best view promises under this share of the best with nothing claimed "
                              "does not fly while teammates do (default 0: always flies)")
+    parser.add_argument("--team-land-legs", action="store_true",
+                        help="when the stop rule stops a team (--team-schedule events), the legs in the air land "
+                             "and capture (their distance counted) instead of being left out")
     parser.add_argument("--release", action="store_true",
                         help="start every planner that has one from its 'release' preset: the authors' released "
                              "code (prednbv, prednbv-paper, oracle, observed, basic_nbv)")
@@ -140,13 +143,13 @@ def experiment_from_args(args) -> Experiment:
 
 def team_changes(args) -> dict:
     """The :class:`EpisodeConfig` fields of ``--agents``, ``--team-selection``, ``--team-start``,
-    ``--team-schedule``, ``--team-judge`` and ``--team-hold`` (none for a single agent)."""
+    ``--team-schedule``, ``--team-judge``, ``--team-hold`` and ``--team-land-legs`` (none for a single agent)."""
     from prednbv.limits import check_count
 
     agents = check_count("--agents", args.agents, MAX_AGENTS, why="UAVs in a team")
     return {} if agents == 1 else {"agents": agents, "selection": args.team_selection, "team_start": args.team_start,
                                    "schedule": args.team_schedule, "team_judge": args.team_judge,
-                                   "hold": args.team_hold}
+                                   "hold": args.team_hold, "land_legs": args.team_land_legs}
 
 
 def check_whole(flag: str, value, low: int = 0) -> int:

@@ -21,7 +21,7 @@ TEAM_SCHEDULES = ("rounds", "events")
 TEAM_JUDGES = ("round", "capture", "counted")
 """What a team's stop rule judges (``team_judge``)."""
 TEAM_FIELDS = ("agents", "selection", "separation", "team_start", "start_poses", "schedule", "effort", "team_judge",
-               "hold")
+               "hold", "land_legs")
 """The fields of a team (written only when ``agents`` > 1)."""
 
 
@@ -111,6 +111,10 @@ class EpisodeConfig:
     teammates' claimed views take the rest; :meth:`~prednbv.planning.base.Planner.share_left`) does not fly:
     with events it waits for the next capture, with rounds it stays this round. 0: it always flies; an agent
     with nothing claimed always does (so the team never holds all at once)."""
+    land_legs: bool = False
+    """With events, when the stop rule stops the team, the legs still in the air fly to their end and their
+    captures are taken (their distance and time counted); False: the record holds the captures taken until the
+    stop, the legs in the air are left out. A stop on the view budget lands nothing."""
 
     def __post_init__(self):
         for name in ("max_steps", "seed"):
@@ -143,6 +147,8 @@ class EpisodeConfig:
         if isinstance(self.effort, bool) or not isinstance(self.effort, numbers.Real) or not (
                 np.isfinite(self.effort) and self.effort >= 0):
             raise ConfigError(f"effort must be a weight >= 0, got {self.effort}")
+        if not isinstance(self.land_legs, bool):
+            raise ConfigError(f"land_legs must be True or False, got {self.land_legs!r}")
         if isinstance(self.hold, bool) or not isinstance(self.hold, numbers.Real) or not 0 <= self.hold <= 1:
             raise ConfigError(f"hold must be a share from 0 to 1, got {self.hold}")
         if self.separation is not None and not (np.isfinite(self.separation) and self.separation > 0):

@@ -51,7 +51,8 @@ capture, as a single agent's: a quiet run counts captures, not rounds, and the t
 every agent's latest capture, so that no agent stops a teammate still flying to what it has not seen;
 ``'counted'``: as per round, a quiet judgement counting the captures it judged in the quiet run);
 ``max_steps`` counts rounds, with events views (``agents`` × ``max_steps`` in all). With events a leg still in
-the air when the episode stops is not counted (the record holds the captures taken). The planner's per-episode
+the air when the episode stops is not counted (the record holds the captures taken), unless ``land_legs``: then
+the legs in the air when the stop rule fires land and their captures are taken. The planner's per-episode
 layers learn from every decision (Pred-NBV's trust judges an agent's last promise at its next decision). A team of
 one is the single-agent episode.
 """
@@ -216,9 +217,18 @@ class TeamRunner(EpisodeRunner):
             reason, self._judged, self._unjudged = self.session.judge(self._judged), len(self.state.observed), 0
             self._quiet[agent] = bool(reason)
             if reason and (c.team_judge != "capture" or self._quiet.all()):
-                return self._stop(reason + ("" if c.team_judge != "capture" else ", at every agent's latest capture"))
+                self._stop(reason + ("" if c.team_judge != "capture" else ", at every agent's latest capture"))
+                return self._land_legs() if c.land_legs else None
         if len(self.record_.steps) - c.agents >= c.agents * c.max_steps:
             self._stop(f"max_steps ({c.max_steps} views per agent, {c.agents * c.max_steps} in all) reached")
+
+    def _land_legs(self) -> None:
+        """Every leg still in the air lands, in the order they end, and its capture is taken (``land_legs``)."""
+        while (agent := self.airspace.next_landing()) is not None:
+            flight = self.airspace.land(agent)
+            self.clock = flight.end
+            self._take(agent, flight.decision.pose, flight.decision.path.waypoints, flight.decision)
+            self._totals()
 
     def step_to(self, indices) -> list[StepRecord]:
         """Agent a flies to ``candidates()[indices[a]]`` (the Gymnasium team's action), the separation kept as
