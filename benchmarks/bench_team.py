@@ -54,8 +54,11 @@ def main():
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--report", action="store_true",
                         help="run nothing: tabulate every episode saved under --out (all planners and seeds)")
+    parser.add_argument("--report-seeds", nargs="+", type=int,
+                        help="with --report, only these seeds' episodes (e.g. the held-out seed)")
     args = parser.parse_args()
     records = saved(args.out) if args.report else run(args)
+    records = [r for r in records if args.report_seeds is None or r.seed in args.report_seeds]
     if not records:
         raise SystemExit(f"no episodes under {args.out}")
     write_tables(Path(args.out), records, list(dict.fromkeys(r.planner for r in records)))
