@@ -1,7 +1,7 @@
-"""Teams of UAVs (issue 27): N = 1, 2, 4 agents on a few objects, joint and independent selection; Table II for
-teams, each team against the single agent (time and total distance to the single agent's final coverage), joint
-against independent at equal time, Pred-NBV's team against frontier's at equal total distance, and coverage
-against time for N = 1, 2, 4.
+"""Teams of UAVs (issue 27): N = 1, 2, 4 agents on a few objects, rate (the default), joint, greedy and independent
+selection; Table II for teams, each team against the single agent (time and total distance to the single agent's
+final coverage), each selection against independent (and joint) at equal time, Pred-NBV's team against
+frontier's at equal total distance, and coverage against time for N = 1, 2, 4.
 
 Each (N, selection) runs as a resumable benchmark of its own (``OUT/<suite>/n<N>-<selection>``, as
 ``prednbv benchmark --agents N --team-selection S`` would); the team tables and the figure go to ``OUT``.
@@ -28,27 +28,37 @@ def main():
                         help="scene labels to keep (each from whichever suite has it)")
     parser.add_argument("--planners", nargs="+", default=["prednbv", "frontier"])
     parser.add_argument("--agents", nargs="+", type=int, default=[1, 2, 4])
-    parser.add_argument("--selections", nargs="+", default=["joint", "independent"])
+    parser.add_argument("--selections", nargs="+", default=["rate", "independent"],
+                        choices=["rate", "joint", "independent", "greedy"])
     parser.add_argument("--starts", nargs="+", default=["spread"], choices=["spread", "together"],
                         help="where teams start (EpisodeConfig.team_start); 'together' runs go to n<N>-<selection>-"
                              "together")
     parser.add_argument("--schedules", nargs="+", default=["events"], choices=["rounds", "events"],
                         help="when teams plan (EpisodeConfig.schedule); 'events' runs go to n<N>-<selection>[-<start>]"
                              "-events")
-    parser.add_argument("--team-judge", default="round", choices=["round", "capture"],
+    parser.add_argument("--team-judge", default="round", choices=["round", "capture", "counted"],
                         help="what the stop rule judges (EpisodeConfig.team_judge); 'capture' runs go to "
                              "n<N>-...-capture")
     parser.add_argument("--effort", type=float, default=1.0,
                         help="the weight of control effort with --selections greedy (EpisodeConfig.effort); other "
                              "weights' runs go to n<N>-...-effort=W")
+    parser.add_argument("--hold", type=float, default=0.0,
+                        help="EpisodeConfig.hold: an agent whose best view promises under this share of the best "
+                             "with nothing claimed does not fly; runs with a hold go to n<N>-...-hold=H")
+    parser.add_argument("--land-legs", action="store_true",
+                        help="EpisodeConfig.land_legs: the legs in the air when the team stops land and capture; "
+                             "such runs go to n<N>-...-land")
     parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
                         help="a planner option (as prednbv run's) for the planners that take it; they are labelled "
                              "NAME[KEY=VALUE] and their runs go to n<N>-...-KEY=VALUE")
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--report", action="store_true",
                         help="run nothing: tabulate every episode saved under --out (all planners and seeds)")
+    parser.add_argument("--report-seeds", nargs="+", type=int,
+                        help="with --report, only these seeds' episodes (e.g. the held-out seed)")
     args = parser.parse_args()
     records = saved(args.out) if args.report else run(args)
+    records = [r for r in records if args.report_seeds is None or r.seed in args.report_seeds]
     if not records:
         raise SystemExit(f"no episodes under {args.out}")
     write_tables(Path(args.out), records, list(dict.fromkeys(r.planner for r in records)))
@@ -69,10 +79,11 @@ def run(args) -> list:
             folder = (f"{args.out}/{name}/n{agents}-{selection}" + ("" if start == "spread" else f"-{start}")
                       + ("" if schedule == "rounds" else f"-{schedule}") + "".join(f"-{o}" for o in args.option)
                       + ("" if args.team_judge == "round" else f"-{args.team_judge}")
-                      + ("" if args.effort == 1.0 or selection != "greedy" else f"-effort={args.effort:g}"))
+                      + ("" if args.effort == 1.0 or selection != "greedy" else f"-effort={args.effort:g}")
+                      + ("" if args.hold == 0 else f"-hold={args.hold:g}") + ("-land" if args.land_legs else ""))
             team = {} if agents == 1 else {"agents": agents, "selection": selection, "team_start": start,
                                            "schedule": schedule, "team_judge": args.team_judge,
-                                           "effort": args.effort}
+                                           "effort": args.effort, "hold": args.hold, "land_legs": args.land_legs}
             experiments = [replace(e, planner=replace(e.planner, label=_label(e.planner)))
                            for e in chosen.experiments(args.planners, args.seeds, options=options, team=team)]
             outcome = run_experiments(experiments, folder, title=f"prednbv benchmark: {name}, {args.seeds} seed(s)")

@@ -270,20 +270,38 @@ def test_run_episode_is_one_agent(scene):
         run_episode(scene, make_planner("random"), CAMERA, replace(CONFIG, agents=2))
 
 
-def test_team_effort_ranks_a_teammate_by_gain_per_metre(scene):
-    """With ``team_effort`` a decision with claims ranks by the hybrid gain left over (straight distance + revisit
-    radius); without claims it ranks as the default."""
-    from prednbv.planning.prednbv.options import PredNBVOptions
+@pytest.mark.parametrize("name", ["oracle", "prednbv-paper"])
+def test_rate_ranks_a_teammate_by_gain_per_metre(scene, name):
+    """With ``selection='rate'`` a decision with claims ranks by the gain left over (straight distance + revisit
+    radius), keeping τ of the best rate; with nothing claimed, and with 'joint', it ranks as the planner alone."""
+    from prednbv.planning.prednbv.oracle import FixedCompleter
+    from prednbv.planning.team.assign import team_state
 
-    planner = make_planner("oracle", scene=scene, options=PredNBVOptions(team_effort=True))
-    plain = make_planner("oracle", scene=scene)
+    planner = make_planner(name, scene=scene) if name == "oracle" else make_planner(
+        name, completer=FixedCompleter(scene.surface_samples(4000, seed=1)))
     state = EpisodeRunner(scene, planner, CAMERA, CONFIG).reset()
-    np.testing.assert_array_equal(planner.rank(state).gains, plain.rank(state).gains)
+    alone = team_state(state, state.pose, 0, [], "rate", 1.0)
+    assert alone.rate and not team_state(state, state.pose, 0, [], "joint", 1.0).rate
+    np.testing.assert_array_equal(planner.rank(alone).gains, planner.rank(state).gains)
     first = planner.select(state)
-    claimed = replace(state, claimed=first.pose[None], agent=1)
-    poses = planner.candidates(claimed)
-    metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + planner.revisit_radius(claimed)
-    np.testing.assert_allclose(planner.rank(claimed).gains, plain.rank(claimed).gains / metres)
+    rate, joint = (team_state(state, state.pose, 1, [first.pose], s, 1.0) for s in ("rate", "joint"))
+    poses = planner.candidates(rate)
+    metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + planner.revisit_radius(rate)
+    np.testing.assert_allclose(planner.rank(rate).gains, planner.rank(joint).gains / metres)
+    assert planner.rank(rate).fraction == planner.rank(joint).fraction == planner.options.fraction
+
+
+def test_a_team_picks_by_rate_by_default_and_an_old_record_keeps_its_selection():
+    import argparse
+
+    from prednbv.experiments.arguments import add_episode_arguments
+
+    parser = argparse.ArgumentParser()
+    add_episode_arguments(parser)
+    assert EpisodeConfig(agents=2).selection == "rate" == parser.parse_args([]).team_selection
+    old = {**EpisodeConfig(agents=2).to_json(), "selection": "joint"}  # a team saved before 'rate' existed
+    assert EpisodeConfig.from_json(old).selection == "joint"
+    assert "selection" not in EpisodeConfig().to_json()  # a single agent's record has no team fields
 
 
 def test_a_team_stepped_by_index_flies_an_event_or_a_round(scene):
@@ -395,3 +413,62 @@ def test_a_team_flies_events_by_default_and_an_old_record_rounds():
     old = EpisodeConfig(agents=2).to_json()
     del old["schedule"]  # written before the schedule existed
     assert EpisodeConfig.from_json(old).schedule == "rounds"
+
+
+# ----------------------------------------------------------------------------- the hold, the stop counted in captures
+def test_share_left_is_the_best_gain_left_over_the_best_unclaimed(scene):
+    """``share_left``: 1 with nothing claimed (the best open view is the best), 0 from the agent's own best view
+    claimed by a teammate at the same place (it leaves it nothing); planners that do not score views say 1."""
+    from prednbv.planning.prednbv.options import PredNBVOptions
+    from prednbv.planning.team.assign import holds, team_state
+
+    planner = make_planner("oracle", scene=scene, options=PredNBVOptions.paper())
+    state = EpisodeRunner(scene, planner, CAMERA, CONFIG).reset()
+    open_ = planner.not_revisited(state, planner.candidates(state))
+    gains = planner.scores(state).gains
+    assert planner.share_left(state) == pytest.approx(gains[open_].max() / gains.max())
+    every = team_state(state, state.pose, 1, list(planner.candidates(state)), "rate", 1.0)  # all claimed
+    assert planner.share_left(every) == 0.0 and holds(planner, every, 0.1) and not holds(planner, every, 0.0)
+    assert not holds(planner, team_state(state, state.pose, 0, [], "rate", 1.0), 1.0)  # nothing claimed: flies
+    assert make_planner("frontier").share_left(every) == 1.0
+    with pytest.raises(ConfigError, match="hold"):
+        EpisodeConfig(agents=2, hold=1.5)
+
+
+@pytest.mark.parametrize("schedule", ["rounds", "events"])
+def test_a_team_that_holds_flies_fewer_legs_and_keeps_apart(scene, schedule):
+    free, held = (_team(scene, schedule=schedule, max_steps=3, hold=h) for h in (0.0, 1.0))
+    assert held.collisions == 0 and held.separation_violations == 0 and held.to_json()["config"]["hold"] == 1.0
+    assert free.agent_distances[1] > 0 and held.agent_distances[1] == 0  # hold 1: agent 1 always has a claim
+
+
+def test_a_quiet_judgement_counts_its_captures():
+    """With ``captures`` the quiet run grows by that many: two quiet captures in a row on one judgement."""
+    from prednbv.observation import ObservedCloud
+    from prednbv.planning.prednbv.layers.quiet import QuietRun
+    from prednbv.planning.prednbv.options import QuietOptions
+
+    observed = ObservedCloud(0.1)
+    observed.add(np.random.default_rng(0).uniform(0, 1, (500, 3)))
+    run = QuietRun(QuietOptions(captures=2))
+    assert run.verdict(observed, len(observed), "quiet", 0.1).enough is False  # one capture: not yet
+    run.reset()
+    assert run.verdict(observed, len(observed), "quiet", 0.1, captures=2).enough
+    assert run.verdict(observed, len(observed), "", 0.1, captures=3).run == 5  # no new surface: quiet too
+
+
+def test_a_team_that_lands_its_legs_takes_their_captures(scene):
+    """With ``land_legs`` the legs in the air when the stop rule fires land: the same episode until the stop,
+    then one capture per leg in the air, each counted in its agent's distance, the clock at the last landing."""
+    from prednbv.planning.prednbv.options import PredNBVOptions
+
+    config = replace(CONFIG, agents=2, schedule="events", max_steps=10, stop_ratio=0.9)
+    free, land = (run_team_episode(scene, make_planner("oracle", scene=scene, options=PredNBVOptions.paper()),
+                                   CAMERA, replace(config, land_legs=flag)) for flag in (False, True))
+    assert free.stop_reason.startswith("converged") and land.stop_reason == free.stop_reason
+    n = len(free.steps)
+    assert [(s.agent, s.index) for s in land.steps[:n]] == [(s.agent, s.index) for s in free.steps]
+    assert len(land.steps) == n + 1 and land.steps[-1].agent != free.steps[-1].agent  # the teammate in the air
+    assert land.steps[-1].time >= free.steps[-1].time and land.separation_violations == 0
+    assert sum(land.agent_distances) == pytest.approx(land.distance) == pytest.approx(
+        free.distance + land.steps[-1].path_length)

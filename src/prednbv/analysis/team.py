@@ -17,24 +17,27 @@ from prednbv.io import pyplot, save_figure
 
 
 def team_of(record) -> tuple[str, int, str]:
-    """(planner, agents, selection) of a record: 'joint', 'greedy' or 'independent', '/together' added for a team
-    that started side by side, '/events' for the asynchronous schedule, '/capture' for a stop judged on every
-    capture and '/effort=W' for a greedy team's effort other than 1 ('joint' for a single agent, whose views
-    nobody shares)."""
+    """(planner, agents, selection) of a record: 'rate', 'joint', 'greedy' or 'independent', '/together' added for
+    a team that started side by side, '/events' for the asynchronous schedule, '/capture' for a stop judged on every
+    capture ('/counted': its quiet run counted in captures), '/effort=W' for a greedy team's effort other than 1,
+    '/hold=H' for a team that holds and '/land' for one that lands its legs in the air at the stop ('joint' for a
+    single agent, whose views nobody shares)."""
     if record.agents == 1:
         return record.planner, 1, "joint"
     c = record.config
     start, schedule, judge = c.get("team_start", "spread"), c.get("schedule", "rounds"), c.get("team_judge", "round")
-    effort = c.get("effort", 1.0) if c["selection"] == "greedy" else 1.0
+    effort, hold = c.get("effort", 1.0) if c["selection"] == "greedy" else 1.0, c.get("hold", 0.0)
     return record.planner, record.agents, (c["selection"] + ("" if start == "spread" else f"/{start}")
                                            + ("" if schedule == "rounds" else f"/{schedule}")
                                            + ("" if judge == "round" else f"/{judge}")
-                                           + ("" if effort == 1.0 else f"/effort={effort:g}"))
+                                           + ("" if effort == 1.0 else f"/effort={effort:g}")
+                                           + ("" if hold == 0 else f"/hold={hold:g}")
+                                           + ("/land" if c.get("land_legs") else ""))
 
 
 def alone(planner: str) -> str:
     """The planner a label flies as a single agent and as independent agents: NAME of NAME[KEY=VALUE] (the team
-    options, e.g. ``team_effort``, act on claimed views only)."""
+    options of a label act on claimed views only, as ``team_effort`` did before it became the selection 'rate')."""
     return planner.partition("[")[0]
 
 
@@ -170,16 +173,18 @@ def against_single(records, slack: float = 0.0) -> str:
 
 
 def _joint_vs_independent(records, by) -> str:
-    """Joint and greedy teams against independent ones, and greedy against joint ones (:func:`_at_equal_time`)."""
+    """Rate, joint and greedy teams against independent ones, and rate and greedy against joint ones
+    (:func:`_at_equal_time`)."""
     return "\n\n".join(_at_equal_time(records, by, mine, theirs) for mine, theirs in
-                        (("joint", "independent"), ("greedy", "independent"), ("greedy", "joint")))
+                        (("rate", "independent"), ("joint", "independent"), ("greedy", "independent"),
+                         ("rate", "joint"), ("greedy", "joint")))
 
 
 def _counterpart(by, r, planner: str, agents: int, selection: str, theirs: str):
     """The team of selection ``theirs`` with ``r``'s object, seed, start and schedule (planner: ``planner``),
     judged as ``r`` or, failing that, per round; None if none was run."""
-    parts = [p for p in selection.split("/")[1:] if not p.startswith("effort=")]
-    for tail in dict.fromkeys(["/".join(parts), "/".join(p for p in parts if p != "capture")]):
+    parts = [p for p in selection.split("/")[1:] if not p.startswith(("effort=", "hold=")) and p != "land"]
+    for tail in dict.fromkeys(["/".join(parts), "/".join(p for p in parts if p not in ("capture", "counted"))]):
         other = by.get((r.scene, r.seed, planner, agents, f"{theirs}/{tail}" if tail else theirs))
         if other is not None:
             return other
@@ -222,7 +227,8 @@ def _prednbv_vs_frontier(records, by) -> str:
     for planner, agents, selection in sorted({team_of(r) for r in records if alone(r.planner) == "prednbv"}):
         gaps = []
         for r in records:
-            other = by.get((r.scene, r.seed, "frontier", agents, selection))
+            other = by.get((r.scene, r.seed, "frontier", agents, selection)) or by.get(
+                (r.scene, r.seed, "frontier", agents, selection.replace("rate", "joint", 1)))  # its rate is joint
             if team_of(r) == (planner, agents, selection) and other is not None:
                 d = min(r.distance, other.distance)
                 gaps.append(coverage_at(r, d, "distance") - coverage_at(other, d, "distance"))
@@ -248,7 +254,7 @@ def plot_coverage_vs_time(path, records, planners) -> None:
                 if single is not None and single.distance > 0:
                     curves.append([coverage_at(r, g * single.distance) for g in grid])
             if curves:
-                ax.plot(grid, np.mean(curves, axis=0), ls="-" if key[2].startswith("joint") else "--",
+                ax.plot(grid, np.mean(curves, axis=0), ls="-" if key[2].startswith(("rate", "joint")) else "--",
                         label=f"N={key[1]}" + ("" if key[1] == 1 else f" {key[2]}"))
         ax.set(title=planner, xlabel="time / single agent's makespan", ylabel="coverage", ylim=(0, 1.02))
         ax.grid(alpha=0.3)

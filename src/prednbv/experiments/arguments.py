@@ -42,10 +42,11 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
         add_sensor_arguments(parser)
     parser.add_argument("--agents", type=int, default=1, metavar="N",
                         help="UAVs flying at once on one shared map and prediction (default 1)")
-    parser.add_argument("--team-selection", choices=TEAM_SELECTIONS, default="joint",
+    parser.add_argument("--team-selection", choices=TEAM_SELECTIONS, default=TEAM_SELECTIONS[0],
                         help="how a team picks views: 'joint' (each agent leaves its teammates' views out of its "
-                             "targets, the default), 'independent' (each runs the single-agent planner) or "
-                             "'greedy' (MAP-NBV's gain less effort, over (agent, view) pairs)")
+                             "targets), 'rate' (as joint, views ranked by gain per metre: the default), "
+                             "'independent' (each runs the single-agent planner) or 'greedy' (MAP-NBV's gain less "
+                             "effort, over (agent, view) pairs)")
     parser.add_argument("--team-start", choices=TEAM_STARTS, default="spread",
                         help="where a team starts: 'spread' evenly around the object (default) or 'together' "
                              "side by side from one launch point")
@@ -53,8 +54,15 @@ def add_episode_arguments(parser, max_steps: int | None = 20, camera: bool = Tru
                         help="when a team plans: 'events' (an agent plans as soon as its leg ends; the default) or "
                              "'rounds' (every agent a view, the legs flown at once)")
     parser.add_argument("--team-judge", choices=TEAM_JUDGES, default="round",
-                        help="what a team's stop rule judges: 'round' (every N captures, the default) or "
-                             "'capture' (every capture as it lands; needs --team-schedule events)")
+                        help="what a team's stop rule judges: 'round' (every N captures, the default), "
+                             "'capture' (every capture as it lands; needs --team-schedule events) or 'counted' (as "
+                             "round, a quiet judgement counting its N captures in the quiet run)")
+    parser.add_argument("--team-hold", type=float, default=0.0, metavar="SHARE",
+                        help="an agent whose best view promises under this share of the best with nothing claimed "
+                             "does not fly while teammates do (default 0: always flies)")
+    parser.add_argument("--team-land-legs", action="store_true",
+                        help="when the stop rule stops a team (--team-schedule events), the legs in the air land "
+                             "and capture (their distance counted) instead of being left out")
     parser.add_argument("--look-ahead", action="store_true",
                         help="watch each leg while flying it: the sensor looks along it before each piece and the "
                              "rest is re-planned where that shows it blocked (default: legs flown as planned)")
@@ -144,12 +152,13 @@ def episode_changes(args) -> dict:
 
 def team_changes(args) -> dict:
     """The :class:`EpisodeConfig` fields of ``--agents``, ``--team-selection``, ``--team-start``,
-    ``--team-schedule`` and ``--team-judge`` (none for a single agent)."""
+    ``--team-schedule``, ``--team-judge``, ``--team-hold`` and ``--team-land-legs`` (none for a single agent)."""
     from prednbv.limits import check_count
 
     agents = check_count("--agents", args.agents, MAX_AGENTS, why="UAVs in a team")
     return {} if agents == 1 else {"agents": agents, "selection": args.team_selection, "team_start": args.team_start,
-                                   "schedule": args.team_schedule, "team_judge": args.team_judge}
+                                   "schedule": args.team_schedule, "team_judge": args.team_judge,
+                                   "hold": args.team_hold, "land_legs": args.team_land_legs}
 
 
 def check_whole(flag: str, value, low: int = 0) -> int:

@@ -12,15 +12,16 @@ from prednbv.planning.episode.record import known_fields
 from prednbv.scene.scene import Scene
 
 START_POLICIES = ("random", "fixed")
-TEAM_SELECTIONS = ("joint", "independent", "greedy")
-"""How a team picks its views (``selection``)."""
+TEAM_SELECTIONS = ("rate", "joint", "independent", "greedy")
+"""How a team picks its views (``selection``; the first is the default)."""
 TEAM_STARTS = ("spread", "together")
 """Where a team starts (``team_start``)."""
 TEAM_SCHEDULES = ("rounds", "events")
 """When a team's agents plan (``schedule``)."""
-TEAM_JUDGES = ("round", "capture")
+TEAM_JUDGES = ("round", "capture", "counted")
 """What a team's stop rule judges (``team_judge``)."""
-TEAM_FIELDS = ("agents", "selection", "separation", "team_start", "start_poses", "schedule", "effort", "team_judge")
+TEAM_FIELDS = ("agents", "selection", "separation", "team_start", "start_poses", "schedule", "effort", "team_judge",
+               "hold", "land_legs")
 """The fields of a team (written only when ``agents`` > 1)."""
 
 
@@ -80,13 +81,17 @@ class EpisodeConfig:
     """UAVs flying at once on one shared map and prediction (:mod:`prednbv.planning.team`); with more than one,
     ``max_steps`` counts views per agent (agents × max_steps in all; with ``schedule='rounds'``: rounds) and the
     stop rule judges every ``agents`` captures (with rounds: a round; ``team_judge``)."""
-    selection: str = "joint"
-    """How a team picks its views: 'joint' (sequential greedy: each agent in turn takes its planner's view with
+    selection: str = "rate"
+    """How a team picks its views: 'rate' (the default: as 'joint', and a decision with claims ranks its views by
+    the gain left per metre, the straight distance to the view plus the revisit radius, keeping τ of the best
+    rate: MAP-NBV's gain and control effort in the planner's own rule; the Pred-NBV family only, the baselines
+    decide as with 'joint'), 'joint' (sequential greedy: each agent in turn takes its planner's view with
     what its teammates' views (of the round, or in flight) will see removed from its targets), 'independent'
     (each agent runs the single-agent planner on the shared map) or 'greedy' (MAP-NBV's gain and effort, a greedy
     over (agent, view) pairs: of the agents without a view, the one whose best view is worth most goes first, a
     view worth its gain share (of the best with nothing claimed) less ``effort`` × its distance over the farthest
-    candidate's; the assigned views are claimed as with 'joint'; :mod:`prednbv.planning.team`)."""
+    candidate's; the assigned views are claimed as with 'joint'; :mod:`prednbv.planning.team`). A team record
+    keeps the selection it flew ('rate' was ``PredNBVOptions.team_effort`` with 'joint' before it moved here)."""
     effort: float = 1.0
     """With ``selection='greedy'``, the weight of control effort: a view across the candidates (the farthest
     from the agent) must promise this share of the best view's gain more than one where the agent is."""
@@ -106,7 +111,18 @@ class EpisodeConfig:
     team_judge: str = "round"
     """What a team's stop rule judges: 'round' (the captures of a round; with events every ``agents`` captures)
     or 'capture' (with events: every capture as it lands, as a single agent's, the quiet run counted in
-    captures; the team stops once the rule held at every agent's latest capture)."""
+    captures; the team stops once the rule held at every agent's latest capture) or 'counted' (as 'round', and a
+    quiet judgement counts the captures it judged in the quiet run: a planner asking two quiet captures in a row
+    stops a team of two or more on one quiet judgement)."""
+    hold: float = 0.0
+    """An agent whose best open view promises under this share of the best view's gain with nothing claimed (its
+    teammates' claimed views take the rest; :meth:`~prednbv.planning.base.Planner.share_left`) does not fly:
+    with events it waits for the next capture, with rounds it stays this round. 0: it always flies; an agent
+    with nothing claimed always does (so the team never holds all at once)."""
+    land_legs: bool = False
+    """With events, when the stop rule stops the team, the legs still in the air fly to their end and their
+    captures are taken (their distance and time counted); False: the record holds the captures taken until the
+    stop, the legs in the air are left out. A stop on the view budget lands nothing."""
 
     def __post_init__(self):
         for name in ("max_steps", "seed"):
@@ -141,6 +157,10 @@ class EpisodeConfig:
         if isinstance(self.effort, bool) or not isinstance(self.effort, numbers.Real) or not (
                 np.isfinite(self.effort) and self.effort >= 0):
             raise ConfigError(f"effort must be a weight >= 0, got {self.effort}")
+        if not isinstance(self.land_legs, bool):
+            raise ConfigError(f"land_legs must be True or False, got {self.land_legs!r}")
+        if isinstance(self.hold, bool) or not isinstance(self.hold, numbers.Real) or not 0 <= self.hold <= 1:
+            raise ConfigError(f"hold must be a share from 0 to 1, got {self.hold}")
         if self.separation is not None and not (np.isfinite(self.separation) and self.separation > 0):
             raise ConfigError(f"separation must be positive metres or None, got {self.separation}")
         if self.start_poses is not None and np.shape(self.start_poses) != (self.agents, 4, 4):

@@ -110,17 +110,20 @@ class PredNBVPlanner(PaperPredNBV):
         return super().select(state)
 
     def rank(self, state: PlannerState) -> Ranking:
-        """:meth:`hybrid_rank`; with ``team_effort`` and teammates' views claimed, its gains per metre (the
-        straight distance to each view plus the revisit radius); in a team's joint greedy (``state.effort``) its
-        gains, each part over its best with nothing claimed, by :meth:`net_rank` (a check view ranks as ever)."""
+        """:meth:`hybrid_rank` (by :meth:`per_metre` in a team's ``selection='rate'``); in a team's joint greedy
+        (``state.effort``) its gains, each part over its best with nothing claimed, by :meth:`net_rank` (a check
+        view ranks as ever)."""
         if state.effort is not None and not self.check_view:
             return self.net_rank(state, self.hybrid_rank(state, unclaimed(state)).gains)
-        ranking = self.hybrid_rank(state)
-        if not (self.options.team_effort and len(state.claimed)):
-            return ranking
-        poses = self.candidates(state)
-        metres = np.linalg.norm(poses[:, :3, 3] - state.position, axis=1) + self.revisit_radius(state)
-        return ranking._replace(gains=ranking.gains / metres)
+        return self.per_metre(state, self.hybrid_rank(state))
+
+    def share_left(self, state: PlannerState) -> float:
+        """The best hybrid gain left among the open views, each part over its best with nothing claimed (1 while a
+        check view or the frontier finish is due: they always fly)."""
+        if self.check_view or self.finishing:
+            return 1.0
+        open_ = self.not_revisited(state, self.candidates(state))
+        return float(self.hybrid_rank(state, unclaimed(state)).gains[open_].max(initial=0.0))
 
     def hybrid_rank(self, state: PlannerState, reference: PlannerState | None = None) -> Ranking:
         """w × predicted + (1 − w) × the map's gain, each over its best in ``reference``'s (None: ``state``'s)
@@ -174,7 +177,8 @@ class PredNBVPlanner(PaperPredNBV):
         reason = super().stop_reason(state, before, ratio)
         if self.quiet is None or self.finishing:
             return reason
-        quiet = self.quiet.verdict(state.observed, before, reason, self.unobserved_radius(state))
+        quiet = self.quiet.verdict(state.observed, before, reason, self.unobserved_radius(state),
+                                   state.captures_judged)
         if self.consensus is None:
             return f"{quiet.reason}, on {quiet.run} captures in a row" if quiet.reason and quiet.enough else ""
         self.consensus.realised(quiet.surface)
