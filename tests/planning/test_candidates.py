@@ -50,3 +50,25 @@ def test_release_heights_and_lifting():
 def test_degenerate_prediction_raises(cloud):
     with pytest.raises(PlanningError, match="degenerate"):
         ring_candidates(cloud)
+
+
+def _mast():
+    # a 20 m mast: centroid (0, 0, 10), d_max 10, z-range 20; the outer rings 1.2 d_max = 12 m from its axis
+    return np.array([[0.0, 0, 0], [0, 0, 20]])
+
+
+def test_band_heights_move_the_outer_rings_until_a_level_lidars_band_reaches_the_top_and_bottom():
+    vlp16 = (np.radians(15.0), np.radians(15.0))  # a level VLP-16: 12 tan 15° = 3.215 m above and below at the axis
+    paper = ring_candidates(_mast())
+    assert np.allclose(paper.positions[12:24, 2], 15) and np.allclose(paper.positions[24:, 2], 5)  # ± 0.25 x 20
+    band = ring_candidates(_mast(), heights="band", reach=vlp16)
+    assert np.allclose(band.positions[12:24, 2], 20 - 12 * np.tan(vlp16[0]))  # 16.785: its lowest ray hits 20 m
+    assert np.allclose(band.positions[24:, 2], 12 * np.tan(vlp16[1]))  # 3.215: its lowest ray hits the foot at 0
+    assert np.allclose(band.positions[:12], paper.positions[:12])  # the centre ring as the paper's
+    boxed = ring_candidates(_mast(), heights="band", reach=vlp16, extent=np.array([0.0, 30.0]))
+    assert np.allclose(boxed.positions[12:24, 2], 30 - 12 * np.tan(vlp16[0]))  # the inspection box's top, 26.785
+    camera = ring_candidates(_mast(), heights="band", reach=None)  # a sensor aimed at the centre: the paper's
+    assert np.allclose(camera.positions, paper.positions)
+    wide = np.array([[-50.0, 0, 0], [50, 0, 5]])  # from 60 m a level band spans ±16 m: the paper's ±1.25 m stand
+    assert np.allclose(ring_candidates(wide, heights="band", reach=vlp16).positions,
+                       ring_candidates(wide).positions)

@@ -227,3 +227,26 @@ def test_the_veto_keeps_a_completers_confidence_and_the_trust_reads_it(scene):
     planner.calibration.promise(promised, 0, confidence=np.array([3.0, 1.0, 0.0]))
     seen = observed([[0, 0, 0.05]])  # confirms the first point only: 3 of 4 units of confidence
     assert planner.calibration.update(seen, radius=0.2) == pytest.approx(0.5 + 0.5 * 0.75)
+
+
+def test_with_half_a_voxel_of_laser_tolerance_a_voxel_between_two_channels_is_out_of_the_maps_sight():
+    from prednbv.geometry import look_at
+    from prednbv.planning.mapping.occupancy import OccupancyMap
+    from prednbv.planning.prednbv import MapGainOptions
+    from prednbv.planning.prednbv.layers.map_gain import MapGain
+    from prednbv.sensors import Lidar
+
+    occupancy = OccupancyMap(2.0)  # a target box of 2 x 2 x 2 voxels of 2 m, centres x 69, 71; y ±1; z ±1
+    eye = np.array([0.0, 0, 1])  # a level VLP-16 at the upper voxels' height: 1° from its ±1° channels
+    occupancy.insert_hits(np.array([[-10.0, 0, 1]]), eye)  # a hit behind it, so that the map has a frontier
+    state = SimpleNamespace(sensor=Lidar(level=True), occupancy=occupancy, observed=observed([[-10.0, 0, 1]]),
+                            inspection_box=np.array([[68.0, -2, -2], [72, 2, 2]]),
+                            bounds=np.array([[-80.0, -80, -9], [80, 80, 9]]), safety_radius=1.0,
+                            claimed=np.zeros((0, 4, 4)))
+    view = look_at(eye, [70.0, 0, 0])[None]
+    # the upper 4: 1° x 69-71 m = 1.20-1.24 m from a laser; the lower 4 (1.61-1.66° down): 0.76-0.80 m
+    for tolerance, gain in ((1.0, 8), (0.5, 4)):  # within a 2 m voxel edge of a laser, or crossed by one (1 m)
+        layer = MapGain(MapGainOptions(measure="volume", laser_tolerance=tolerance))
+        assert layer.score(state, view).gains.tolist() == [gain]
+    with pytest.raises(ConfigError, match="laser_tolerance"):
+        MapGainOptions(laser_tolerance=0.0)

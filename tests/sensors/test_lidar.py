@@ -118,3 +118,9 @@ def test_a_sweep_takes_one_firing_per_azimuth_step():
     assert Lidar().acquisition_time == pytest.approx(1800 * 55.296e-6)  # 0.2°: 0.0995 s, 10 Hz
     assert Lidar(azimuth_step_deg=0.4).acquisition_time == pytest.approx(900 * 55.296e-6)  # 20 Hz
     assert DepthCamera().acquisition_time == pytest.approx(1 / 30)
+
+
+def test_a_level_lidar_reaches_its_top_and_bottom_channels_about_the_horizon_less_its_tilt():
+    assert Lidar(level=True).vertical_reach == pytest.approx((np.radians(15), np.radians(15)))
+    assert Lidar(level=True, tilt_deg=10).vertical_reach == pytest.approx((np.radians(5), np.radians(25)))
+    assert Lidar().vertical_reach is None  # on the optical pose its band turns with the aim, as a camera's

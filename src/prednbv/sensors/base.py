@@ -165,6 +165,12 @@ class Sensor(ABC):
         the poses themselves unless the sensor is mounted otherwise (a LiDAR held level)."""
         return T_world_pose
 
+    @property
+    def vertical_reach(self) -> tuple[float, float] | None:
+        """(up, down) radians the sensor sees above and below the horizon toward its heading when held level (a
+        UAV's LiDAR); None for a sensor aimed at what it looks at (a camera)."""
+        return None
+
     @abstractmethod
     def in_view(self, points_sensor: np.ndarray, tolerance: float | None = None) -> np.ndarray:
         """(...) bool: which (..., 3) points, in the frame of :meth:`ray_frames`, the sensor measures (inside its

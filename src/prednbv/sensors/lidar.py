@@ -71,6 +71,15 @@ class Lidar(Sensor):
         half = self.vertical_fov_deg / 2
         return np.linspace(half, -half, self.channels) if self.channels > 1 else np.zeros(1)
 
+    @property
+    def vertical_reach(self) -> tuple[float, float] | None:
+        """Held level: the top channel's elevation and the bottom one's depression toward the heading, the tilt
+        taken off (a VLP-16 level: 15° and 15°); None otherwise (the band turns with the pose's aim)."""
+        if not self.level:
+            return None
+        return (float(np.radians(self.elevations_deg[0] - self.tilt_deg)),
+                float(np.radians(self.tilt_deg - self.elevations_deg[-1])))
+
     @cached_property
     def rotation(self) -> np.ndarray:
         """(3, 3) R_frame_lidar: the LiDAR's own axes in the frame of :meth:`ray_frames` (the tilt, then the

@@ -51,7 +51,9 @@ class PaperOptions:
     cost: str = "path"
     """'path': RRT-Connect path length (paper); 'straight': straight-line distance, RRT only rejects (release)."""
     ring_heights: str = "paper"
-    """'paper': outer rings at centre ± 0.25 z-range; 'release': centre ± half the top height above it."""
+    """'paper': outer rings at centre ± 0.25 z-range; 'release': centre ± half the top height above it; 'band':
+    the paper's, moved out where a level sensor's band (a LiDAR's) from them would not reach the top or bottom of
+    the prediction and the inspection box (:func:`~prednbv.planning.views.candidates.ring_candidates`)."""
     revisit_radius: float | None = None
     """Drop candidates within this many metres of a visited position (release: 5.0); None: within the safety
     radius, i.e. only views already taken."""
@@ -149,6 +151,11 @@ class MapGainOptions:
     """With ``visibility='hpr'``: points drawn per hull (None: every point)."""
     stale_after: int = 3
     """A frontier voxel still a frontier after this many chosen views had it in sight no longer counts (0: off)."""
+    laser_tolerance: float = 1.0
+    """Voxel edges: a sensor with sparse rays (a LiDAR's channels) has a voxel in sight where a laser passes within
+    this many voxel edges of its centre (1: as the frontier baseline counts; 0.5: where a laser crosses it, so that
+    a voxel between two channels is neither a view's gain nor made stale by its capture). A camera's pixels are
+    dense: it has no effect there."""
 
     def measure_for(self, sensor) -> str:
         """'volume' or 'frontier': :attr:`measure`, with 'sensor' resolved for ``sensor``."""
@@ -161,6 +168,9 @@ class MapGainOptions:
         check_choice("MapGainOptions.visibility", self.visibility, MAP_VISIBILITIES)
         check_choice("MapGainOptions.floor", self.floor, FLOORS)
         _whole("MapGainOptions", "stale_after", self.stale_after, 0)
+        if not (np.isfinite(self.laser_tolerance) and self.laser_tolerance > 0):
+            raise ConfigError(f"MapGainOptions.laser_tolerance must be positive voxel edges, got "
+                              f"{self.laser_tolerance}")
         ViewScorer(hpr_points=self.hpr_points)
 
 

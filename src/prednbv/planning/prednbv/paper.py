@@ -112,9 +112,12 @@ class PaperPredNBV(Planner):
         return judged_prediction(many, state.occupancy, self.options.rotations > 1)
 
     def candidates(self, state: PlannerState) -> np.ndarray:
-        """(K, 4, 4) the paper's three rings of views about the prediction."""
+        """(K, 4, 4) the paper's three rings of views about the prediction (``ring_heights='band'``: fitted to
+        the sensor's band and the inspection box)."""
+        box = state.inspection_box
         return self.cache.get(state, "poses", "scoring", lambda: ring_candidates(
-            self.predict(state).points, self.options.ring_heights, bounds=state.bounds).poses)
+            self.predict(state).points, self.options.ring_heights, bounds=state.bounds,
+            reach=state.sensor.vertical_reach, extent=None if box is None else np.asarray(box)[:, 2]).poses)
 
     def scorer(self, state: PlannerState) -> ViewScorer:
         o = self.options

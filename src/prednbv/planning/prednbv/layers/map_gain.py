@@ -40,7 +40,7 @@ class MapGain:
     def __init__(self, options: MapGainOptions):
         self.options = options
         self.frontier = FrontierPlanner(hpr_points=options.hpr_points, visibility=options.visibility,
-                                        floor=options.floor)
+                                        floor=options.floor, laser_tolerance=options.laser_tolerance)
         self.reset()
 
     def reset(self) -> None:
