@@ -229,7 +229,7 @@ def test_the_veto_keeps_a_completers_confidence_and_the_trust_reads_it(scene):
     assert planner.calibration.update(seen, radius=0.2) == pytest.approx(0.5 + 0.5 * 0.75)
 
 
-def test_with_half_a_voxel_of_laser_tolerance_a_voxel_between_two_channels_is_out_of_the_maps_sight():
+def test_with_stale_crossed_a_voxel_between_two_lidar_channels_does_not_go_stale():
     from prednbv.geometry import look_at
     from prednbv.planning.mapping.occupancy import OccupancyMap
     from prednbv.planning.prednbv import MapGainOptions
@@ -244,9 +244,11 @@ def test_with_half_a_voxel_of_laser_tolerance_a_voxel_between_two_channels_is_ou
                             bounds=np.array([[-80.0, -80, -9], [80, 80, 9]]), safety_radius=1.0,
                             claimed=np.zeros((0, 4, 4)))
     view = look_at(eye, [70.0, 0, 0])[None]
-    # the upper 4: 1° x 69-71 m = 1.20-1.24 m from a laser; the lower 4 (1.61-1.66° down): 0.76-0.80 m
-    for tolerance, gain in ((1.0, 8), (0.5, 4)):  # within a 2 m voxel edge of a laser, or crossed by one (1 m)
-        layer = MapGain(MapGainOptions(measure="volume", laser_tolerance=tolerance))
-        assert layer.score(state, view).gains.tolist() == [gain]
-    with pytest.raises(ConfigError, match="laser_tolerance"):
-        MapGainOptions(laser_tolerance=0.0)
+    # all 8 within a 2 m voxel edge of a laser (in sight); the upper 4 lie 1° x 69-71 m = 1.20-1.24 m from the
+    # nearest, more than half an edge (not crossed); the lower 4 (1.61-1.66° down) 0.76-0.80 m (crossed)
+    for crossed, gains in ((False, [8, 8, 8, 0]), (True, [8, 8, 8, 4])):  # three looks and no capture resolved them
+        layer = MapGain(MapGainOptions(measure="volume", stale_after=3, stale_crossed=crossed))
+        for gain in gains:
+            scores = layer.score(state, view)
+            assert scores.gains.tolist() == [gain]
+            layer.looked(scores, 0)

@@ -42,15 +42,13 @@ class FrontierPlanner(Planner):
         of sight through the map's occupied voxels).
     floor : where the frontier search box ends below: 'flight' (the flight floor, the baseline's) or 'ground'
         (the flight floor less the safety radius), so that frontiers beside a low target's sides count too.
-    laser_tolerance : voxel edges: a sensor with sparse rays (a LiDAR) sees a voxel whose centre a laser passes
-        within this many voxel edges of (1, the baseline's: within a voxel of it; 0.5: the laser crosses it).
     """
 
     name = "frontier"
 
     def __init__(self, target_weight: float = 10.0, margin: float = 0.25, near_target: float = 2.0,
                  ring_heights: str = "paper", hpr_points: int | None = None, visibility: str = "hpr",
-                 floor: str = "flight", laser_tolerance: float = 1.0):
+                 floor: str = "flight"):
         if not (target_weight >= 1 and margin >= 0 and near_target > 0):
             raise ConfigError(f"need target_weight >= 1, margin >= 0, near_target > 0; got {target_weight}, "
                               f"{margin}, {near_target}")
@@ -59,7 +57,6 @@ class FrontierPlanner(Planner):
         check_choice("floor", floor, FLOORS)
         self.target_weight, self.margin, self.near_target = target_weight, margin, near_target
         self.ring_heights, self.hpr_points, self.visibility, self.floor = ring_heights, hpr_points, visibility, floor
-        self.laser_tolerance = laser_tolerance
 
     def candidates(self, state: PlannerState) -> np.ndarray:
         return ring_candidates(state.observed.points, self.ring_heights, bounds=state.bounds).poses
@@ -104,7 +101,7 @@ class FrontierPlanner(Planner):
         """(S,) candidate and (S,) frontier indices of every pair where the candidate sees the voxel: in the
         field of view of the robot's sensor (:meth:`~prednbv.sensors.Sensor.in_view`) and not hidden."""
         sensor, frames = state.sensor, state.sensor.ray_frames(poses)
-        tolerance = self.laser_tolerance * state.occupancy.resolution  # a laser that passes this near sees it
+        tolerance = state.occupancy.resolution  # a laser that passes within a voxel sees it
         if self.visibility == "rays":
             view, voxel = np.nonzero(sensor.in_view(to_camera(frontier, frames), tolerance))
             seen = state.occupancy.line_of_sight(poses[view, :3, 3], frontier[voxel])

@@ -151,11 +151,11 @@ class MapGainOptions:
     """With ``visibility='hpr'``: points drawn per hull (None: every point)."""
     stale_after: int = 3
     """A frontier voxel still a frontier after this many chosen views had it in sight no longer counts (0: off)."""
-    laser_tolerance: float = 1.0
-    """Voxel edges: a sensor with sparse rays (a LiDAR's channels) has a voxel in sight where a laser passes within
-    this many voxel edges of its centre (1: as the frontier baseline counts; 0.5: where a laser crosses it, so that
-    a voxel between two channels is neither a view's gain nor made stale by its capture). A camera's pixels are
-    dense: it has no effect there."""
+    stale_crossed: bool = False
+    """Whether a chosen view counts toward a voxel's staleness only where one of its rays crosses the voxel
+    (passes within half a voxel edge of its centre), not wherever the voxel is in its sight: a LiDAR's channels
+    degrees apart leave whole voxels between them unsampled, which no capture failed to resolve. A camera's pixels
+    cross every voxel in view: no effect there."""
 
     def measure_for(self, sensor) -> str:
         """'volume' or 'frontier': :attr:`measure`, with 'sensor' resolved for ``sensor``."""
@@ -168,9 +168,6 @@ class MapGainOptions:
         check_choice("MapGainOptions.visibility", self.visibility, MAP_VISIBILITIES)
         check_choice("MapGainOptions.floor", self.floor, FLOORS)
         _whole("MapGainOptions", "stale_after", self.stale_after, 0)
-        if not (np.isfinite(self.laser_tolerance) and self.laser_tolerance > 0):
-            raise ConfigError(f"MapGainOptions.laser_tolerance must be positive voxel edges, got "
-                              f"{self.laser_tolerance}")
         ViewScorer(hpr_points=self.hpr_points)
 
 

@@ -32,6 +32,9 @@ class MapScores(NamedTuple):
     """(S,) the packed voxel key of every pair in sight."""
     targets: np.ndarray
     """(S,) bool whether each pair's voxel is a frontier voxel next to the target and not stale."""
+    crossed: np.ndarray
+    """(S,) bool whether a ray of the view crosses each pair's voxel (``stale_crossed``; else all True): only then
+    does its capture, not resolving the voxel, count toward making it stale."""
 
 
 class MapGain:
@@ -40,7 +43,7 @@ class MapGain:
     def __init__(self, options: MapGainOptions):
         self.options = options
         self.frontier = FrontierPlanner(hpr_points=options.hpr_points, visibility=options.visibility,
-                                        floor=options.floor, laser_tolerance=options.laser_tolerance)
+                                        floor=options.floor)
         self.reset()
 
     def reset(self) -> None:
@@ -67,22 +70,34 @@ class MapGain:
         if len(centres) == 0:
             empty = np.zeros(0, dtype=np.int64)
             return MapScores(np.zeros(len(poses)), np.zeros(len(poses)), np.zeros(len(poses)), empty, empty,
-                             np.zeros(0, dtype=bool))
+                             np.zeros(0, dtype=bool), np.zeros(0, dtype=bool))
         keys = pack_voxel_keys(voxel_keys(centres, state.occupancy.resolution))
         fresh = ~self.stale(keys)
         counted = (target & fresh).astype(np.float64)
         view, voxel = self.frontier.sight(state, poses, centres)
         targets = np.bincount(view, weights=counted[voxel], minlength=len(poses))
+        crossed = self.crossed(state, poses, centres, view, voxel) if self.options.stale_crossed else \
+            np.ones(len(view), dtype=bool)
         return MapScores(np.bincount(view, weights=np.where(fresh, weights, 0.0)[voxel], minlength=len(poses)),
-                         targets, targets, view, keys[voxel], counted[voxel] > 0)
+                         targets, targets, view, keys[voxel], counted[voxel] > 0, crossed)
+
+    @staticmethod
+    def crossed(state: PlannerState, poses: np.ndarray, centres: np.ndarray, view: np.ndarray,
+                voxel: np.ndarray) -> np.ndarray:
+        """(S,) bool whether a ray of (K, 4, 4) ``poses[view]`` passes within half a voxel edge of (F, 3)
+        ``centres[voxel]``: crosses it (a LiDAR's laser; a camera's dense pixels cross every voxel in view)."""
+        frames = state.sensor.ray_frames(poses)[view]
+        local = np.einsum("sj,sji->si", centres[voxel] - frames[:, :3, 3], frames[:, :3, :3])
+        return state.sensor.in_view(local, 0.5 * state.occupancy.resolution)
 
     def stale(self, keys: np.ndarray) -> np.ndarray:
         """(F,) bool the voxels of packed ``keys`` that ``stale_after`` chosen views had in sight."""
         return stale_keys(self._looked, keys, self.options.stale_after)
 
     def looked(self, scores: MapScores, index: int) -> None:
-        """Count the voxels the chosen view ``index`` of ``scores`` has in sight."""
-        self._looked = np.concatenate([self._looked, scores.voxel[scores.view == index]])
+        """Count the voxels the chosen view ``index`` of ``scores`` has in sight (with ``stale_crossed``: those its
+        rays cross)."""
+        self._looked = np.concatenate([self._looked, scores.voxel[(scores.view == index) & scores.crossed]])
 
 
 def stale_keys(looked: np.ndarray, keys: np.ndarray, after: int) -> np.ndarray:
