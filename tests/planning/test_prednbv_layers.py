@@ -161,6 +161,23 @@ def test_a_check_view_stops_the_episode_only_if_it_adds_less_than_the_quiet_thre
     assert consensus.forecast(LOUD, lambda: 40.0).reason == ""  # a loud capture never stops
 
 
+def test_with_learnt_a_rate_from_one_capture_does_not_stop_a_quiet_run_of_two():
+    for patient in (False, True):  # one view of map gain 1 that added nothing: 0 new surface per map gain
+        consensus = Consensus(ConsensusOptions(judge="forecast", learnt=patient))
+        consensus.promised(1.0)
+        consensus.realised(0)
+        second = consensus.forecast(surface_quiet(2), lambda: 650.0)  # forecast 0 x 650 = 0 < 10
+        assert second == (("", True) if patient else ("converged: quiet, on 2 captures in a row, and the map "
+                                                        "forecasts 0 new surface points for the best next view "
+                                                        "(< 10)", False))
+    consensus.promised(650.0)
+    consensus.realised(3)  # the check view: quiet too (3 < 10): the map was wrong, stop
+    assert consensus.forecast(surface_quiet(3), lambda: 650.0).reason.endswith("added 3 new surface points (< 10)")
+    consensus.promised(100.0)
+    consensus.realised(2)  # 3 captures learnt now: a quiet forecast of a run of 2 stops
+    assert "forecasts" in consensus.forecast(surface_quiet(2), lambda: 100.0).reason
+
+
 # ----------------------------------------------------------------- options
 @pytest.mark.parametrize("make", [
     lambda: QuietOptions(captures=0), lambda: QuietOptions(captures=2.5), lambda: QuietOptions(surface=-0.01),

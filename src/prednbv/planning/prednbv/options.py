@@ -203,6 +203,10 @@ class ConsensusOptions:
     count (whose views the shares were set with)."""
     memory: float = 0.5
     """With 'forecast': weight of the previous captures in the averages of new surface and map gain (exponential)."""
+    learnt: bool = False
+    """With 'forecast': a quiet forecast stops the episode only once the new surface per unit of map gain rests on
+    as many captures as the quiet run is long (a rate learnt from one view of map gain 1 that added nothing
+    forecasts 0 everywhere); before, the map disagrees and a check view is flown. False: from the first capture."""
 
     remaining: float = 0.2
     """The map disagrees with a stop while that share is at least this (0: the map always disagrees)."""

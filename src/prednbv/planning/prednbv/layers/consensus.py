@@ -50,6 +50,7 @@ class Consensus:
         self._checked = False  # a check view was asked for in this quiet run
         self._pooled: tuple[float, float] | None = None  # averages of the new surface and map gain captures had
         self._promised = 0.0  # the map gain of the view just chosen
+        self._learnt = 0  # captures behind the averages (views of map gain > 0)
 
     @property
     def per_gain(self) -> float | None:
@@ -67,6 +68,7 @@ class Consensus:
             m, now = self.options.memory, (float(surface), self._promised)
             self._pooled = now if self._pooled is None else tuple(m * a + (1 - m) * b
                                                                   for a, b in zip(self._pooled, now, strict=True))
+            self._learnt += 1
         self._promised = 0.0
 
     def saw(self, count: float) -> None:
@@ -76,8 +78,9 @@ class Consensus:
     def forecast(self, quiet: QuietVerdict, next_best: Callable[[], float]) -> StopVerdict:
         """``judge='forecast'``: whether the capture of ``quiet`` stops the episode; ``next_best()``: the next
         candidates' best map gain. Only a quiet run long enough stops, and only where the forecast is quiet too;
-        where it is not, a check view tests the forecast on its own yardstick: its capture stops the episode only if
-        its new surface is under the quiet threshold."""
+        where it is not (or, with ``learnt``, where its rate rests on fewer captures than the quiet run is long), a
+        check view tests the forecast on its own yardstick: its capture stops the episode only if its new surface is
+        under the quiet threshold."""
         checking, self._checked = self._checked, False
         if not quiet.enough or (checking and quiet.surface >= quiet.threshold):
             return StopVerdict("")
@@ -85,7 +88,8 @@ class Consensus:
             return StopVerdict(f"{quiet.reason}, and the check view added {quiet.surface} new surface points "
                                f"(< {quiet.threshold:.0f})")
         expected = None if self.per_gain is None else self.per_gain * next_best()
-        if expected is not None and expected < quiet.threshold:
+        learnt = not self.options.learnt or self._learnt >= quiet.run
+        if expected is not None and expected < quiet.threshold and learnt:
             return StopVerdict(f"{quiet.reason}, on {quiet.run} captures in a row, and the map forecasts "
                                f"{expected:.0f} new surface points for the best next view (< {quiet.threshold:.0f})")
         if expected is not None:
