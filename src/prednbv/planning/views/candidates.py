@@ -74,8 +74,8 @@ def ring_offsets(d_max: float, z_range: float, top: float, heights: str = "paper
     return np.concatenate([circle * radius + [0.0, 0.0, z] for radius, z in rings])
 
 
-def band_heights(dz: float, radius: float, reach: tuple[float, float], span: tuple[float, float]) -> tuple[float,
-                                                                                                           float]:
+def band_heights(dz: float, radius: float, reach: tuple[float, float],
+                 span: tuple[float, float]) -> tuple[float, float]:
     """(up, down) metres above and below the centre of the outer rings at ``radius`` metres from its axis: the
     paper's ``dz``, or farther where a level sensor's band there, ``reach`` (up, down) radians about its horizon,
     would not reach the ``span`` (down, up) metres below and above the centre on that axis."""
