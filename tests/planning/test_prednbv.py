@@ -229,3 +229,28 @@ def test_the_veto_keeps_a_completers_confidence_and_the_trust_reads_it(scene):
     planner.calibration.promise(promised, 0, confidence=np.array([3.0, 1.0, 0.0]))
     seen = observed([[0, 0, 0.05]])  # confirms the first point only: 3 of 4 units of confidence
     assert planner.calibration.update(seen, radius=0.2) == pytest.approx(0.5 + 0.5 * 0.75)
+
+
+def test_with_stale_crossed_a_voxel_between_two_lidar_channels_does_not_go_stale():
+    from prednbv.geometry import look_at
+    from prednbv.planning.mapping.occupancy import OccupancyMap
+    from prednbv.planning.prednbv import MapGainOptions
+    from prednbv.planning.prednbv.layers.map_gain import MapGain
+    from prednbv.sensors import Lidar
+
+    occupancy = OccupancyMap(2.0)  # a target box of 2 x 2 x 2 voxels of 2 m, centres x 69, 71; y ±1; z ±1
+    eye = np.array([0.0, 0, 1])  # a level VLP-16 at the upper voxels' height: 1° from its ±1° channels
+    occupancy.insert_hits(np.array([[-10.0, 0, 1]]), eye)  # a hit behind it, so that the map has a frontier
+    state = SimpleNamespace(sensor=Lidar(level=True), occupancy=occupancy, observed=observed([[-10.0, 0, 1]]),
+                            inspection_box=np.array([[68.0, -2, -2], [72, 2, 2]]),
+                            bounds=np.array([[-80.0, -80, -9], [80, 80, 9]]), safety_radius=1.0,
+                            claimed=np.zeros((0, 4, 4)))
+    view = look_at(eye, [70.0, 0, 0])[None]
+    # all 8 within a 2 m voxel edge of a laser (in sight); the upper 4 lie 1° x 69-71 m = 1.20-1.24 m from the
+    # nearest, more than half an edge (not crossed); the lower 4 (1.61-1.66° down) 0.76-0.80 m (crossed)
+    for crossed, gains in ((False, [8, 8, 8, 0]), (True, [8, 8, 8, 4])):  # three looks and no capture resolved them
+        layer = MapGain(MapGainOptions(measure="volume", stale_after=3, stale_crossed=crossed))
+        for gain in gains:
+            scores = layer.score(state, view)
+            assert scores.gains.tolist() == [gain]
+            layer.looked(scores, 0)

@@ -51,7 +51,9 @@ class PaperOptions:
     cost: str = "path"
     """'path': RRT-Connect path length (paper); 'straight': straight-line distance, RRT only rejects (release)."""
     ring_heights: str = "paper"
-    """'paper': outer rings at centre ± 0.25 z-range; 'release': centre ± half the top height above it."""
+    """'paper': outer rings at centre ± 0.25 z-range; 'release': centre ± half the top height above it; 'band':
+    the paper's, moved out where a level sensor's band (a LiDAR's) from them would not reach the top or bottom of
+    the prediction and the inspection box (:func:`~prednbv.planning.views.candidates.ring_candidates`)."""
     revisit_radius: float | None = None
     """Drop candidates within this many metres of a visited position (release: 5.0); None: within the safety
     radius, i.e. only views already taken."""
@@ -149,6 +151,11 @@ class MapGainOptions:
     """With ``visibility='hpr'``: points drawn per hull (None: every point)."""
     stale_after: int = 3
     """A frontier voxel still a frontier after this many chosen views had it in sight no longer counts (0: off)."""
+    stale_crossed: bool = False
+    """Whether a chosen view counts toward a voxel's staleness only where one of its rays crosses the voxel
+    (passes within half a voxel edge of its centre), not wherever the voxel is in its sight: a LiDAR's channels
+    degrees apart leave whole voxels between them unsampled, which no capture failed to resolve. A camera's pixels
+    cross every voxel in view: no effect there."""
 
     def measure_for(self, sensor) -> str:
         """'volume' or 'frontier': :attr:`measure`, with 'sensor' resolved for ``sensor``."""
@@ -196,6 +203,10 @@ class ConsensusOptions:
     count (whose views the shares were set with)."""
     memory: float = 0.5
     """With 'forecast': weight of the previous captures in the averages of new surface and map gain (exponential)."""
+    learnt: bool = False
+    """With 'forecast': a quiet forecast stops the episode only once the new surface per unit of map gain rests on
+    as many captures as the quiet run is long (a rate learnt from one view of map gain 1 that added nothing
+    forecasts 0 everywhere); before, the map disagrees and a check view is flown. False: from the first capture."""
 
     remaining: float = 0.2
     """The map disagrees with a stop while that share is at least this (0: the map always disagrees)."""
