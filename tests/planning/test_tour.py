@@ -10,7 +10,7 @@ from prednbv.experiments.config import build_options
 from prednbv.planning import make_planner, planner_spec
 from prednbv.planning.episode import EpisodeConfig, run_episode
 from prednbv.planning.mapping.paths import PathPlanner
-from prednbv.planning.prednbv.tour import CoverOptions, TourOptions, TourPlanner
+from prednbv.planning.prednbv.tour import PEAKS, CoverOptions, TourOptions, TourPlanner
 from prednbv.planning.prednbv.tour_cover import (
     cover_tour,
     latency,
@@ -189,3 +189,22 @@ def test_a_distrusted_frontier_counts_one_minus_the_trust(scene):
     assert one.frontier_weight(state) == 1.0
     with pytest.raises(ConfigError, match="CoverOptions.frontier_weight"):
         CoverOptions(frontier_weight="half")
+
+
+def test_the_stop_peak_counts_every_decision_or_only_the_doubted_ones_as_the_default(scene):
+    from prednbv.planning.episode import EpisodeRunner
+    from prednbv.planning.prednbv.oracle import FixedCompleter
+
+    config = EpisodeConfig(max_steps=3, seed=1, surface_samples=2000, map_resolution=0.08)
+    completer = FixedCompleter(scene.surface_samples(2000, seed=0))
+    every, doubted = (TourPlanner(completer, TourOptions(cover=CoverOptions(peak=peak))) for peak in PEAKS)
+    state = EpisodeRunner(scene, every, DepthCamera(96, 72), config).reset()
+    doubted.reset(np.random.default_rng(1))
+    assert every.trust == doubted.trust == 1.0
+    assert every._peak_counts(state) and not doubted._peak_counts(state)  # at trust 1 the default's map is out
+    every.select(state), doubted.select(state)
+    assert every.consensus.most > 0 and doubted.consensus.most is None
+    doubted.calibration.trust = 0.5
+    assert doubted._peak_counts(state)
+    with pytest.raises(ConfigError, match="CoverOptions.peak"):
+        CoverOptions(peak="first")

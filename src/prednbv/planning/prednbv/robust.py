@@ -101,7 +101,7 @@ class PredNBVPlanner(PaperPredNBV):
                 self.map_gain.looked(self.map_scores(state), decision.index)
                 if self.consensus is not None:
                     self.consensus.promised(float(self.map_scores(state).gains[decision.index]))
-        if self.consensus is not None and self._map_in_gain(state):
+        if self.consensus is not None and self._peak_counts(state):
             self.consensus.saw(float(self.map_scores(state).target.max(initial=0.0)))
         return decision._replace(diagnostics=decision.diagnostics | ({"best_view": True} if checked else {}))
 
@@ -144,6 +144,11 @@ class PredNBVPlanner(PaperPredNBV):
     def _map_in_gain(self, state: PlannerState) -> bool:
         """Whether this step's gain weighs the map at all (the prediction's weight under 1)."""
         return self.map_gain is not None and self.weight(state) != 1.0
+
+    def _peak_counts(self, state: PlannerState) -> bool:
+        """Whether this decision's best target frontier counts toward the consensus stop's episode peak (the
+        shares' "most"): where the map is in the gain."""
+        return self._map_in_gain(state)
 
     def diagnostics(self, state: PlannerState, decision: ViewDecision, scores, predicted: int) -> dict:
         """The paper's figures with the trust the decision placed in the prediction (:meth:`weight`; without a

@@ -72,6 +72,7 @@ from prednbv.planning.views.scorer import point_spacing
 
 TARGETS = ("both", "prediction", "map")
 FRONTIER_WEIGHTS = ("one", "distrust")
+PEAKS = ("every", "doubted")
 TARGET_POINTS = 400
 """At most this many of a step's remaining targets are kept in its diagnostics (for reports)."""
 
@@ -118,9 +119,15 @@ class CoverOptions:
     prediction's weight in the decision (the trust, 0 where nothing is predicted), as the default's gain weighs
     the map against the prediction: a trusted prediction that sees the surface finished is not outvoted by the
     unknown space a thin object's shadow leaves (benchmarks/RESULTS.md, issue 24)."""
+    peak: str = "every"
+    """Which decisions' best target frontier count sets the consensus stop's episode peak (the "most" its shares
+    ``exhausted`` and ``empty`` are of): 'every' decision that scores the map (the tour's from the first); 'doubted',
+    only those where the prediction's weight is under 1, as the default's (whose map is out of the gain at trust 1),
+    so the shares are of the same peak as the default's stop was set with."""
 
     def __post_init__(self):
         check_choice("CoverOptions.targets", self.targets, TARGETS)
+        check_choice("CoverOptions.peak", self.peak, PEAKS)
         check_choice("CoverOptions.frontier_weight", self.frontier_weight, FRONTIER_WEIGHTS)
         check_choice("CoverOptions.tour", self.tour, TOURS)
         check_choice("CoverOptions.order", self.order, ORDERS)
@@ -203,6 +210,11 @@ class TourPlanner(PredNBVPlanner):
         where the prediction's weight is under 1 (as the default's gain)."""
         return (self.map_gain is not None and self.options.cover.targets != "prediction"
                 and self.frontier_weight(state) > 0)
+
+    def _peak_counts(self, state: PlannerState) -> bool:
+        """Where the map is in the gain; with ``cover.peak='doubted'`` only where the prediction's weight is under 1
+        (the default's rule)."""
+        return self._map_in_gain(state) and (self.options.cover.peak == "every" or self.weight(state) != 1.0)
 
     def frontier_weight(self, state: PlannerState) -> float:
         """What a frontier voxel target counts in this decision (``CoverOptions.frontier_weight``)."""
