@@ -11,7 +11,8 @@ coverage over frontier's per episode and per model (mean over its seeds), over o
 it reached the default's final coverage and beyond it, and the metres both flew to quiet captures (new surface
 under ``QuietOptions.surface`` × the points seen) and to check views.
 
-Run: PYTHONPATH=src .venv/bin/python benchmarks/tour_protocol.py suite real-dev runs/a runs/b ...
+Run: PYTHONPATH=src .venv/bin/python benchmarks/tour_protocol.py suite real-dev runs/a runs/b ... [--seeds 1]
+     [--exclude train-0]
      PYTHONPATH=src .venv/bin/python benchmarks/tour_protocol.py beside real-dev runs/tour runs/default [--seeds 2 3 4]
 """
 
@@ -52,8 +53,9 @@ def saved_rows(suite: str) -> dict:
                 ("coverage", "distance", "auc_distance")} for r in csv.DictReader(f)}
 
 
-def suite_figures(suite: str, folders) -> None:
-    tour, saved = tour_episodes(folders, suite), saved_rows(suite)
+def suite_figures(suite: str, folders, seeds=None, exclude=()) -> None:
+    tour, saved = tour_episodes(folders, suite, seeds=seeds), saved_rows(suite)
+    tour = {k: r for k, r in tour.items() if k[0] not in exclude}
     keys = sorted(tour)
     span = defaultdict(float)
     for (_, name, _), row in saved.items():
@@ -145,10 +147,11 @@ def main():
     parser.add_argument("mode", choices=("suite", "beside"))
     parser.add_argument("suite")
     parser.add_argument("folders", nargs="+")
-    parser.add_argument("--seeds", type=int, nargs="*")
+    parser.add_argument("--seeds", type=int, nargs="*", help="only these seeds")
+    parser.add_argument("--exclude", nargs="*", default=(), help="with 'suite': leave these objects out")
     args = parser.parse_args()
     if args.mode == "suite":
-        suite_figures(args.suite, args.folders)
+        suite_figures(args.suite, args.folders, args.seeds, args.exclude)
     else:
         beside(args.suite, *args.folders, args.seeds)
 
