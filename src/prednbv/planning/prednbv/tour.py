@@ -123,7 +123,8 @@ class CoverOptions:
     """Which decisions' best target frontier count sets the consensus stop's episode peak (the "most" its shares
     ``exhausted`` and ``empty`` are of): 'every' decision that scores the map (the tour's from the first); 'doubted',
     only those where the prediction's weight is under 1, as the default's (whose map is out of the gain at trust 1),
-    so the shares are of the same peak as the default's stop was set with."""
+    so the shares are of the same peak as the default's stop was set with (five seeds of both suites: more coverage
+    for more metres, proposed as the tour's default; benchmarks/RESULTS.md, issue 24)."""
 
     def __post_init__(self):
         check_choice("CoverOptions.targets", self.targets, TARGETS)
