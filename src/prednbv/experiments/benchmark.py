@@ -7,6 +7,7 @@ is refused rather than silently reused, and an unreadable one (a run killed whil
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 from pathlib import Path
@@ -69,7 +70,7 @@ def is_done(out: Path, experiment: Experiment, warn=None) -> bool:
         (warn or _stderr)(f"warning: {exc}: running that episode again")
         return False
     wanted = experiment.to_json()
-    saved_json = _without_team_effort(_with_team_defaults(_with_sensor_defaults(saved.experiment)), path)
+    saved_json = _with_option_history(_with_team_defaults(_with_sensor_defaults(saved.experiment)), path)
     if not json_equal(saved_json, wanted):
         raise ConfigError(f"{path} was run with other settings ({_difference(saved_json, wanted)}); "
                           "use another --out for other settings")
@@ -99,18 +100,31 @@ def _with_team_defaults(saved: dict) -> dict:
         return saved
 
 
-def _without_team_effort(saved: dict, path: Path) -> dict:
-    """A saved experiment without ``PredNBVOptions.team_effort``, the option every episode saved while it existed
-    resolved (False: it never acted, so the episode resumes as the planner without it; True: a ConfigError, the
-    rule is the team's ``selection='rate'`` now)."""
+def _with_option_history(saved: dict, path: Path) -> dict:
+    """A saved experiment's resolved planner options as today's planner would resolve what it ran: the options
+    added since completed by the value it ran with (:data:`~prednbv.planning.prednbv.options.FIELDS_ADDED`), and
+    without ``team_effort``, the team's gain per metre while it was a planner option. That never acted off or on a
+    single agent; on a team it is the selection 'rate' now, and such an episode is a ConfigError."""
+    from prednbv.planning.prednbv.options import FIELDS_ADDED
+
     planner = saved.get("planner") if isinstance(saved, dict) else None
     resolved = planner.get("resolved") if isinstance(planner, dict) else None
-    if not isinstance(resolved, dict) or "team_effort" not in resolved:
+    if not isinstance(resolved, dict):
         return saved
-    if resolved["team_effort"] is not False:
+    resolved = json.loads(json.dumps(resolved))
+    for key, before in FIELDS_ADDED.items():
+        *layers, field = key.split(".")
+        node = resolved
+        for layer in layers:
+            node = node.get(layer) if isinstance(node, dict) else None
+        if isinstance(node, dict):
+            node.setdefault(field, before)
+    episode = saved.get("episode")
+    team = isinstance(episode, dict) and episode.get("agents", 1) != 1
+    if resolved.pop("team_effort", False) is not False and team:
         raise ConfigError(f"{path} was run with prednbv's option team_effort, now the team selection 'rate' "
                           "(--team-selection rate); use another --out for it")
-    return {**saved, "planner": {**planner, "resolved": {k: v for k, v in resolved.items() if k != "team_effort"}}}
+    return {**saved, "planner": {**planner, "resolved": resolved}}
 
 
 def _difference(saved: dict, wanted: dict, prefix: str = "") -> str:

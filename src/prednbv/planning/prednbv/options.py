@@ -239,6 +239,11 @@ class ConsensusOptions:
 LAYERS = {"trust": TrustOptions, "map_gain": MapGainOptions, "quiet": QuietOptions, "consensus": ConsensusOptions}
 """The robust planner's layers by field name, and the options class of each."""
 
+FIELDS_ADDED = {"map_gain.stale_crossed": False, "consensus.learnt": False, "cover.peak": "every"}
+"""Options added after episodes were saved (as ``--option`` keys), each with the value those episodes ran with:
+the behaviour before the field existed. A saved episode without one resumes as run with that value, so a new
+option does not refuse every benchmark folder (a default switched later still refuses the old episodes)."""
+
 
 @dataclass(frozen=True)
 class PredNBVOptions(PaperOptions):
