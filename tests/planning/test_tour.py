@@ -129,7 +129,8 @@ def test_the_veto_latency_preset_and_the_oracle_tour_never_vetoes_the_truth(scen
     spec = planner_spec("prednbv-tour")
     preset = spec.preset("veto-latency")
     assert preset == TourOptions(veto=True, hpr_points=1500, cover=CoverOptions(order="latency"))
-    assert spec.default_options() == spec.preset("veto-rate") == replace(preset, cover=CoverOptions(order="rate"))
+    assert spec.default_options() == spec.preset("veto-rate") == replace(preset, cover=CoverOptions(order="rate",
+                                                                                                     peak="doubted"))
     assert spec.preset("shortest") == TourOptions() == planner_spec("oracle-tour").default_options()
     assert build_options("prednbv-tour", (("cover.order", "length"),)).veto is True  # over the defaults
     oracle = make_planner("oracle-tour", scene=scene, surface_samples=500, options=preset)

@@ -19,7 +19,8 @@ tour (:mod:`~prednbv.planning.prednbv.tour_cover`); ``order='rate'`` adds a cove
 (the greedy cover's one far view for the last targets of a nearly finished object is what made the tour fly
 farther than the default). ``prednbv-tour``'s defaults (:meth:`TourOptions.veto_rate`) are ``order='rate'``, the
 map's veto of predicted points in space it saw empty (``veto``: most of the predicted weight a tour chases after
-its first capture lies there) and hulls on 1500 points; :class:`TourOptions` itself (the preset 'shortest': the
+its first capture lies there), hulls on 1500 points and the stop's peak counted where the prediction is doubted
+(``cover.peak='doubted'``, as the default's); :class:`TourOptions` itself (the preset 'shortest': the
 shortest tour, no veto, 3000-point hulls) is the tour before them and ``oracle-tour``'s and
 ``tour-noprediction``'s base (benchmarks/RESULTS.md, issue 24).
 
@@ -123,8 +124,8 @@ class CoverOptions:
     """Which decisions' best target frontier count sets the consensus stop's episode peak (the "most" its shares
     ``exhausted`` and ``empty`` are of): 'every' decision that scores the map (the tour's from the first); 'doubted',
     only those where the prediction's weight is under 1, as the default's (whose map is out of the gain at trust 1),
-    so the shares are of the same peak as the default's stop was set with (five seeds of both suites: more coverage
-    for more metres, proposed as the tour's default; benchmarks/RESULTS.md, issue 24)."""
+    so the shares are of the same peak as the default's stop was set with (``prednbv-tour``'s default;
+    benchmarks/RESULTS.md, issue 24)."""
 
     def __post_init__(self):
         check_choice("CoverOptions.targets", self.targets, TARGETS)
@@ -172,12 +173,12 @@ class TourOptions(PredNBVOptions):
 
     @classmethod
     def veto_rate(cls) -> TourOptions:
-        """``prednbv-tour``'s defaults: the map's veto, hulls on 1500 points and ``cover.order='rate'`` (the cover
-        also picked per metre of each leg, among views keeping τ of the most: chosen on paper20 airplane-1,
-        rocket-1, tower-1, train-1, watercraft-1 and real-dev bread, can, lemon, rat, seeds 0-1; reported on seeds
-        2-4; benchmarks/RESULTS.md, issue 24). :class:`TourOptions` itself, the tour's defaults before, is the
-        preset 'shortest' and ``oracle-tour``'s defaults."""
-        return cls(veto=True, hpr_points=1500, cover=CoverOptions(order="rate"))
+        """``prednbv-tour``'s defaults: the map's veto, hulls on 1500 points, ``cover.order='rate'`` (the cover
+        also picked per metre of each leg, among views keeping τ of the most) and ``cover.peak='doubted'`` (the
+        stop's peak set as the default's). Measured on both suites' 20 objects × 5 seeds (benchmarks/RESULTS.md,
+        issue 24). :class:`TourOptions` itself, the tour's defaults before, is the preset 'shortest' and
+        ``oracle-tour``'s defaults."""
+        return cls(veto=True, hpr_points=1500, cover=CoverOptions(order="rate", peak="doubted"))
 
     @classmethod
     def veto_latency(cls) -> TourOptions:
