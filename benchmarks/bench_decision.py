@@ -38,7 +38,8 @@ from prednbv.planning.mapping.occupancy import OccupancyMap
 from prednbv.planning.prednbv import MapGainOptions, PredNBVOptions
 from prednbv.planning.prednbv.cache import StepCache
 from prednbv.planning.prednbv.oracle import FixedCompleter, OraclePlanner
-from prednbv.planning.prednbv.tour import TourOptions, TourPlanner
+from prednbv.planning.prednbv.tour import TourPlanner
+from prednbv.planning.prednbv.tour_options import TourOptions
 from prednbv.planning.views import scorer
 from prednbv.planning.views.selection import eligible
 from prednbv.scene.scene import Scene

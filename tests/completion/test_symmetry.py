@@ -174,7 +174,7 @@ def test_the_tolerance_is_at_least_a_voxel_of_a_map_that_judges():
 
 
 def test_fill_gaps_samples_each_chord_every_step():
-    from prednbv.completion.symmetry_fit import fill_gaps
+    from prednbv.completion.cloud_sampling import fill_gaps
 
     pts = np.array([[0.0, 0, 0], [0.1, 0, 0], [5.0, 0, 0], [5.02, 0, 0]])
     filled = fill_gaps(pts, step=0.03, max_gap=0.5, neighbours=3)
@@ -184,7 +184,7 @@ def test_fill_gaps_samples_each_chord_every_step():
 
 
 def test_spread_sample_keeps_the_sparse_points_a_random_sample_would_drop():
-    from prednbv.completion.symmetry_fit import spread_sample
+    from prednbv.completion.cloud_sampling import spread_sample
 
     rng = np.random.default_rng(0)
     cluster = rng.normal(scale=1e-3, size=(1000, 3))
@@ -218,7 +218,7 @@ def test_filled_and_judged_no_point_lies_where_the_sensor_saw_nothing():
 
 
 def test_linearity_tells_scan_lines_from_a_grid_of_pixels():
-    from prednbv.completion.symmetry_fit import linearity
+    from prednbv.completion.cloud_sampling import linearity
 
     line = np.stack([np.arange(50.0), np.zeros(50), np.zeros(50)], axis=1)
     assert linearity(line, neighbours=5) == pytest.approx(1.0)  # neighbourhoods with one direction only
@@ -286,7 +286,8 @@ def test_a_turned_box_mirrors_in_its_own_planes_without_gravity():
     moved to (2, -1, 0.5): the planes found that predict (score > 0.8, support > 0.2, new > 5 %) are the box's own,
     normals R eᵢ to 1°, through its centre to 3 % of the radius (the offset comes from the extent along the normal:
     a face mirrored onto itself slides along itself, whatever the offset); the upright search finds none."""
-    from prednbv.completion.symmetry_fit import find_planes, principal_directions, surface
+    from prednbv.completion.symmetry_fit import principal_directions, surface
+    from prednbv.completion.symmetry_planes import find_planes
 
     R, centre = _turn(35, (1, -2, 0.5)), np.array([2.0, -1.0, 0.5])
     points = _box_faces((1.0, 0.6, 1.5)) @ R.T + centre

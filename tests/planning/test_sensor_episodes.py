@@ -92,7 +92,7 @@ def test_camera_episodes_are_unchanged(scene, name):
 
 def test_the_default_map_gain_follows_the_sensor_and_the_stop_follows_the_gain():
     from prednbv.planning.prednbv.options import ConsensusOptions, MapGainOptions
-    from prednbv.planning.prednbv.tour import TourOptions
+    from prednbv.planning.prednbv.tour_options import TourOptions
     from prednbv.sensors import Lidar
 
     camera, lidar = DepthCamera(64, 48), Lidar()

@@ -10,7 +10,7 @@ from prednbv.experiments.config import build_options
 from prednbv.planning import make_planner, planner_spec
 from prednbv.planning.episode import EpisodeConfig, run_episode
 from prednbv.planning.mapping.paths import PathPlanner
-from prednbv.planning.prednbv.tour import PEAKS, CoverOptions, TourOptions, TourPlanner
+from prednbv.planning.prednbv.tour import TourPlanner
 from prednbv.planning.prednbv.tour_cover import (
     cover_tour,
     latency,
@@ -20,6 +20,7 @@ from prednbv.planning.prednbv.tour_cover import (
     rate_cover,
     rate_order,
 )
+from prednbv.planning.prednbv.tour_options import PEAKS, CoverOptions, TourOptions
 from prednbv.sensors import DepthCamera
 
 

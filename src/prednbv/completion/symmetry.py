@@ -58,21 +58,25 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from prednbv.completion.base import AGREEMENT_RADIUS, Completer, Predictions, agreement, cloud_radius, validate_points
+from prednbv.completion.cloud_sampling import (
+    cell_ids,
+    fill_gaps,
+    linearity,
+    spread_sample,
+)
 from prednbv.completion.symmetry_fit import (
     Axis,
-    cell_ids,
-    distinct_planes,
-    fill_gaps,
-    find_planes,
     fit_axis,
     fit_vertical_axis,
     frame_towards,
-    linearity,
     principal_directions,
     reflect,
-    spread_sample,
     surface,
     turn_about_axis,
+)
+from prednbv.completion.symmetry_planes import (
+    distinct_planes,
+    find_planes,
     verdict,
 )
 from prednbv.errors import ConfigError, check_choice
